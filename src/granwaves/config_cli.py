@@ -1,0 +1,30 @@
+"""`granwaves schema` (JSON schema of a run) and `granwaves check CONFIG` (validate one)."""
+
+from __future__ import annotations
+
+import json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("schema", help="print the JSON schema of a run configuration")
+    p.set_defaults(func=_schema)
+    p = sub.add_parser("check", help="validate a run config and print it fully resolved")
+    p.add_argument("config", help="YAML run configuration")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.set_defaults(func=_check)
+
+
+def _schema(args) -> int:
+    from granwaves.config import json_schema
+
+    print(json.dumps(json_schema(), indent=2))
+    return 0
+
+
+def _check(args) -> int:
+    from granwaves.config import load_yaml
+
+    cfg = load_yaml(args.config, args.set)
+    print(json.dumps(cfg.to_dict(), indent=2, sort_keys=True))
+    print(f"# time step {cfg.time_step:.6g} (t_c of the lightest pair {cfg.contact_duration:.6g})")
+    return 0

@@ -1,0 +1,71 @@
+"""Files: atomic writes and provenance attributes shared by every output.
+
+Every file is written to a temporary name in the same folder, fsynced, then renamed, so
+that a reader (or Snakemake) sees either the complete file or none.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import os
+import subprocess
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import granwaves
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside `path`; on success fsync it and rename it to `path`.
+
+    On any exception the temporary file is removed and `path` is left untouched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+        dir_fd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(dir_fd)
+        finally:
+            os.close(dir_fd)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_netcdf(dataset, path: str | os.PathLike) -> None:
+    """Write an xarray Dataset to netCDF4 atomically."""
+    with atomic_path(path) as tmp:
+        dataset.to_netcdf(tmp, engine="netcdf4")
+
+
+def git_commit() -> str:
+    """The commit of the source tree granwaves runs from ('unknown' outside a git checkout)."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=10).stdout
+        return out + ("-dirty" if dirty.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance_attrs() -> dict[str, str]:
+    """Attributes every output carries: package version, git commit, creation time (UTC).
+
+    `created` is the only attribute that differs between two identical runs.
+    """
+    now = _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
+    return {"granwaves_version": granwaves.__version__, "git_commit": git_commit(),
+            "created": now, "Conventions": "CF-1.10"}
