@@ -12,6 +12,7 @@ import sys
 
 COMMAND_MODULES = (
     "granwaves.config_cli",
+    "granwaves.analysis.commands",
 )
 
 

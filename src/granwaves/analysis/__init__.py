@@ -1,0 +1,13 @@
+"""Analysis of run records (SPEC §4): spectra, lock-in, rheology fits, run summaries.
+
+Pure functions on numpy arrays (time, signal) and on run Datasets as described in
+docs/run-file.md; nothing here knows the engine's internals.
+
+    series.py    input checks and block splitting shared by every estimator
+    blocks.py    block statistics: Estimate (value, standard error, Student-t interval)
+    spectra.py   autocorrelation, Welch PSD, Gaussian and damped-oscillator peak fits
+    lockin.py    lock-in amplifier at one or several forcing tones, linearity check
+    rheology.py  fits of f(phi), mu(phi) and of the omega* exponent, identifiability
+    summary.py   the same on run Datasets: summarise_run, spontaneous_spectrum, forced_response
+    commands.py  `granwaves analyse RUN.nc`
+"""

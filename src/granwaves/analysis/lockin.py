@@ -1,0 +1,159 @@
+"""Lock-in amplifier for the forced response (SPEC §4), one or several tones per record.
+
+For each tone omega_j and each block, the complex amplitude A_j with u(t) ~ Re[A_j
+exp(i omega_j t)] is measured over the largest integer number of periods of omega_j that fits
+in the block (from the block start). Over an integer number of periods the single-tone
+estimate (2/T) int u exp(-i omega t) dt and the least-squares fit of a cos + b sin coincide;
+we fit all tones (and a constant) jointly in each window, so that another tone, which is not
+orthogonal over that window, leaks nothing into A_j. The record value is the mean of the
+blocks; its error bars come from the block spread (Student-t, n_blocks - 1 dof).
+
+Time origin: `time` is the record time; the forcing is sin(omega (time + time_offset)) (the
+run file's record_start_time), so phases are relative to the forcing itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from granwaves.analysis.blocks import Estimate, from_stderr
+from granwaves.analysis.series import AnalysisError, block_slices, check_finite, check_series
+from granwaves.response import response_from_complex_amplitude
+
+LOCKIN = "lockin_block_mean"
+# Samples per period below which the sampled tone is too coarse to be demodulated.
+MIN_SAMPLES_PER_PERIOD = 4
+
+
+@dataclass(frozen=True)
+class LockinResult:
+    """Lock-in of a series [..., n_time] at n_tones tones.
+
+    angular_frequency [n_tones]; periods_per_block [n_tones] (integer periods used);
+    block_amplitude [..., n_tones, n_blocks] complex; amplitude [..., n_tones] complex (block
+    mean), amplitude_stderr_real/imag [..., n_tones]; forcing_density [n_tones] F (1 if not
+    given); chi_amplitude |A|/F and phase alpha (u = |chi| F sin(omega t + alpha)) as
+    Estimates with delta-method standard errors from the block covariance of (Re A, Im A).
+    """
+
+    angular_frequency: np.ndarray
+    periods_per_block: np.ndarray
+    block_amplitude: np.ndarray
+    amplitude: np.ndarray
+    amplitude_stderr_real: np.ndarray
+    amplitude_stderr_imag: np.ndarray
+    forcing_density: np.ndarray
+    chi_amplitude: Estimate
+    phase: Estimate
+
+
+def _check_tones(angular_frequencies, duration: float, dt: float) -> np.ndarray:
+    omegas = np.atleast_1d(check_finite("angular_frequencies", angular_frequencies))
+    if omegas.ndim != 1 or omegas.size == 0 or np.any(omegas <= 0):
+        raise AnalysisError(f"angular_frequencies: {omegas!r}; allowed: one or more numbers "
+                            "> 0 [rad per time]")
+    if np.unique(omegas).size != omegas.size:
+        raise AnalysisError(f"angular_frequencies: {omegas!r} repeats a tone; allowed: "
+                            "distinct tones")
+    periods = 2 * np.pi / omegas
+    for w, p in zip(omegas, periods, strict=True):
+        if p > duration:
+            raise AnalysisError(f"angular_frequency: {w:.6g} has period {p:.6g}, longer than a "
+                                f"block of {duration:.6g}; allowed: periods that fit in a "
+                                "block (fewer blocks or a longer record)")
+        if p < MIN_SAMPLES_PER_PERIOD * dt:
+            raise AnalysisError(f"angular_frequency: {w:.6g} has period {p:.6g} < "
+                                f"{MIN_SAMPLES_PER_PERIOD} samples of {dt:.6g}; allowed: "
+                                f"omega <= {2 * np.pi / (MIN_SAMPLES_PER_PERIOD * dt):.6g}")
+    return omegas
+
+
+def lockin(time, signal, angular_frequencies, n_blocks: int = 8, forcing_density=1.0,
+           time_offset: float = 0.0, unit: str = "velocity per force density") -> LockinResult:
+    """Complex amplitudes of `signal` at each tone, per block and for the record.
+
+    time: [n_time] uniform (record time); signal: [..., n_time]; angular_frequencies:
+    [n_tones] rad per time; forcing_density: F per tone [n_tones] or scalar (> 0), the force
+    per unit area of the forcing; time_offset: forcing phase origin (sin(omega (t + offset))).
+    """
+    time, signal, dt = check_series(time, signal)
+    blocks = block_slices(time.size, n_blocks, 2 * MIN_SAMPLES_PER_PERIOD, "the lock-in")
+    block_len = blocks[0].stop
+    omegas = _check_tones(angular_frequencies, block_len * dt, dt)
+    forcing = np.broadcast_to(np.asarray(forcing_density, dtype=float), omegas.shape)
+    lead = signal.shape[:-1]
+    flat = signal.reshape(-1, time.size)
+    periods = np.floor(block_len * dt / (2 * np.pi / omegas) + 1e-9).astype(int)
+    t_abs = time + time_offset
+    amps = np.empty((flat.shape[0], omegas.size, n_blocks), dtype=complex)
+    for b, blk in enumerate(blocks):
+        for j, w in enumerate(omegas):
+            n_win = int(round(periods[j] * 2 * np.pi / (w * dt)))
+            n_win = min(n_win, block_len)
+            t = t_abs[blk.start: blk.start + n_win]
+            phase = np.outer(t, omegas)
+            design = np.column_stack([np.ones_like(t), np.cos(phase), np.sin(phase)])
+            coef, *_ = np.linalg.lstsq(design, flat[:, blk.start: blk.start + n_win].T,
+                                       rcond=None)
+            k = omegas.size
+            amps[:, j, b] = coef[1 + j] - 1j * coef[1 + k + j]
+    amps = amps.reshape(lead + (omegas.size, n_blocks))
+    return _summarise(amps, omegas, periods, forcing, unit)
+
+
+def _summarise(amps, omegas, periods, forcing, unit) -> LockinResult:
+    n_blocks = amps.shape[-1]
+    mean = amps.mean(axis=-1)
+    re, im = amps.real, amps.imag
+    var_re = re.var(axis=-1, ddof=1) / n_blocks
+    var_im = im.var(axis=-1, ddof=1) / n_blocks
+    cov = ((re - re.mean(-1, keepdims=True)) * (im - im.mean(-1, keepdims=True))).sum(-1) / (
+        (n_blocks - 1) * n_blocks)
+    x, y = mean.real, mean.imag
+    mod2 = x * x + y * y
+    chi, alpha = response_from_complex_amplitude(mean, forcing)
+    var_mod = (x * x * var_re + y * y * var_im + 2 * x * y * cov) / mod2
+    var_alpha = (y * y * var_re + x * x * var_im - 2 * x * y * cov) / mod2**2
+    chi_est = from_stderr(chi, np.sqrt(var_mod) / forcing, n_blocks, LOCKIN, unit)
+    phase_est = from_stderr(alpha, np.sqrt(var_alpha), n_blocks, LOCKIN, "rad")
+    return LockinResult(angular_frequency=omegas, periods_per_block=periods,
+                        block_amplitude=amps, amplitude=mean,
+                        amplitude_stderr_real=np.sqrt(var_re),
+                        amplitude_stderr_imag=np.sqrt(var_im), forcing_density=forcing,
+                        chi_amplitude=chi_est, phase=phase_est)
+
+
+def linearity_check(forcing_density, chi, chi_stderr_real, chi_stderr_imag,
+                    significance: float = 0.01) -> dict:
+    """Is the complex response chi = A / F the same at every forcing amplitude?
+
+    forcing_density [n_amp] (distinct amplitudes at one tone); chi [n_amp] complex;
+    chi_stderr_real/imag [n_amp]. Chi-square of the n_amp values about their weighted mean
+    (real and imaginary parts, 2 (n_amp - 1) dof). Returns the weighted mean, chi2, dof,
+    p_value, the largest deviation in standard errors, and linear = p_value >= significance.
+    """
+    forcing = check_finite("forcing_density", forcing_density)
+    chi = np.asarray(chi, dtype=complex)
+    s_re = check_finite("chi_stderr_real", chi_stderr_real)
+    s_im = check_finite("chi_stderr_imag", chi_stderr_imag)
+    if forcing.size < 2 or np.unique(forcing).size != forcing.size:
+        raise AnalysisError(f"forcing_density: {forcing!r}; allowed: >= 2 distinct amplitudes")
+    if not (chi.shape == s_re.shape == s_im.shape == forcing.shape):
+        raise AnalysisError("chi, chi_stderr_real, chi_stderr_imag: shapes "
+                            f"{chi.shape}, {s_re.shape}, {s_im.shape}; allowed: all "
+                            f"{forcing.shape} like forcing_density")
+    if np.any(s_re <= 0) or np.any(s_im <= 0):
+        raise AnalysisError("chi_stderr: allowed: > 0 (an error bar is needed to judge)")
+    w_re, w_im = 1 / s_re**2, 1 / s_im**2
+    mean = (np.sum(w_re * chi.real) / w_re.sum()) + 1j * (np.sum(w_im * chi.imag) / w_im.sum())
+    z_re = (chi.real - mean.real) / s_re
+    z_im = (chi.imag - mean.imag) / s_im
+    chi2 = float(np.sum(z_re**2 + z_im**2))
+    dof = 2 * (forcing.size - 1)
+    p_value = float(stats.chi2.sf(chi2, dof))
+    return {"chi_mean": complex(mean), "chi2": chi2, "dof": dof, "p_value": p_value,
+            "max_deviation_in_stderr": float(np.max(np.hypot(z_re, z_im))),
+            "linear": p_value >= significance, "significance": significance}

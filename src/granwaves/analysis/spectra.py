@@ -1,0 +1,324 @@
+"""Spontaneous oscillations (SPEC §4): autocorrelation, Welch PSD and fits of its peak.
+
+Three estimators of the spontaneous angular frequency, each named where it is reported:
+  "autocorrelation_first_maximum"  the paper's: omega* = 2 pi / tau_1, tau_1 the first maximum
+                                   of C(tau) after its first zero (parabola-refined);
+  "gaussian_peak"                  centre of a Gaussian fitted to the top of the PSD peak
+                                   (and its FWHM, the paper's coherence measure);
+  "damped_oscillator_fit"          omega_0 and Q of a damped-harmonic-oscillator line shape
+                                   fitted to the whole peak (uses the record more efficiently).
+Uncertainties come from the spread of the same estimator over consecutive blocks.
+
+Units: time and angular frequency in the caller's units (code time, rad per code time).
+D(omega) is one-sided per unit angular frequency: integral_0^inf D domega = variance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize
+from scipy import signal as sps
+
+from granwaves.analysis.blocks import Estimate, from_blocks
+from granwaves.analysis.series import AnalysisError, block_slices, check_series
+
+ACF = "autocorrelation_first_maximum"
+GAUSSIAN = "gaussian_peak"
+DHO = "damped_oscillator_fit"
+LINE_SHAPES = ("velocity", "position")
+# The top of the autocorrelation lobe used for the parabola: C >= this fraction of its max.
+PARABOLA_LEVEL = 0.8
+# Welch: segments per block at least this (50 % overlap), else the PSD of a block is too noisy.
+MIN_SEGMENTS_PER_BLOCK = 4
+# The Gaussian is fitted where D >= this fraction of the peak (the paper's FWHM is at 0.5).
+GAUSSIAN_LEVEL = 0.5
+MIN_PEAK_BINS = 5
+
+
+# ---------------------------------------------------------------------- autocorrelation
+def autocorrelation(signal, max_lag: int) -> np.ndarray:
+    """Normalised autocorrelation C(lag) = <s(t) s(t + lag)> / <s^2>, mean removed.
+
+    signal: [..., n_time]; max_lag: largest lag in samples (< n_time).
+    Returns [..., max_lag + 1] with C[..., 0] = 1 (each lag averaged over its n - lag pairs).
+    """
+    s = np.asarray(signal, dtype=float)
+    n = s.shape[-1]
+    if not 0 < max_lag < n:
+        raise AnalysisError(f"max_lag: {max_lag!r}; allowed: 0 < max_lag < {n} samples")
+    s = s - s.mean(axis=-1, keepdims=True)
+    spec = np.fft.rfft(s, n=2 * n, axis=-1)
+    raw = np.fft.irfft(spec * np.conj(spec), n=2 * n, axis=-1)[..., : max_lag + 1]
+    raw = raw / (n - np.arange(max_lag + 1))
+    if np.any(raw[..., 0] <= 0):
+        raise AnalysisError("signal: a series is constant; allowed: a fluctuating signal")
+    return raw / raw[..., :1]
+
+
+def first_maximum_after_zero(corr, lag_step: float) -> float:
+    """Lag tau_1 of the first maximum of C after its first zero crossing [lag_step units].
+
+    corr: [n_lag] from autocorrelation(). The maximum of the first positive lobe that follows
+    the first negative one, refined by a least-squares parabola over the top of that lobe
+    (C >= PARABOLA_LEVEL * its maximum). AnalysisError if C has no such lobe within n_lag.
+    """
+    corr = np.asarray(corr, dtype=float)
+    negative = np.flatnonzero(corr < 0)
+    if negative.size == 0:
+        raise AnalysisError("autocorrelation: no zero crossing within max_lag; allowed: a "
+                            "longer max_lag or an oscillating signal")
+    back_up = np.flatnonzero(corr[negative[0]:] > 0)
+    if back_up.size == 0:
+        raise AnalysisError("autocorrelation: C stays negative after its first zero within "
+                            "max_lag (no oscillation, or max_lag too short)")
+    start = negative[0] + back_up[0]
+    down = np.flatnonzero(corr[start:] < 0)
+    if down.size == 0:
+        raise AnalysisError("autocorrelation: the lobe after the first zero is not closed "
+                            "within max_lag; allowed: a longer max_lag")
+    lobe = np.arange(start, start + down[0])
+    peak = lobe[np.argmax(corr[lobe])]
+    lo, hi = peak, peak
+    while lo > lobe[0] and corr[lo - 1] >= PARABOLA_LEVEL * corr[peak]:
+        lo -= 1
+    while hi < lobe[-1] and corr[hi + 1] >= PARABOLA_LEVEL * corr[peak]:
+        hi += 1
+    # at least the three points around the maximum (the lobe has >= 1 point each side of
+    # a sampled maximum unless it is one sample wide)
+    top = np.arange(min(lo, peak - 1), max(hi, peak + 1) + 1)
+    c2, c1, _ = np.polyfit(top - peak, corr[top], 2)
+    shift = -c1 / (2 * c2) if c2 < 0 else 0.0
+    shift = float(np.clip(shift, top.min() - peak, top.max() - peak))
+    return (peak + shift) * lag_step
+
+
+# ---------------------------------------------------------------------- PSD and peak fits
+def welch_psd(signal, dt: float, nperseg: int, window: str = "hann"):
+    """One-sided Welch PSD per unit angular frequency (50 % overlap, mean removed).
+
+    signal: [..., n_time]; dt: sampling interval; nperseg: samples per segment.
+    Returns (omega [n_freq] rad per time unit, D [..., n_freq] signal^2 per (rad/time)).
+    """
+    freq, dens = sps.welch(signal, fs=1.0 / dt, window=window, nperseg=nperseg,
+                           noverlap=nperseg // 2, detrend="constant", axis=-1)
+    return 2 * np.pi * freq, dens / (2 * np.pi)
+
+
+def _peak_index(omega, psd, search):
+    lo, hi = search
+    inside = np.flatnonzero((omega > lo) & (omega < hi) & (omega > 0))
+    if inside.size == 0:
+        raise AnalysisError(f"peak search range: ({lo:.4g}, {hi:.4g}) holds no PSD bin; "
+                            f"allowed: a range within (0, {omega[-1]:.4g})")
+    return inside[np.argmax(psd[inside])]
+
+
+@dataclass(frozen=True)
+class GaussianPeak:
+    """D(omega) ~ amplitude exp(-(omega - centre)^2 / (2 sigma^2)) near the peak.
+
+    centre, fwhm = 2 sqrt(2 ln 2) sigma [rad/time]; amplitude [D units]; fit_range the
+    (omega_lo, omega_hi) fitted (bins with D >= GAUSSIAN_LEVEL * peak, contiguous).
+    """
+
+    centre: float
+    fwhm: float
+    amplitude: float
+    fit_range: tuple[float, float]
+
+
+def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_LEVEL):
+    """Fit a Gaussian to the top of the largest PSD peak inside `search` (rad/time)."""
+    omega = np.asarray(omega, dtype=float)
+    psd = np.asarray(psd, dtype=float)
+    i = _peak_index(omega, psd, search)
+    above = psd >= level * psd[i]
+    lo = i
+    while lo > 0 and above[lo - 1] and omega[lo - 1] > 0:
+        lo -= 1
+    hi = i
+    while hi < omega.size - 1 and above[hi + 1]:
+        hi += 1
+    if hi - lo + 1 < MIN_PEAK_BINS:
+        raise AnalysisError(f"PSD peak at omega={omega[i]:.4g} spans {hi - lo + 1} bins above "
+                            f"{level:g} of its height; allowed: >= {MIN_PEAK_BINS} (use longer "
+                            "Welch segments)")
+    x, y = omega[lo:hi + 1], psd[lo:hi + 1]
+    sigma0 = max((x[-1] - x[0]) / (2 * np.sqrt(2 * np.log(1 / level))), omega[1] - omega[0])
+
+    def gauss(w, amp, centre, sig):
+        return amp * np.exp(-0.5 * ((w - centre) / sig) ** 2)
+
+    try:
+        (amp, centre, sig), _ = optimize.curve_fit(gauss, x, y, p0=(psd[i], omega[i], sigma0))
+    except RuntimeError as err:
+        raise AnalysisError(f"Gaussian fit of the PSD peak near omega={omega[i]:.4g} did not "
+                            f"converge: {err}") from err
+    return GaussianPeak(float(centre), float(2 * np.sqrt(2 * np.log(2)) * abs(sig)),
+                        float(amp), (float(x[0]), float(x[-1])))
+
+
+def oscillator_line(omega, amplitude, omega0, quality, baseline=0.0, line_shape="velocity"):
+    """Spectrum of a noise-driven damped oscillator x'' + (omega0/Q) x' + omega0^2 x = noise.
+
+    line_shape "velocity": D = amplitude (g w)^2 / ((w0^2 - w^2)^2 + (g w)^2) + baseline
+    (the spectrum of x', peak exactly at w0, FWHM exactly g = w0/Q); "position": the spectrum
+    of x, D = amplitude (g w0)^2 / ((w0^2 - w^2)^2 + (g w)^2) + baseline.
+    """
+    if line_shape not in LINE_SHAPES:
+        raise AnalysisError(f"line_shape: {line_shape!r}; allowed: one of {list(LINE_SHAPES)}")
+    omega = np.asarray(omega, dtype=float)
+    g = omega0 / quality
+    top = (g * omega) ** 2 if line_shape == "velocity" else (g * omega0) ** 2
+    return amplitude * top / ((omega0**2 - omega**2) ** 2 + (g * omega) ** 2) + baseline
+
+
+def oscillator_peak_and_fwhm(omega0, quality, line_shape="velocity"):
+    """Closed-form peak position and FWHM of oscillator_line (no baseline) [rad/time].
+
+    velocity: peak w0, FWHM g. position: peak sqrt(w0^2 - g^2/2), half maxima at
+    w^2 = w_p^2 -/+ g w_d (w_d = sqrt(w0^2 - g^2/4)); NaN where a half maximum does not exist.
+    """
+    g = omega0 / quality
+    if line_shape == "velocity":
+        return float(omega0), float(g)
+    wp2 = omega0**2 - g**2 / 2
+    if wp2 <= 0:
+        return float("nan"), float("nan")
+    wd = np.sqrt(max(omega0**2 - g**2 / 4, 0.0))
+    lo2, hi2 = wp2 - g * wd, wp2 + g * wd
+    fwhm = np.sqrt(hi2) - np.sqrt(lo2) if lo2 > 0 else float("nan")
+    return float(np.sqrt(wp2)), float(fwhm)
+
+
+@dataclass(frozen=True)
+class OscillatorFit:
+    """Damped-oscillator fit of a PSD: omega0 [rad/time], quality Q, amplitude and baseline
+    [D units], the line's own peak and FWHM, and the fitted range (omega_lo, omega_hi)."""
+
+    omega0: float
+    quality: float
+    amplitude: float
+    baseline: float
+    peak: float
+    fwhm: float
+    line_shape: str
+    fit_range: tuple[float, float]
+
+
+def fit_oscillator_peak(omega, psd, guess_centre: float, guess_fwhm: float,
+                        line_shape: str = "velocity", fit_max: float = 3.0):
+    """Fit oscillator_line to log D over 0 < omega <= fit_max * guess_centre.
+
+    Welch estimates have a constant relative scatter, hence equal weights in log D.
+    guess_centre, guess_fwhm: starting point (e.g. from fit_gaussian_peak) [rad/time].
+    """
+    omega = np.asarray(omega, dtype=float)
+    psd = np.asarray(psd, dtype=float)
+    sel = (omega > 0) & (omega <= fit_max * guess_centre) & (psd > 0)
+    if sel.sum() < 8:
+        raise AnalysisError(f"damped-oscillator fit: {int(sel.sum())} PSD bins below "
+                            f"{fit_max:g} x {guess_centre:.4g}; allowed: >= 8 (longer segments)")
+    x, logy = omega[sel], np.log(psd[sel])
+    q0 = max(guess_centre / guess_fwhm, 0.3)
+    p0 = np.array([np.log(psd[sel].max()), np.log(guess_centre), np.log(q0),
+                   np.log(psd[sel].min() * 1e-2)])
+
+    def resid(p):
+        amp, w0, q, base = np.exp(p)
+        return np.log(oscillator_line(x, amp, w0, q, base, line_shape)) - logy
+
+    sol = optimize.least_squares(resid, p0, method="lm")
+    if not sol.success:
+        raise AnalysisError(f"damped-oscillator fit did not converge: {sol.message}")
+    amp, w0, q, base = (float(v) for v in np.exp(sol.x))
+    peak, fwhm = oscillator_peak_and_fwhm(w0, q, line_shape)
+    return OscillatorFit(w0, q, amp, base, peak, fwhm, line_shape, (float(x[0]), float(x[-1])))
+
+
+# ---------------------------------------------------------------------- whole analysis
+@dataclass(frozen=True)
+class SpontaneousSpectrum:
+    """Everything measured on one spontaneous record; every frequency names its estimator.
+
+    lag [n_lag] (time units) and autocorrelation [n_lag] of the whole record; omega [n_freq]
+    and psd [n_freq] (Welch over the whole record); the Estimates (block uncertainties):
+    omega_star (ACF), gaussian_centre, gaussian_fwhm, oscillator_omega0, oscillator_quality,
+    oscillator_fwhm; the whole-record fits; and the settings used.
+    """
+
+    lag: np.ndarray
+    autocorrelation: np.ndarray
+    omega: np.ndarray
+    psd: np.ndarray
+    omega_star: Estimate
+    gaussian_centre: Estimate
+    gaussian_fwhm: Estimate
+    oscillator_omega0: Estimate
+    oscillator_quality: Estimate
+    oscillator_fwhm: Estimate
+    gaussian: GaussianPeak
+    oscillator: OscillatorFit
+    settings: dict = field(default_factory=dict)
+
+
+def analyse_spontaneous(time, signal, n_blocks: int = 4, segment_periods: float = 16.0,
+                        nperseg: int | None = None, window: str = "hann",
+                        line_shape: str = "velocity", max_lag: int | None = None,
+                        unit: str = "rad per time") -> SpontaneousSpectrum:
+    """The spontaneous-oscillation analysis of one series u(t).
+
+    time: [n_time] uniform; signal: [n_time]. n_blocks: consecutive blocks for the errors.
+    nperseg: Welch segment length in samples; None: segment_periods periods of the ACF's
+    omega*. max_lag: ACF lags in samples; None: a quarter of a block.
+    """
+    time, signal, dt = check_series(time, signal)
+    if signal.ndim != 1:
+        raise AnalysisError(f"signal: shape {signal.shape}; allowed: one series [n_time]")
+    blocks = block_slices(signal.size, n_blocks, 64, "the autocorrelation")
+    block_len = blocks[0].stop
+    max_lag = block_len // 4 if max_lag is None else int(max_lag)
+    corr = autocorrelation(signal, max_lag)
+    block_corr = autocorrelation(np.stack([signal[b] for b in blocks]), max_lag)
+    omega_star_full = 2 * np.pi / first_maximum_after_zero(corr, dt)
+    omega_star_blocks = [2 * np.pi / first_maximum_after_zero(c, dt) for c in block_corr]
+    omega_star = from_blocks(omega_star_blocks, ACF, unit, value=omega_star_full)
+
+    if nperseg is None:
+        nperseg = int(round(segment_periods * 2 * np.pi / (omega_star_full * dt)))
+    min_block = (MIN_SEGMENTS_PER_BLOCK + 1) * nperseg // 2
+    if block_len < min_block:
+        raise AnalysisError(f"n_blocks: {n_blocks} blocks of {block_len} samples are shorter "
+                            f"than {MIN_SEGMENTS_PER_BLOCK} Welch segments of nperseg={nperseg} "
+                            f"(segment_periods={segment_periods:g}); allowed: blocks >= "
+                            f"{min_block} samples (fewer blocks, shorter segments or a longer "
+                            "record)")
+    search = (omega_star_full / 4, 4 * omega_star_full)
+    omega, psd = welch_psd(signal, dt, nperseg, window)
+    _, block_psd = welch_psd(np.stack([signal[b] for b in blocks]), dt, nperseg, window)
+    gauss = fit_gaussian_peak(omega, psd, search)
+    block_gauss = [fit_gaussian_peak(omega, p, search) for p in block_psd]
+    osc = fit_oscillator_peak(omega, psd, gauss.centre, gauss.fwhm, line_shape)
+    block_osc = [fit_oscillator_peak(omega, p, gauss.centre, gauss.fwhm, line_shape)
+                 for p in block_psd]
+
+    def est(full, blocks_, name, u=unit):
+        return from_blocks(blocks_, name, u, value=full)
+
+    settings = {"n_blocks": n_blocks, "block_samples": block_len, "sampling_interval": dt,
+                "max_lag": max_lag, "welch_window": window, "welch_nperseg": nperseg,
+                "welch_noverlap": nperseg // 2, "welch_segment_duration": nperseg * dt,
+                "frequency_resolution": 2 * np.pi / (nperseg * dt),
+                "gaussian_level": GAUSSIAN_LEVEL, "line_shape": line_shape,
+                "peak_search_range": search}
+    return SpontaneousSpectrum(
+        lag=np.arange(max_lag + 1) * dt, autocorrelation=corr, omega=omega, psd=psd,
+        omega_star=omega_star,
+        gaussian_centre=est(gauss.centre, [g.centre for g in block_gauss], GAUSSIAN),
+        gaussian_fwhm=est(gauss.fwhm, [g.fwhm for g in block_gauss], GAUSSIAN),
+        oscillator_omega0=est(osc.omega0, [o.omega0 for o in block_osc], DHO),
+        oscillator_quality=est(osc.quality, [o.quality for o in block_osc], DHO, "1"),
+        oscillator_fwhm=est(osc.fwhm, [o.fwhm for o in block_osc], DHO),
+        gaussian=gauss, oscillator=osc, settings=settings)

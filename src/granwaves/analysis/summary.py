@@ -1,0 +1,240 @@
+"""The analysis of one run file (docs/run-file.md): the API the workflow's reduce steps call.
+
+    summarise_run(ds) -> dict             steady state + spectrum or lock-in, JSON-able
+    steady_state(ds) -> dict of Estimate  P, tau, mu with block errors; I, kappa_n, phi_bulk
+    spontaneous_spectrum(ds) -> Dataset   ACF, Welch PSD, peak fits, omega* per estimator
+    forced_response(ds) -> Dataset        lock-in per component (x, z) and tone
+
+Pure functions of the Dataset (no files written; the caller adds provenance and writes with
+granwaves.io.write_netcdf). Frequencies stay in code units [rad per code time]; the nominal
+and bulk shear rates are copied into the attributes so that readers can form omega/gamma_dot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from granwaves.analysis.blocks import Estimate, from_blocks
+from granwaves.analysis.lockin import lockin
+from granwaves.analysis.series import AnalysisError, block_slices, check_finite
+from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
+
+COMPONENTS = ("x", "z")
+# Flags of the run file's forcing_direction (docs/run-file.md: "x"/"z" as 0/1).
+DIRECTION_FLAGS = {0: "x", 1: "z"}
+RUN_SCALARS = ("phi_bulk", "phi_global", "inertial_number", "kappa_n", "kappa_t",
+               "shear_rate_nominal", "shear_rate_bulk", "number_density", "stationary",
+               "phi_target_missed", "transient_strain")
+
+
+def _attr(ds: xr.Dataset, name: str):
+    if name not in ds.attrs:
+        raise AnalysisError(f"run file: attribute {name!r} is missing; allowed: a run file "
+                            "as described in docs/run-file.md")
+    return ds.attrs[name]
+
+
+def _var(ds: xr.Dataset, name: str, mode: int | None = None) -> np.ndarray:
+    if name not in ds:
+        raise AnalysisError(f"run file: variable {name!r} is missing; allowed: a run file as "
+                            "described in docs/run-file.md")
+    da = ds[name]
+    if mode is not None:
+        if "mode" not in da.dims or mode not in da["mode"].values:
+            raise AnalysisError(f"mode: {mode!r} not in {name}; allowed: "
+                                f"{list(np.atleast_1d(da['mode'].values))}")
+        da = da.sel(mode=mode)
+    return check_finite(name, da.values)
+
+
+def steady_state(ds: xr.Dataset, n_blocks: int = 4) -> dict:
+    """Steady-state wall stresses with block errors, and the run's measured scalars.
+
+    Returns {"pressure", "shear_stress", "mu": Estimate} (mu = <tau> / <P> over the record and
+    per block) plus the RUN_SCALARS attributes present in the file.
+    """
+    time = _var(ds, "time")
+    pressure = _var(ds, "pressure")
+    tau = _var(ds, "shear_stress")
+    blocks = block_slices(time.size, n_blocks, 2, "the steady-state averages")
+    p_b = np.array([pressure[b].mean() for b in blocks])
+    t_b = np.array([tau[b].mean() for b in blocks])
+    out: dict = {
+        "pressure": from_blocks(p_b, "record_mean", "rho d gamma_dot^2 (code)",
+                                value=pressure.mean()),
+        "shear_stress": from_blocks(t_b, "record_mean", "rho d gamma_dot^2 (code)",
+                                    value=tau.mean()),
+        "mu": from_blocks(t_b / p_b, "ratio_of_record_means", "1",
+                          value=tau.mean() / pressure.mean()),
+    }
+    out.update({k: ds.attrs[k] for k in RUN_SCALARS if k in ds.attrs})
+    return out
+
+
+def _estimate_attrs(estimates: dict[str, Estimate]) -> dict:
+    attrs = {}
+    for prefix, est in estimates.items():
+        attrs.update(est.as_dict(prefix))
+    return attrs
+
+
+def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
+                         n_blocks: int = 4, **options) -> xr.Dataset:
+    """Spectrum of u_hat_<component> (projection on sin(mode pi z / H)) of a run.
+
+    options go to spectra.analyse_spontaneous (segment_periods, nperseg, window, line_shape,
+    max_lag). Returns a Dataset with coords lag [code time], strain_lag (nominal
+    gamma_dot tau), omega [rad per code time]; variables autocorrelation (lag), psd,
+    psd_gaussian_fit, psd_oscillator_fit (omega); and attributes: every estimate under its
+    estimator's name (omega_star_autocorrelation, omega_peak_gaussian, fwhm_gaussian,
+    omega0_oscillator, quality_oscillator, fwhm_oscillator, each with _stderr, _ci_low,
+    _ci_high, _n_blocks, _estimator, _unit, _confidence), the settings, the shear rates.
+    """
+    if component not in COMPONENTS:
+        raise AnalysisError(f"component: {component!r}; allowed: one of {list(COMPONENTS)}")
+    name = f"u_hat_{component}"
+    res = analyse_spontaneous(_var(ds, "time"), _var(ds, name, mode), n_blocks=n_blocks,
+                              unit="rad per code time", **options)
+    g, o = res.gaussian, res.oscillator
+    gauss_line = g.amplitude * np.exp(-0.5 * ((res.omega - g.centre)
+                                              / (g.fwhm / (2 * np.sqrt(2 * np.log(2))))) ** 2)
+    osc_line = oscillator_line(res.omega, o.amplitude, o.omega0, o.quality, o.baseline,
+                               o.line_shape)
+    shear_rate = float(_attr(ds, "shear_rate_nominal"))
+    settings = {f"setting_{k}": (np.asarray(v, dtype=float) if isinstance(v, tuple) else v)
+                for k, v in res.settings.items()}
+    attrs = {"signal": name, "mode": mode, "shear_rate_nominal": shear_rate,
+             "shear_rate_bulk": float(ds.attrs.get("shear_rate_bulk", np.nan)),
+             "psd_convention": "one-sided, per unit angular frequency: integral_0^inf "
+                               "psd domega = variance of the signal",
+             **settings,
+             **_estimate_attrs({"omega_star_autocorrelation": res.omega_star,
+                                "omega_peak_gaussian": res.gaussian_centre,
+                                "fwhm_gaussian": res.gaussian_fwhm,
+                                "omega0_oscillator": res.oscillator_omega0,
+                                "quality_oscillator": res.oscillator_quality,
+                                "fwhm_oscillator": res.oscillator_fwhm})}
+    return xr.Dataset(
+        data_vars={
+            "autocorrelation": ("lag", res.autocorrelation,
+                                {"long_name": f"normalised autocorrelation C of {name}",
+                                 "units": "1"}),
+            "psd": ("omega", res.psd, {"long_name": f"Welch PSD D(omega) of {name}",
+                                       "units": "(d/time)^2 per (rad/time)"}),
+            "psd_gaussian_fit": ("omega", gauss_line, {"long_name": "Gaussian fit of the peak",
+                                                       "units": "(d/time)^2 per (rad/time)"}),
+            "psd_oscillator_fit": ("omega", osc_line,
+                                   {"long_name": "damped-oscillator fit of the peak",
+                                    "units": "(d/time)^2 per (rad/time)"}),
+        },
+        coords={
+            "lag": ("lag", res.lag, {"long_name": "time lag tau", "units": "code time"}),
+            "strain_lag": ("lag", shear_rate * res.lag,
+                           {"long_name": "gamma_dot tau (nominal shear rate)", "units": "1"}),
+            "omega": ("omega", res.omega, {"long_name": "angular frequency",
+                                           "units": "rad per code time"}),
+        },
+        attrs=attrs)
+
+
+def _tones(ds: xr.Dataset):
+    for name in ("forcing_angular_frequency", "forcing_amplitude", "forcing_direction"):
+        if name not in ds:
+            raise AnalysisError(f"run file: variable {name!r} is missing; allowed: a run file "
+                                "as described in docs/run-file.md")
+    omegas = check_finite("forcing_angular_frequency", ds["forcing_angular_frequency"].values)
+    amps = check_finite("forcing_amplitude", ds["forcing_amplitude"].values)
+    if omegas.size == 0:
+        raise AnalysisError("forcing: the run has no tones (a spontaneous run); allowed: a "
+                            "forced run, or use spontaneous_spectrum")
+    if np.any(amps <= 0):
+        raise AnalysisError(f"forcing_amplitude: {amps!r}; allowed: > 0 for every tone (a "
+                            "response per unit force needs a force)")
+    directions = [DIRECTION_FLAGS.get(int(v), "?") for v in ds["forcing_direction"].values]
+    return omegas, amps, directions
+
+
+def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = 8) -> xr.Dataset:
+    """Lock-in of u_hat_x and u_hat_z (mode `mode`) at every forcing tone of a run.
+
+    Force density F = number_density * forcing_amplitude (n measured in the bulk); the phase
+    origin is the forcing sin(omega (time + record_start_time)). Returns a Dataset on dims
+    (component: x, z; tone) with chi_amplitude |A|/F [velocity per force density, code
+    units], phase alpha [rad] (u = |chi| F sin(omega t + alpha)), their _stderr, _ci_low,
+    _ci_high, and amplitude_real/imag with their _stderr (A, [d per code time]).
+    """
+    omegas, amps, directions = _tones(ds)
+    density = float(_attr(ds, "number_density"))
+    if not density > 0:
+        raise AnalysisError(f"number_density: {density!r}; allowed: > 0")
+    forcing = density * amps
+    offset = float(_attr(ds, "record_start_time"))
+    time = _var(ds, "time")
+    series = np.stack([_var(ds, f"u_hat_{c}", mode) for c in COMPONENTS])
+    res = lockin(time, series, omegas, n_blocks=n_blocks, forcing_density=forcing,
+                 time_offset=offset, unit="d per code time per force density")
+    dims = ("component", "tone")
+    data = {}
+    for prefix, est in (("chi_amplitude", res.chi_amplitude), ("phase", res.phase)):
+        data[prefix] = (dims, est.value)
+        data[f"{prefix}_stderr"] = (dims, est.stderr)
+        data[f"{prefix}_ci_low"] = (dims, est.ci_low)
+        data[f"{prefix}_ci_high"] = (dims, est.ci_high)
+    data["amplitude_real"] = (dims, res.amplitude.real)
+    data["amplitude_imag"] = (dims, res.amplitude.imag)
+    data["amplitude_stderr_real"] = (dims, res.amplitude_stderr_real)
+    data["amplitude_stderr_imag"] = (dims, res.amplitude_stderr_imag)
+    out = xr.Dataset(
+        data_vars=data,
+        coords={"component": ("component", list(COMPONENTS)),
+                "angular_frequency": ("tone", omegas, {"units": "rad per code time"}),
+                "forcing_density": ("tone", forcing, {"long_name": "F = n f",
+                                                      "units": "force per area (code)"}),
+                "forcing_direction": ("tone", directions),
+                "periods_per_block": ("tone", res.periods_per_block)},
+        attrs={"estimator": res.chi_amplitude.estimator, "n_blocks": n_blocks,
+               "confidence": res.chi_amplitude.confidence, "mode": mode,
+               "record_start_time": offset, "number_density": density,
+               "phase_convention": "u_hat(t) = |chi| F sin(omega (time + record_start_time) "
+                                   "+ alpha)",
+               "shear_rate_nominal": float(ds.attrs.get("shear_rate_nominal", np.nan))})
+    units = (("chi_amplitude", "d per code time per force density"), ("phase", "rad"),
+             ("amplitude", "d per code time"))
+    for name in out.data_vars:
+        out[name].attrs["units"] = next(u for prefix, u in units if name.startswith(prefix))
+    return out
+
+
+def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: int = 4,
+                  n_blocks_lockin: int = 8) -> dict:
+    """Steady state and the run's oscillation measurement, as plain numbers (JSON-able).
+
+    Spontaneous run: omega* from each estimator with stderr and interval, FWHM, Q.
+    Forced run: per tone and component, |chi| and alpha with stderr and interval.
+    """
+    steady = steady_state(ds, n_blocks_steady)
+    out: dict = {k: (v.__dict__ if isinstance(v, Estimate) else v) for k, v in steady.items()}
+    forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
+    if forced:
+        fr = forced_response(ds, n_blocks=n_blocks_lockin)
+        tones = []
+        for j in range(fr.sizes["tone"]):
+            tone = {"angular_frequency": float(fr.angular_frequency[j]),
+                    "direction": str(fr.forcing_direction.values[j]),
+                    "forcing_density": float(fr.forcing_density[j])}
+            for c in COMPONENTS:
+                sel = fr.sel(component=c).isel(tone=j)
+                tone[c] = {k: float(sel[k]) for k in ("chi_amplitude", "chi_amplitude_stderr",
+                                                      "chi_amplitude_ci_low",
+                                                      "chi_amplitude_ci_high", "phase",
+                                                      "phase_stderr", "phase_ci_low",
+                                                      "phase_ci_high")}
+            tones.append(tone)
+        out["lockin"] = {"n_blocks": n_blocks_lockin, "tones": tones}
+    else:
+        spec = spontaneous_spectrum(ds, n_blocks=n_blocks_spectrum)
+        out["spectrum"] = {k: (v.item() if isinstance(v, np.generic) else v)
+                           for k, v in spec.attrs.items()
+                           if not isinstance(v, np.ndarray)}
+    return out
