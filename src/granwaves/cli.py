@@ -11,6 +11,7 @@ import importlib
 import sys
 
 COMMAND_MODULES = (
+    "granwaves.continuum.commands",
     "granwaves.config_cli",
     "granwaves.analysis.commands",
 )
