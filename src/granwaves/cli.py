@@ -14,6 +14,7 @@ COMMAND_MODULES = (
     "granwaves.continuum.commands",
     "granwaves.config_cli",
     "granwaves.analysis.commands",
+    "granwaves.workflow.commands",
 )
 
 

@@ -1,0 +1,155 @@
+"""`granwaves workflow-*`: the subcommands the Snakemake rules call (rules stay thin).
+
+    workflow-config    resolved run config (YAML) of one job; forced tones from the reference
+    workflow-analyse   analysis file of one run (spectrum or lock-in, steady state)
+    workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
+    workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
+    workflow-estimate  CPU time of a workflow config, per study
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+
+def register(sub) -> None:
+    p = sub.add_parser("workflow-config", help="write the resolved config of one run")
+    p.add_argument("--values", required=True, help="run parameters as JSON")
+    p.add_argument("--forcing", help="forcing axes as JSON (forced runs)")
+    p.add_argument("--reference", help="spontaneous reference run file (forced runs)")
+    p.add_argument("--reference-analysis", help="its analysis file (forced runs)")
+    p.add_argument("--estimator", default="gaussian_peak",
+                   help="omega* estimator that scales omega_ratio")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_config)
+
+    p = sub.add_parser("workflow-analyse", help="analysis file of one run")
+    p.add_argument("run")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_analyse)
+
+    p = sub.add_parser("workflow-reduce", help="assemble one dataset")
+    p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
+                                    "continuum"])
+    p.add_argument("--root", help="run folder of the study (spontaneous, forced)")
+    p.add_argument("--manifest", help="JSON list of {path, groups} (spontaneous, forced)")
+    p.add_argument("--estimator", default="gaussian_peak",
+                   help="omega* estimator the datasets call omega_star")
+    p.add_argument("--spontaneous", help="spontaneous.nc")
+    p.add_argument("--forced", help="forced.nc")
+    p.add_argument("--rheology", help="rheology.nc")
+    p.add_argument("--reference", help="reference run file (signals)")
+    p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
+    p.add_argument("--group", help="sweep group (rheology, signals)")
+    p.add_argument("--g-values", type=float, nargs="+", default=[2.0, 0.0])
+    p.add_argument("--omega-ratio-range", type=float, nargs=2, default=[0.2, 2.6])
+    p.add_argument("--n-omega", type=int, default=200)
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_reduce)
+
+    p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2 or 3 from datasets")
+    p.add_argument("number", type=int, choices=[1, 2, 3])
+    p.add_argument("--datasets", nargs="+", required=True, help="netCDF datasets it reads")
+    p.add_argument("--dpi", type=int, default=150)
+    p.add_argument("--fig3-phi", type=float, default=0.78)
+    p.add_argument("--pdf", required=True)
+    p.add_argument("--png", required=True)
+    p.set_defaults(func=_figure)
+
+    p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config")
+    p.add_argument("config", help="workflow YAML (config/config.yaml)")
+    p.set_defaults(func=_estimate)
+
+
+def _open(path):
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _config(args) -> int:
+    import yaml
+
+    from granwaves.io import atomic_path
+    from granwaves.workflow.resolve import forced_run_config
+
+    values = json.loads(args.values)
+    if args.forcing:
+        from granwaves.workflow.reduce import analysis_omega_star
+
+        ref = _open(args.reference)
+        cfg = forced_run_config(values, json.loads(args.forcing),
+                                pressure=float(ref.attrs["pressure"]),
+                                number_density=float(ref.attrs["number_density"]),
+                                omega_star=analysis_omega_star(
+                                    _open(args.reference_analysis), args.estimator))
+    else:
+        from granwaves.config import RunConfig
+
+        cfg = RunConfig.from_dict(values)
+    with atomic_path(args.output) as tmp:
+        tmp.write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=True))
+    print(f"{args.output}: time step {cfg.time_step:.4g}, {len(cfg.forcing)} tone(s)",
+          file=sys.stderr)
+    return 0
+
+
+def _analyse(args) -> int:
+    from granwaves.io import write_netcdf
+    from granwaves.workflow.reduce import analyse_run
+
+    out = analyse_run(_open(args.run))
+    out.attrs["history"] = f"granwaves workflow-analyse {args.run}"
+    write_netcdf(out, args.output)
+    return 0
+
+
+def _reduce(args) -> int:
+    from granwaves.io import write_netcdf
+    from granwaves.workflow import derived, reduce
+
+    if args.kind == "spontaneous":
+        ds = reduce.reduce_spontaneous(args.root, json.loads(args.manifest), args.estimator)
+    elif args.kind == "forced":
+        ds = reduce.reduce_forced(args.root, json.loads(args.manifest))
+    elif args.kind == "rheology":
+        ds = derived.reduce_rheology(_open(args.spontaneous), args.group)
+    elif args.kind == "signals":
+        ds = derived.reduce_signals(_open(args.reference), args.reference_path,
+                                    _open(args.spontaneous), args.group)
+    else:
+        ds = derived.reduce_continuum(_open(args.rheology), _open(args.spontaneous),
+                                      _open(args.forced), args.g_values,
+                                      tuple(args.omega_ratio_range), args.n_omega)
+    write_netcdf(ds, args.output)
+    return 0
+
+
+def _figure(args) -> int:
+    import importlib
+
+    module = importlib.import_module(f"granwaves.figures.fig{args.number}")
+    datasets = {p.rsplit("/", 1)[-1].removesuffix(".nc"): _open(p) for p in args.datasets}
+    module.draw(datasets, pdf=args.pdf, png=args.png, dpi=args.dpi, phi=args.fig3_phi)
+    return 0
+
+
+def _estimate(args) -> int:
+    import yaml
+
+    from granwaves.workflow.resolve import cpu_seconds, plan
+
+    with open(args.config) as fh:
+        runs = plan(yaml.safe_load(fh))
+    totals: dict[str, float] = {}
+    for run in runs:
+        totals[run.study] = totals.get(run.study, 0.0) + cpu_seconds(run.config)
+    for study, seconds in totals.items():
+        n = sum(r.study == study for r in runs)
+        print(f"{study:<12} {n:3d} runs  {seconds / 3600:7.2f} CPU-hours")
+    total = sum(totals.values())
+    print(f"{'total':<12} {len(runs):3d} runs  {total / 3600:7.2f} CPU-hours, "
+          f"{total / 7200:.2f} h wall with -j2")
+    return 0

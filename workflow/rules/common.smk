@@ -1,0 +1,68 @@
+# Config validation, the run plan and path helpers. Everything here runs when the DAG is
+# built, so a bad config stops the workflow before any job (SPEC §7).
+import json
+import shlex
+import sys
+from pathlib import Path
+
+from snakemake.utils import validate
+
+# Parse-time imports come from this checkout, whether or not the package is installed.
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+
+from granwaves.workflow.resolve import (  # noqa: E402
+    PlanError,
+    mem_mb,
+    plan,
+    reference_path,
+    runtime_minutes,
+)
+
+
+validate(config, "../schemas/config.schema.yaml", set_default=False)
+try:
+    RUNS = {(r.study, r.path): r for r in plan(config)}
+except PlanError as err:
+    raise WorkflowError(str(err)) from None
+
+RUN_ROOT = "results/runs"
+DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
+DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
+FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
+FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
+REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
+if ("spontaneous", REFERENCE_PATH) not in RUNS:
+    raise WorkflowError(f"figures.reference: {config['figures']['reference']!r} is no "
+                        f"spontaneous run of the plan (its path would be {REFERENCE_PATH}); "
+                        f"allowed: values of a run in studies.spontaneous.sweeps")
+
+
+wildcard_constraints:
+    study="spontaneous|forced",
+    path=r"[A-Za-z_]+~[^/]+(/[A-Za-z_]+~[^/]+)*",
+
+
+def run_of(wildcards):
+    key = (wildcards.study, wildcards.path)
+    if key not in RUNS:
+        raise WorkflowError(f"results/runs/{key[0]}/{key[1]}: no run of the plan has this path")
+    return RUNS[key]
+
+
+def run_file(study, path, name="run.nc"):
+    return f"{RUN_ROOT}/{study}/{path}/{name}"
+
+
+def study_files(study, name):
+    return [run_file(s, p, name) for (s, p) in RUNS if s == study]
+
+
+def quoted_json(value):
+    """A shell word holding `value` as JSON (rules pass resolved parameters this way)."""
+    return shlex.quote(json.dumps(value, sort_keys=True))
+
+
+def manifest(study):
+    """[{path, groups}] of a study's runs, in plan order, for the reduce commands."""
+    return quoted_json([{"path": p, "groups": list(RUNS[(s, p)].groups)}
+                        for (s, p) in RUNS if s == study])

@@ -1,0 +1,72 @@
+# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (SPEC §1).
+# A forced run's config is written only once its spontaneous reference is analysed: P turns
+# forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
+
+
+rule run_config_spontaneous:
+    output:
+        "results/runs/spontaneous/{path}/config.yaml",
+    params:
+        values=lambda w: quoted_json(RUNS[("spontaneous", w.path)].values),
+    log:
+        "logs/run_config/spontaneous/{path}.log",
+    localrule: True
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-config --values {params.values} -o {output} 2> {log}"
+
+
+rule run_config_forced:
+    input:
+        reference=lambda w: run_file("spontaneous", RUNS[("forced", w.path)].reference),
+        reference_analysis=lambda w: run_file(
+            "spontaneous", RUNS[("forced", w.path)].reference, "analysis.nc"
+        ),
+    output:
+        "results/runs/forced/{path}/config.yaml",
+    params:
+        values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
+        forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
+    log:
+        "logs/run_config/forced/{path}.log",
+    localrule: True
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-config --values {params.values} --forcing {params.forcing}"
+        " --reference {input.reference} --reference-analysis {input.reference_analysis}"
+        " -o {output} 2> {log}"
+
+
+rule simulate:
+    input:
+        config="results/runs/{study}/{path}/config.yaml",
+    output:
+        run="results/runs/{study}/{path}/run.nc",
+    log:
+        "logs/simulate/{study}/{path}.log",
+    threads: lambda w: run_of(w).config.threads
+    resources:
+        mem_mb=lambda w: mem_mb(run_of(w).config),
+        runtime=lambda w: runtime_minutes(run_of(w).config),
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves simulate {input.config} -o {output.run} > {log} 2>&1"
+
+
+rule analyse:
+    input:
+        run="results/runs/{study}/{path}/run.nc",
+    output:
+        "results/runs/{study}/{path}/analysis.nc",
+    log:
+        "logs/analyse/{study}/{path}.log",
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-analyse {input.run} -o {output} > {log} 2>&1"

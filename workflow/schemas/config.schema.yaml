@@ -1,0 +1,109 @@
+# Schema of the workflow config (config/config.yaml), validated at load time by
+# snakemake.utils.validate. The run parameters (run_defaults, study bases) refer to
+# run.schema.json, which is generated from granwaves.config.RunConfig (`granwaves schema`;
+# tests/test_workflow_schema.py fails if the two differ). Sweep axes are checked per
+# resolved run with RunConfig.from_dict when the DAG is built (granwaves.workflow.resolve).
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: granwaves workflow configuration
+type: object
+additionalProperties: false
+required: [studies, rheology, continuum, figures]
+$defs:
+  forcing_axes:
+    omega_ratio:
+      description: tone angular frequencies in units of the reference omega* (list = tones of one run)
+      oneOf:
+        - {type: number, exclusiveMinimum: 0}
+        - {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+    forcing_amplitude:
+      description: force density amplitude of each tone [P/d of the reference run]
+      type: number
+      exclusiveMinimum: 0
+      maximum: 1
+    forcing_direction:
+      enum: [x, z]
+  sweep:
+    type: object
+    additionalProperties: false
+    required: [axes]
+    properties:
+      name:
+        type: string
+        pattern: "^[A-Za-z][A-Za-z0-9_]*$"
+      axes:
+        description: axis -> list of values; any RunConfig field or forcing axis
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: array
+          minItems: 1
+  study:
+    type: object
+    additionalProperties: false
+    properties:
+      base:
+        description: run parameters of every run of the study
+        type: object
+      sweeps:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/sweep"}
+    required: [sweeps]
+properties:
+  run_defaults:
+    $ref: run.schema.json
+  path_keys:
+    description: keys named in every run path even where they equal the base
+    type: array
+    items: {type: string}
+  studies:
+    type: object
+    additionalProperties: false
+    required: [spontaneous]
+    properties:
+      spontaneous:
+        allOf:
+          - $ref: "#/$defs/study"
+          - properties:
+              base: {$ref: run.schema.json}
+      forced:
+        allOf:
+          - $ref: "#/$defs/study"
+          - properties:
+              base:
+                type: object
+                properties:
+                  omega_ratio: {$ref: "#/$defs/forcing_axes/omega_ratio"}
+                  forcing_amplitude: {$ref: "#/$defs/forcing_axes/forcing_amplitude"}
+                  forcing_direction: {$ref: "#/$defs/forcing_axes/forcing_direction"}
+  rheology:
+    type: object
+    additionalProperties: false
+    required: [group]
+    properties:
+      group: {type: string, description: sweep group of spontaneous runs fitted}
+  continuum:
+    type: object
+    additionalProperties: false
+    required: [g_values]
+    properties:
+      g_values:
+        description: bulk viscosities g of the model lines (first solid, second dotted)
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+      omega_ratio_min: {type: number, exclusiveMinimum: 0, default: 0.2}
+      omega_ratio_max: {type: number, exclusiveMinimum: 0, default: 2.6}
+      n_omega: {type: integer, minimum: 10, maximum: 5000, default: 200}
+  figures:
+    type: object
+    additionalProperties: false
+    required: [reference, fig1_group, fig2_group, fig3_phi]
+    properties:
+      reference:
+        description: values (over the spontaneous base) of the run drawn in Fig. 1a,b
+        type: object
+      fig1_group: {type: string}
+      fig2_group: {type: string}
+      fig3_phi: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.9}
+      dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
