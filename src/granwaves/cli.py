@@ -13,6 +13,7 @@ import sys
 COMMAND_MODULES = (
     "granwaves.continuum.commands",
     "granwaves.config_cli",
+    "granwaves.engine.commands",
     "granwaves.analysis.commands",
     "granwaves.workflow.commands",
 )

@@ -1,0 +1,260 @@
+"""The step loop (numba): velocity Verlet for free disks between two rigid moving walls.
+
+One step at time t = step * dt, from positions x(t) and velocities v(t - dt/2) (the state
+between steps):
+  1. wall grains moved to their positions at t; neighbour list rebuilt if flagged;
+  2. forces F(t) from x(t); the velocity-dependent parts (normal damping, tangential slip
+     increment) use the velocities the state holds, v(t - dt/2), i.e. the half-step
+     velocities of velocity Verlet (as LAMMPS does): explicit and O(dt) in the damping, which
+     the binary-collision test bounds (e within 1 % at dt = t_c / 50);
+  3. v(t) = v(t - dt/2) + (dt/2) F/m; on a sampling step the measurements see x(t), v(t);
+  4. v(t + dt/2) = v(t) + (dt/2) F/m, x(t + dt) = x(t) + dt v(t + dt/2), periodic wrap in x,
+     and the rebuild test on the displacement since the last build (walls included).
+Rotation the same way with the torque and m d^2 / 8.
+Wall forces are summed over every step of a sampling interval and averaged at the sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from granwaves.engine.contacts import (
+    KE_JUMP,
+    N_STATS,
+    NOT_FINITE,
+    OK,
+    ST_MAX_OVERLAP,
+    ST_N_CONTACTS,
+    ST_SUM_OVERLAP,
+    ST_VIR_XX,
+    ST_VIR_XZ,
+    ST_VIR_ZZ,
+    WF_BOTTOM_X,
+    WF_BOTTOM_Z,
+    WF_TOP_X,
+    WF_TOP_Z,
+    contact_forces,
+)
+from granwaves.engine.neighbours import build_neighbours
+from granwaves.measure.sample import (
+    GS_KE,
+    GS_KIN_XX,
+    GS_KIN_XZ,
+    GS_KIN_ZZ,
+    GS_N_BULK,
+    GS_PHI_BULK,
+    mode_projections,
+    sample_grains,
+)
+
+# float parameters `fpar`
+(FP_DT, FP_KN, FP_KT, FP_MU, FP_LENGTH, FP_GAP, FP_HALF_WALL_SPEED, FP_SKIN, FP_MAX_OVERLAP,
+ FP_KE_SCALE, FP_DAMPING_SCALE) = range(11)
+N_FPAR = 11
+# int parameters `ipar`
+IP_N_FREE, IP_N_WALL_BOTTOM, IP_N_SAMPLE, IP_RECORDING, IP_RECORD_START = range(5)
+N_IPAR = 5
+# float state `fst` (saved in checkpoints)
+(FS_SHIFT_BOTTOM, FS_SHIFT_TOP, FS_T_BUILD, FS_KE_PREV, FS_PHI_SUM, FS_PHI_COUNT) = range(6)
+N_FST = 6
+# int state `ist` (saved in checkpoints)
+IS_STEP, IS_SAMPLE, IS_REBUILD, IS_N_REBUILDS = range(4)
+N_IST = 4
+# rows of the recorded time series `series` [N_SERIES, n_samples]
+(SR_P_BOTTOM, SR_P_TOP, SR_TAU_BOTTOM, SR_TAU_TOP, SR_SXX, SR_SZZ, SR_SXZ, SR_KE, SR_MAX_OV,
+ SR_MEAN_OV, SR_N_CONTACTS, SR_PHI_BULK, SR_N_BULK) = range(13)
+N_SERIES = 13
+# A sample whose kinetic energy exceeds KE_JUMP_FACTOR * max(previous sample, KE scale)
+# is a blow-up (KE scale: all free mass moving at the wall speed V/2).
+KE_JUMP_FACTOR = 10.0
+
+
+@njit(cache=True)
+def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia, wall_base,
+              nbr, nn, hist, gam, pos_build, force, torque, fpar, ipar, fst, ist,
+              tone_dir, tone_amp, tone_omega, wall_force, stats, gs, series, u_hat, prof,
+              info, finfo):
+    """Advance n_steps steps in place. Returns OK or a blow-up/overflow code (contacts.py),
+    with info = [code, grain, other grain, step] and finfo = [value]; on OVERFLOW the step
+    has not started and can be re-run after growing the neighbour slots.
+
+    pos [N + N_wall, 2] (x in [0, L), z), vel [N, 2], spin [N], rad/mass/... [N(+N_wall)],
+    wall_base [N_wall]: wall-grain x at zero wall shift; series [N_SERIES, n_samples],
+    u_hat [2, n_modes, n_samples], prof [N_PROF, n_bins]: filled while ipar[IP_RECORDING].
+    """
+    n_free = ipar[IP_N_FREE]
+    n_wall_bottom = ipar[IP_N_WALL_BOTTOM]
+    n_sample = ipar[IP_N_SAMPLE]
+    recording = ipar[IP_RECORDING] != 0
+    rec_start = ipar[IP_RECORD_START]
+    n_total = pos.shape[0]
+    dt = fpar[FP_DT]
+    h = 0.5 * dt
+    length = fpar[FP_LENGTH]
+    gap = fpar[FP_GAP]
+    half_v = fpar[FP_HALF_WALL_SPEED]
+    skin = fpar[FP_SKIN]
+    slab_lo = 0.25 * gap
+    slab_hi = 0.75 * gap
+    k_force = math.pi / gap
+    n_tones = tone_amp.shape[0]
+    for _ in range(n_steps):
+        step = ist[IS_STEP]
+        t = step * dt
+        # 1. walls at t, then the neighbour list
+        sb = fst[FS_SHIFT_BOTTOM]
+        st = fst[FS_SHIFT_TOP]
+        for k in range(n_total - n_free):
+            x = wall_base[k] + (sb if k < n_wall_bottom else st)
+            x = x % length
+            pos[n_free + k, 0] = x
+        if ist[IS_REBUILD] != 0:
+            status = build_neighbours(pos, rad, mass, n_free, length, gap, skin,
+                                      fpar[FP_DAMPING_SCALE], nbr, nn, hist, gam,
+                                      pos_build, info)
+            if status != OK:
+                info[0] = status
+                info[3] = step
+                return status
+            ist[IS_REBUILD] = 0
+            ist[IS_N_REBUILDS] += 1
+            fst[FS_T_BUILD] = t
+        # 2. forces at t
+        if recording:
+            sampling = (step - rec_start) % n_sample == 0 and step > rec_start
+        else:
+            sampling = step % n_sample == 0
+        for i in range(n_free):
+            force[i, 0] = 0.0
+            force[i, 1] = 0.0
+            torque[i] = 0.0
+        if sampling:
+            for q in range(N_STATS):
+                stats[q] = 0.0
+        status = contact_forces(pos, vel, spin, rad, nbr, nn, hist, gam, force, torque,
+                                n_free, n_free + n_wall_bottom, length, dt, fpar[FP_KN],
+                                fpar[FP_KT], fpar[FP_MU], half_v, fpar[FP_MAX_OVERLAP],
+                                sampling, slab_lo, slab_hi, stats, wall_force, info, finfo)
+        if status != OK:
+            info[0] = status
+            info[3] = step
+            return status
+        if n_tones > 0:
+            fx_t = 0.0
+            fz_t = 0.0
+            for q in range(n_tones):
+                a = tone_amp[q] * math.sin(tone_omega[q] * t)
+                if tone_dir[q] == 0:
+                    fx_t += a
+                else:
+                    fz_t += a
+            for i in range(n_free):
+                s = math.sin(k_force * pos[i, 1])
+                force[i, 0] += fx_t * s
+                force[i, 1] += fz_t * s
+        # 3. v(t) and the measurements
+        if sampling:
+            for i in range(n_free):
+                vel[i, 0] += h * (force[i, 0] * inv_mass[i])
+                vel[i, 1] += h * (force[i, 1] * inv_mass[i])
+                spin[i] += h * (torque[i] * inv_inertia[i])
+            sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_lo,
+                          slab_hi, prof, gs, recording)
+            ke = gs[GS_KE]
+            if not math.isfinite(ke) or ke > KE_JUMP_FACTOR * max(fst[FS_KE_PREV],
+                                                                  fpar[FP_KE_SCALE]):
+                code = NOT_FINITE if not math.isfinite(ke) else KE_JUMP
+                info[0] = code
+                info[1] = _fastest_grain(vel, n_free)
+                info[2] = -1
+                info[3] = step
+                finfo[0] = ke
+                return code
+            fst[FS_KE_PREV] = ke
+            if recording:
+                _record_sample(ist[IS_SAMPLE], n_sample, length, gap, pos, vel, mass, n_free,
+                               stats, wall_force, gs, series, u_hat)
+                ist[IS_SAMPLE] += 1
+            else:
+                fst[FS_PHI_SUM] += gs[GS_PHI_BULK]
+                fst[FS_PHI_COUNT] += 1.0
+            for q in range(4):
+                wall_force[q] = 0.0
+        # 4. v(t + dt/2), x(t + dt), rebuild test (off sampling steps both half kicks here,
+        # in the same order of operations, so sampling does not change the trajectory)
+        max_d2 = 0.0
+        for i in range(n_free):
+            ax = force[i, 0] * inv_mass[i]
+            az = force[i, 1] * inv_mass[i]
+            al = torque[i] * inv_inertia[i]
+            vel[i, 0] += h * ax
+            vel[i, 1] += h * az
+            spin[i] += h * al
+            if not sampling:
+                vel[i, 0] += h * ax
+                vel[i, 1] += h * az
+                spin[i] += h * al
+            x = pos[i, 0] + dt * vel[i, 0]
+            if x >= length:
+                x -= length
+            elif x < 0.0:
+                x += length
+            pos[i, 0] = x
+            pos[i, 1] += dt * vel[i, 1]
+            dx = x - pos_build[i, 0]
+            if dx > 0.5 * length:
+                dx -= length
+            elif dx < -0.5 * length:
+                dx += length
+            dz = pos[i, 1] - pos_build[i, 1]
+            d2 = dx * dx + dz * dz
+            if d2 > max_d2:
+                max_d2 = d2
+        fst[FS_SHIFT_BOTTOM] = (sb - half_v * dt) % length
+        fst[FS_SHIFT_TOP] = (st + half_v * dt) % length
+        ist[IS_STEP] = step + 1
+        wall_disp = half_v * ((step + 1) * dt - fst[FS_T_BUILD])
+        if 4.0 * max_d2 > skin * skin or math.sqrt(max_d2) + wall_disp > skin:
+            ist[IS_REBUILD] = 1
+    return OK
+
+
+@njit(cache=True)
+def _fastest_grain(vel, n_free):
+    best = 0
+    vmax = -1.0
+    for i in range(n_free):
+        v2 = vel[i, 0] ** 2 + vel[i, 1] ** 2
+        if not math.isfinite(v2):
+            return i
+        if v2 > vmax:
+            vmax = v2
+            best = i
+    return best
+
+
+@njit(cache=True)
+def _record_sample(k, n_sample, length, gap, pos, vel, mass, n_free, stats, wall_force, gs,
+                   series, u_hat):
+    """Write sample k: wall stresses averaged over the interval's n_sample steps, bulk
+    stress (contact virial + kinetic) over the central half, health, projections."""
+    norm = 1.0 / (n_sample * length)
+    series[SR_P_BOTTOM, k] = -wall_force[WF_BOTTOM_Z] * norm
+    series[SR_P_TOP, k] = wall_force[WF_TOP_Z] * norm
+    series[SR_TAU_BOTTOM, k] = wall_force[WF_BOTTOM_X] * norm
+    series[SR_TAU_TOP, k] = -wall_force[WF_TOP_X] * norm
+    slab_area = length * 0.5 * gap
+    series[SR_SXX, k] = stats[ST_VIR_XX] / slab_area + gs[GS_KIN_XX]
+    series[SR_SZZ, k] = stats[ST_VIR_ZZ] / slab_area + gs[GS_KIN_ZZ]
+    series[SR_SXZ, k] = stats[ST_VIR_XZ] / slab_area + gs[GS_KIN_XZ]
+    series[SR_KE, k] = gs[GS_KE]
+    n_c = stats[ST_N_CONTACTS]
+    series[SR_MAX_OV, k] = stats[ST_MAX_OVERLAP]
+    series[SR_MEAN_OV, k] = stats[ST_SUM_OVERLAP] / n_c if n_c > 0 else 0.0
+    series[SR_N_CONTACTS, k] = n_c
+    series[SR_PHI_BULK, k] = gs[GS_PHI_BULK]
+    series[SR_N_BULK, k] = gs[GS_N_BULK]
+    mode_projections(pos, vel, mass, n_free, gap, u_hat[0, :, k], u_hat[1, :, k])
+

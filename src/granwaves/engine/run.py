@@ -1,0 +1,189 @@
+"""`simulate(cfg) -> xarray.Dataset`: one DEM run of the paper's Couette cell (SPEC §2-3).
+
+    from granwaves.config import RunConfig
+    from granwaves.engine.run import simulate
+    ds = simulate(RunConfig.from_dict({"phi": 0.78, "kn": 1e5}))
+
+Preparation (SPEC §2 "Volume fraction", "Preparation"): grains placed shrunken on a lattice
+(packing.py) and grown back to their diameters while the walls shear; then a sheared
+transient during which the cell length L is corrected so that the *bulk* phi (central half
+of the gap, exact disk-slab areas) reaches cfg.phi, L frozen for the rest of the transient,
+then the record. A record whose bulk phi misses cfg.phi by more than cfg.phi_tolerance is
+reported loudly (log warning and the `phi_target_missed` attribute).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from typing import TextIO
+
+import numpy as np
+import xarray as xr
+
+from granwaves.config import RunConfig
+from granwaves.engine.advance import advance
+from granwaves.engine.checkpoint import load_checkpoint, save_checkpoint
+from granwaves.engine.integrate import (
+    FS_PHI_COUNT,
+    FS_PHI_SUM,
+    IP_RECORD_START,
+    IP_RECORDING,
+    IS_REBUILD,
+    IS_SAMPLE,
+    IS_STEP,
+)
+from granwaves.engine.output import build_dataset
+from granwaves.engine.packing import estimated_length, place_on_lattice
+from granwaves.engine.schedule import (
+    FEEDBACK_MAX_CHANGE,
+    GROWTH_INCREMENTS,
+    Schedule,
+    make_schedule,
+)
+from granwaves.engine.state import State, draw_diameters, new_state, rescale_length
+
+log = logging.getLogger("granwaves.engine")
+
+#: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L
+#: (calibrated on sheared runs: with it the first guess lands within ~1 % of the bulk phi).
+WALL_DEPLETION = 0.74
+
+
+def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
+             progress: TextIO | None = sys.stderr, progress_every: float = 10.0) -> xr.Dataset:
+    """Run cfg from packing to the end of the record; return the run Dataset.
+
+    checkpoint: path of the checkpoint file; if it holds a checkpoint of the same resolved
+    config the run resumes from it (bit-identical to an uninterrupted run), and it is
+    rewritten every cfg.checkpoint_every_strain. progress: stream for progress lines (None:
+    silent), at most one every progress_every seconds of wall time.
+    Raises ConfigError before any stepping for bad settings, BlowUpError on a blow-up.
+    """
+    cfg.validate()
+    sched = make_schedule(cfg)
+    config_json = cfg.to_json()
+    state = load_checkpoint(checkpoint, config_json) if checkpoint else None
+    if state is None:
+        state = initial_state(cfg, sched)
+    else:
+        log.info("resuming from %s at step %d", checkpoint, state.ist[IS_STEP])
+    reporter = _Progress(progress, progress_every, sched, cfg.n_grains)
+    t_c = cfg.contact_duration
+    while state.meta["phase"] != "done":
+        _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json)
+    return build_dataset(cfg, state, sched)
+
+
+def initial_state(cfg: RunConfig, sched: Schedule) -> State:
+    """Diameters drawn from cfg.seed, first-guess cell length, grains on a lattice."""
+    rng = np.random.default_rng(cfg.seed)
+    diameters = draw_diameters(cfg, rng)
+    length = estimated_length(cfg, diameters, WALL_DEPLETION)
+    state = new_state(cfg, diameters, length, sched.n_samples, sched.n_sample)
+    s0 = place_on_lattice(cfg, state, rng)
+    state.meta = {"phase": "grow", "phase_step": 0, "s0": s0, "feedback": [],
+                  "initial_length": length, "rng_state": rng.bit_generator.state}
+    return state
+
+
+def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> None:
+    meta = state.meta
+    a = state.arrays
+    n = state.n_free
+    phase = meta["phase"]
+    if phase == "grow":
+        for k in range(meta["phase_step"] // sched.growth_chunk, GROWTH_INCREMENTS):
+            s = meta["s0"] + (1.0 - meta["s0"]) * (k + 1) / GROWTH_INCREMENTS
+            a["rad"][:n] = 0.5 * a["diameter"] * (1.0 if k == GROWTH_INCREMENTS - 1 else s)
+            a["ist"][IS_REBUILD] = 1
+            advance(state, sched.growth_chunk, cfg.shear_rate, t_c)
+            meta["phase_step"] += sched.growth_chunk
+            reporter.update(state, "grow")
+        meta.update(phase="transient", phase_step=0)
+        a["fst"][FS_PHI_SUM] = a["fst"][FS_PHI_COUNT] = 0.0
+        return
+    length = sched.transient_steps if phase == "transient" else sched.record_steps
+    while meta["phase_step"] < length:
+        done = meta["phase_step"]
+        stop = min(length, done + sched.chunk_steps)
+        feedback = phase == "transient" and done < sched.feedback_end
+        if feedback:
+            stop = min(stop, (done // sched.window_steps + 1) * sched.window_steps)
+        if sched.checkpoint_steps and checkpoint:
+            step = int(a["ist"][IS_STEP])
+            next_ckpt = (step // sched.checkpoint_steps + 1) * sched.checkpoint_steps
+            stop = min(stop, done + next_ckpt - step)
+        advance(state, stop - done, cfg.shear_rate, t_c)
+        meta["phase_step"] = stop
+        if feedback and stop % sched.window_steps == 0:
+            _correct_length(cfg, sched, state)
+        reporter.update(state, phase)
+        if (sched.checkpoint_steps and checkpoint
+                and a["ist"][IS_STEP] % sched.checkpoint_steps == 0):
+            save_checkpoint(state, config_json, checkpoint)
+    if phase == "transient":
+        meta.update(phase="record", phase_step=0)
+        a["ipar"][IP_RECORDING] = 1
+        a["ipar"][IP_RECORD_START] = a["ist"][IS_STEP]
+        a["ist"][IS_SAMPLE] = 0
+        a["wall_force"][:] = 0.0
+    else:
+        meta["phase"] = "done"
+        reporter.finish(state)
+
+
+def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:
+    """Rescale L by phi_measured / phi_target (bulk phi is inversely proportional to L at
+    fixed structure), capped at FEEDBACK_MAX_CHANGE per window."""
+    fst = state.fst
+    phi = fst[FS_PHI_SUM] / fst[FS_PHI_COUNT]
+    fst[FS_PHI_SUM] = fst[FS_PHI_COUNT] = 0.0
+    factor = min(max(phi / cfg.phi, 1.0 - FEEDBACK_MAX_CHANGE), 1.0 + FEEDBACK_MAX_CHANGE)
+    rescale_length(state, factor)
+    strain = state.ist[IS_STEP] / sched.steps_per_strain
+    state.meta["feedback"].append([round(strain, 6), float(phi), state.length])
+    log.debug("strain %.3f: bulk phi %.5f -> L = %.5f", strain, phi, state.length)
+
+
+class _Progress:
+    """Progress lines: phase, strain done, steps/s, ns per particle-step, time left."""
+
+    def __init__(self, stream, every, sched: Schedule, n_grains: int):
+        self.stream, self.every, self.sched, self.n = stream, every, sched, n_grains
+        self.t0 = self.t_last = time.perf_counter()
+        self.step0 = None
+
+    def update(self, state: State, phase: str) -> None:
+        now = time.perf_counter()
+        step = int(state.ist[IS_STEP])
+        if self.step0 is None:
+            self.step0 = step
+            self.t0 = now
+            return
+        if self.stream is None or now - self.t_last < self.every:
+            return
+        self.t_last = now
+        rate = (step - self.step0) / max(now - self.t0, 1e-9)
+        total = self.sched.total_steps
+        left = (total - step) / rate if rate > 0 else math.inf
+        spsn = self.sched.steps_per_strain
+        print(f"granwaves simulate: {phase}, strain {step / spsn:.2f} of {total / spsn:.2f} "
+              f"({100 * step / total:.1f} %), {rate:.0f} steps/s "
+              f"({1e9 / (rate * self.n):.1f} ns/particle-step), "
+              f"time left {_hms(left)}", file=self.stream, flush=True)
+
+    def finish(self, state: State) -> None:
+        if self.stream is not None:
+            print(f"granwaves simulate: done, {int(state.ist[IS_STEP])} steps in "
+                  f"{_hms(time.perf_counter() - self.t0)}", file=self.stream, flush=True)
+
+
+def _hms(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    s = int(seconds)
+    return f"{s // 3600}h{s % 3600 // 60:02d}m{s % 60:02d}s" if s >= 3600 else \
+        f"{s // 60}m{s % 60:02d}s"
