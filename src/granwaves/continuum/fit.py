@@ -42,18 +42,23 @@ def fit_bulk_viscosity(rheology: Rheology, phi, gap: float, omega, amplitude,
     omega = np.asarray(omega, dtype=float).ravel()
     amplitude = np.asarray(amplitude, dtype=float).ravel()
     phis = np.broadcast_to(np.asarray(phi, dtype=float), omega.shape)
-    require("amplitude", f"shape {amplitude.shape}", f"shape {omega.shape} like omega",
-            amplitude.shape == omega.shape)
-    require("omega", f"{omega.size} points", "at least 2 points", omega.size >= 2)
-    require("amplitude", "non-finite or <= 0 values", "finite values > 0",
-            bool(np.all(np.isfinite(amplitude)) and np.all(amplitude > 0)))
+    problems = []
+    if amplitude.shape != omega.shape:
+        problems.append(f"amplitude: shape {amplitude.shape}; allowed: the shape of omega, "
+                        f"{omega.shape}")
+    if omega.size < 2:
+        problems.append(f"omega: {omega.size} points; allowed: at least 2 points")
+    if not (np.all(np.isfinite(amplitude)) and np.all(amplitude > 0)):
+        problems.append(f"amplitude: {amplitude.tolist()}; allowed: finite values > 0")
     if amplitude_error is None:
         sigma, absolute = amplitude, False  # relative residuals, scale from the scatter
     else:
         sigma = np.broadcast_to(np.asarray(amplitude_error, dtype=float), omega.shape)
-        require("amplitude_error", "non-finite or <= 0 values", "finite values > 0",
-                bool(np.all(np.isfinite(sigma)) and np.all(sigma > 0)))
         absolute = True
+        if not (np.all(np.isfinite(sigma)) and np.all(sigma > 0)):
+            problems.append(f"amplitude_error: {sigma.tolist()}; allowed: finite values > 0")
+    if problems:
+        raise ModelInputError(problems)
     lo, hi = g_bounds
     require("g_bounds", g_bounds, "0 <= low < high", 0.0 <= lo < hi)
 

@@ -38,7 +38,7 @@ def require_positive(name: str, value) -> float:
         x = float(value)
     except (TypeError, ValueError):
         raise ModelInputError([f"{name}: {value!r}; allowed: a finite number > 0"]) from None
-    require(name, value, "a finite number > 0", math.isfinite(x) and x > 0.0)
+    require(name, x, "a finite number > 0", math.isfinite(x) and x > 0.0)
     return x
 
 
