@@ -2,7 +2,7 @@
 
 Three estimators of the spontaneous angular frequency, each named where it is reported:
   "autocorrelation_first_maximum"  the paper's: omega* = 2 pi / tau_1, tau_1 the first maximum
-                                   of C(tau) after its first zero (parabola-refined);
+                                   of C(tau) after its first zero (cubic-refined);
   "gaussian_peak"                  centre of a Gaussian fitted to the top of the PSD peak
                                    (and its FWHM, the paper's coherence measure);
   "damped_oscillator_fit"          omega_0 and Q of a damped-harmonic-oscillator line shape
@@ -28,8 +28,11 @@ ACF = "autocorrelation_first_maximum"
 GAUSSIAN = "gaussian_peak"
 DHO = "damped_oscillator_fit"
 LINE_SHAPES = ("velocity", "position")
-# The top of the autocorrelation lobe used for the parabola: C >= this fraction of its max.
-PARABOLA_LEVEL = 0.8
+# The top of the autocorrelation lobe fitted by the refining cubic: C >= this fraction of max.
+REFINE_LEVEL = 0.8
+# The lobe's maximum must exceed this many Bartlett standard errors of C to count as an
+# oscillation (otherwise it is the noise of the estimated C around zero).
+LOBE_SIGNIFICANCE = 2.0
 # Welch: segments per block at least this (50 % overlap), else the PSD of a block is too noisy.
 MIN_SEGMENTS_PER_BLOCK = 4
 # The Gaussian is fitted where D >= this fraction of the peak (the paper's FWHM is at 0.5).
@@ -57,12 +60,14 @@ def autocorrelation(signal, max_lag: int) -> np.ndarray:
     return raw / raw[..., :1]
 
 
-def first_maximum_after_zero(corr, lag_step: float) -> float:
+def first_maximum_after_zero(corr, lag_step: float, n_samples: int | None = None) -> float:
     """Lag tau_1 of the first maximum of C after its first zero crossing [lag_step units].
 
-    corr: [n_lag] from autocorrelation(). The maximum of the first positive lobe that follows
-    the first negative one, refined by a least-squares parabola over the top of that lobe
-    (C >= PARABOLA_LEVEL * its maximum). AnalysisError if C has no such lobe within n_lag.
+    corr: [n_lag] from autocorrelation() of a series of n_samples. The maximum of the first
+    positive lobe that follows the first negative one, refined by a least-squares cubic
+    over the top of that lobe (C >= REFINE_LEVEL * its maximum). AnalysisError if C has no
+    such lobe within n_lag, or (n_samples given) if the lobe is below LOBE_SIGNIFICANCE
+    Bartlett standard errors, sqrt((1 + 2 sum_{j<lag} C_j^2) / n_samples).
     """
     corr = np.asarray(corr, dtype=float)
     negative = np.flatnonzero(corr < 0)
@@ -80,17 +85,30 @@ def first_maximum_after_zero(corr, lag_step: float) -> float:
                             "within max_lag; allowed: a longer max_lag")
     lobe = np.arange(start, start + down[0])
     peak = lobe[np.argmax(corr[lobe])]
+    if n_samples is not None:
+        noise = np.sqrt((1 + 2 * np.sum(corr[1:peak] ** 2)) / n_samples)
+        if corr[peak] < LOBE_SIGNIFICANCE * noise:
+            raise AnalysisError(f"autocorrelation: the lobe after the first zero peaks at "
+                                f"C={corr[peak]:.3g}, below {LOBE_SIGNIFICANCE:g} x its noise "
+                                f"{noise:.3g} ({n_samples} samples): no significant "
+                                "oscillation; allowed: longer blocks (fewer blocks or a "
+                                "longer record)")
     lo, hi = peak, peak
-    while lo > lobe[0] and corr[lo - 1] >= PARABOLA_LEVEL * corr[peak]:
+    while lo > lobe[0] and corr[lo - 1] >= REFINE_LEVEL * corr[peak]:
         lo -= 1
-    while hi < lobe[-1] and corr[hi + 1] >= PARABOLA_LEVEL * corr[peak]:
+    while hi < lobe[-1] and corr[hi + 1] >= REFINE_LEVEL * corr[peak]:
         hi += 1
     # at least the three points around the maximum (the lobe has >= 1 point each side of
     # a sampled maximum unless it is one sample wide)
     top = np.arange(min(lo, peak - 1), max(hi, peak + 1) + 1)
-    c2, c1, _ = np.polyfit(top - peak, corr[top], 2)
-    shift = -c1 / (2 * c2) if c2 < 0 else 0.0
-    shift = float(np.clip(shift, top.min() - peak, top.max() - peak))
+    # A cubic, not a parabola: the lobe of a damped oscillation is skewed (a parabola over
+    # its top 20 % puts the maximum ~0.3 % early at Q = 2).
+    coef = np.polyfit(top - peak, corr[top], min(3, top.size - 1))
+    roots = np.roots(np.polyder(coef))
+    roots = roots[np.isreal(roots)].real
+    roots = roots[(roots >= top.min() - peak) & (roots <= top.max() - peak)
+                  & (np.polyval(np.polyder(coef, 2), roots) < 0)] if roots.size else roots
+    shift = float(roots[np.argmin(np.abs(roots))]) if roots.size else 0.0
     return (peak + shift) * lag_step
 
 
@@ -129,8 +147,15 @@ class GaussianPeak:
     fit_range: tuple[float, float]
 
 
-def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_LEVEL):
-    """Fit a Gaussian to the top of the largest PSD peak inside `search` (rad/time)."""
+def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_LEVEL,
+                      iterations: int = 3):
+    """Fit a Gaussian to the top of the largest PSD peak inside `search` (rad/time).
+
+    The first range is the contiguous run of bins with D >= level * (highest bin); it is then
+    re-chosen as the bins where the fitted Gaussian is >= level of its own amplitude, so that
+    a noisy highest bin does not set the range. A Gaussian fitted to an asymmetric peak
+    centres near the midpoint of its half maxima, not exactly at its maximum.
+    """
     omega = np.asarray(omega, dtype=float)
     psd = np.asarray(psd, dtype=float)
     i = _peak_index(omega, psd, search)
@@ -141,23 +166,33 @@ def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_
     hi = i
     while hi < omega.size - 1 and above[hi + 1]:
         hi += 1
-    if hi - lo + 1 < MIN_PEAK_BINS:
-        raise AnalysisError(f"PSD peak at omega={omega[i]:.4g} spans {hi - lo + 1} bins above "
-                            f"{level:g} of its height; allowed: >= {MIN_PEAK_BINS} (use longer "
-                            "Welch segments)")
-    x, y = omega[lo:hi + 1], psd[lo:hi + 1]
-    sigma0 = max((x[-1] - x[0]) / (2 * np.sqrt(2 * np.log(1 / level))), omega[1] - omega[0])
+    half_width = np.sqrt(2 * np.log(1 / level))  # in units of sigma, at `level`
+    params = (psd[i], omega[i], max((omega[hi] - omega[lo]) / (2 * half_width),
+                                    omega[1] - omega[0]))
 
     def gauss(w, amp, centre, sig):
         return amp * np.exp(-0.5 * ((w - centre) / sig) ** 2)
 
-    try:
-        (amp, centre, sig), _ = optimize.curve_fit(gauss, x, y, p0=(psd[i], omega[i], sigma0))
-    except RuntimeError as err:
-        raise AnalysisError(f"Gaussian fit of the PSD peak near omega={omega[i]:.4g} did not "
-                            f"converge: {err}") from err
+    for _ in range(iterations):
+        sel = np.arange(lo, hi + 1)
+        if sel.size < MIN_PEAK_BINS:
+            raise AnalysisError(f"PSD peak near omega={params[1]:.4g} spans {sel.size} bins "
+                                f"above {level:g} of its height; allowed: >= {MIN_PEAK_BINS} "
+                                "(use longer Welch segments)")
+        try:
+            params, _ = optimize.curve_fit(gauss, omega[sel], psd[sel], p0=params)
+        except RuntimeError as err:
+            raise AnalysisError(f"Gaussian fit of the PSD peak near omega={omega[i]:.4g} did "
+                                f"not converge: {err}") from err
+        amp, centre, sig = params
+        inside = np.flatnonzero(np.abs(omega - centre) <= half_width * abs(sig))
+        inside = inside[omega[inside] > 0]
+        if inside.size == 0:
+            break
+        lo, hi = inside[0], inside[-1]
+    amp, centre, sig = params
     return GaussianPeak(float(centre), float(2 * np.sqrt(2 * np.log(2)) * abs(sig)),
-                        float(amp), (float(x[0]), float(x[-1])))
+                        float(amp), (float(omega[sel[0]]), float(omega[sel[-1]])))
 
 
 def oscillator_line(omega, amplitude, omega0, quality, baseline=0.0, line_shape="velocity"):
@@ -282,8 +317,9 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4, segment_periods: float 
     max_lag = block_len // 4 if max_lag is None else int(max_lag)
     corr = autocorrelation(signal, max_lag)
     block_corr = autocorrelation(np.stack([signal[b] for b in blocks]), max_lag)
-    omega_star_full = 2 * np.pi / first_maximum_after_zero(corr, dt)
-    omega_star_blocks = [2 * np.pi / first_maximum_after_zero(c, dt) for c in block_corr]
+    omega_star_full = 2 * np.pi / first_maximum_after_zero(corr, dt, signal.size)
+    omega_star_blocks = [2 * np.pi / first_maximum_after_zero(c, dt, block_len)
+                         for c in block_corr]
     omega_star = from_blocks(omega_star_blocks, ACF, unit, value=omega_star_full)
 
     if nperseg is None:
