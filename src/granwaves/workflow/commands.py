@@ -26,6 +26,9 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-analyse", help="analysis file of one run")
     p.add_argument("run")
+    p.add_argument("--segment-periods", type=float, default=28.0,
+                   help="Welch segment length in periods of omega*")
+    p.add_argument("--blocks", type=int, default=4, help="blocks for the spectrum errors")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_analyse)
 
@@ -100,7 +103,7 @@ def _analyse(args) -> int:
     from granwaves.io import write_netcdf
     from granwaves.workflow.reduce import analyse_run
 
-    out = analyse_run(_open(args.run))
+    out = analyse_run(_open(args.run), args.segment_periods, args.blocks)
     out.attrs["history"] = f"granwaves workflow-analyse {args.run}"
     write_netcdf(out, args.output)
     return 0

@@ -26,6 +26,9 @@ OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
                          "autocorrelation": "omega_star_autocorrelation",
                          "damped_oscillator": "omega0_oscillator"}
 DEFAULT_ESTIMATOR = "gaussian_peak"
+# Welch segments in periods of omega*: a peak of FWHM omega*/4 (the paper's) then spans
+# segment_periods / 4 frequency bins; the Gaussian fit needs >= 5 of them (20 gave 4).
+SEGMENT_PERIODS = 28.0
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
 # Strain shown by Fig. 1b.
@@ -79,11 +82,14 @@ def omega_star_name(estimator: str) -> str:
 
 
 # ---------------------------------------------------------------------- one run
-def analyse_run(ds: xr.Dataset) -> xr.Dataset:
-    """The analysis file of one run: spectrum (spontaneous) or lock-in (forced), with the
-    steady-state P, tau, mu and their block errors as attributes."""
+def analyse_run(ds: xr.Dataset, segment_periods: float = SEGMENT_PERIODS,
+                n_blocks: int = 4) -> xr.Dataset:
+    """The analysis file of one run: spectrum (spontaneous; Welch segments of
+    segment_periods periods of omega*, n_blocks blocks for the errors) or lock-in (forced),
+    with the steady-state P, tau, mu and their block errors as attributes."""
     forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
-    out = forced_response(ds) if forced else spontaneous_spectrum(ds)
+    out = forced_response(ds) if forced else spontaneous_spectrum(
+        ds, n_blocks=n_blocks, segment_periods=segment_periods)
     steady = steady_state(ds)
     for key in ("pressure", "shear_stress", "mu"):
         out.attrs.update(steady[key].as_dict(key))

@@ -1,0 +1,56 @@
+"""Fig. 1: (a) the cell (a snapshot drawn to scale), (b) u_hat_z(t), (c) C(gamma_dot tau)."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.collections import EllipseCollection
+
+from granwaves.figures.common import metadata_of, save, subplots
+
+
+def _disks(ax, x, z, diameter, color):
+    ax.add_collection(EllipseCollection(diameter, diameter, np.zeros_like(diameter),
+                                        units="xy", offsets=np.column_stack([x, z]),
+                                        offset_transform=ax.transData, facecolors=color,
+                                        edgecolors="k", linewidths=0.2))
+
+
+def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
+    """Draw Fig. 1 from datasets["signals"] (snapshot, trace, autocorrelations)."""
+    s = datasets["signals"]
+    fig, axes = subplots(1, 3, figsize=(13, 4.2),
+                         gridspec_kw={"width_ratios": [1.1, 1.3, 1.3]})
+    ax = axes[0]
+    _disks(ax, s["grain_x"].values, s["grain_z"].values, s["grain_diameter"].values,
+           "#9ecae1")
+    _disks(ax, s["wall_x"].values, s["wall_z"].values, s["wall_diameter"].values, "0.45")
+    length, gap = s.attrs["cell_length"], s.attrs["gap_height"]
+    for z in (0.0, gap):
+        ax.axhline(z, color="k", ls="--", lw=0.8)
+    ax.set_xlim(0, length)
+    ax.set_ylim(-1.5, gap + 1.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / d")
+    ax.set_ylabel("z / d")
+    ax.set_title(f"(a) cell, H = {gap:g} d, walls at z = 0, H (dashed)", fontsize=9)
+
+    ax = axes[1]
+    ax.plot(s["trace_strain"].values, s["u_hat_z"].values, lw=0.7, color="k")
+    ax.set_xlabel(r"$\dot\gamma t$")
+    ax.set_ylabel(r"$\hat u_z / \sqrt{\mathcal{P}/\rho}$")
+    ax.set_title(rf"(b) $\phi$ = {s.attrs['phi_bulk']:.3f}, I = "
+                 f"{s.attrs['inertial_number']:.3f}", fontsize=9)
+
+    ax = axes[2]
+    for i in range(s.sizes["c_run"]):
+        label = (rf"$\kappa_n$={float(s['c_kappa_n'][i]):.3g}, "
+                 rf"$\kappa_t$={float(s['c_kappa_t'][i]):.3g}, "
+                 f"e={float(s['c_restitution'][i]):g}")
+        ax.plot(s["strain_lag"].values, s["autocorrelation"].values[i], lw=1, label=label)
+    ax.axhline(0, color="0.6", lw=0.5)
+    ax.set_xlabel(r"$\dot\gamma \tau$")
+    ax.set_ylabel(r"$\mathcal{C}(\dot\gamma\tau)$")
+    ax.set_title("(c) autocorrelation of $\\hat u_z$", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, pdf, png, dpi, metadata_of({"signals": s}, "granwaves Fig. 1"))

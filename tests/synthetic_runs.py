@@ -1,0 +1,179 @@
+"""Run files (docs/run-file.md) built from known signals, for the workflow and figure tests.
+
+A spontaneous run's u_hat_z is a noise-driven damped oscillator of known omega0 and Q; a
+forced run's u_hat is a known |chi| F sin(omega (t + t0) + alpha) per tone plus weak noise.
+P follows f(phi) = b^2 / (phi_c - phi)^2 exactly, mu a known law, so the fits have known
+answers.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from granwaves.config import RunConfig
+from granwaves.io import write_netcdf
+
+PHI_C, B = 0.82, 0.33          # the synthetic pressure law
+MU_C, DELTA_MU, A = 0.28, 0.5, 0.4
+OMEGA0, QUALITY = 8.0, 2.5     # the synthetic spontaneous oscillation [rad per code time]
+CHI, ALPHA = (0.02, 0.005), (0.3, -1.2)   # known forced response (x, z): |chi| [code], phase
+SAMPLES_PER_STRAIN = 20.0
+RECORD_START = 30.0
+SEGMENT_PERIODS = 40.0       # Welch segments: the noisy block PSDs need ~10 bins per FWHM
+
+
+def pressure_of(phi):
+    return B**2 / (PHI_C - phi) ** 2
+
+
+def mu_of(phi):
+    eps = PHI_C - phi
+    return MU_C + DELTA_MU * eps / (eps + A * B)
+
+
+def _oscillator(rng, n, dt, omega0, quality):
+    """x'' + (omega0/Q) x' + omega0^2 x = noise, velocity returned (a peak at ~omega0)."""
+    x = v = 0.0
+    out = np.empty(n)
+    gamma = omega0 / quality
+    kick = np.sqrt(dt)
+    for i in range(n):
+        v += (-gamma * v - omega0**2 * x) * dt + kick * rng.standard_normal()
+        x += v * dt
+        out[i] = v
+    return out
+
+
+def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
+    """A run file for cfg (spontaneous if cfg.forcing is empty)."""
+    rng = np.random.default_rng(seed)
+    dt = 1.0 / (SAMPLES_PER_STRAIN * cfg.shear_rate)
+    n = int(cfg.record_strain * SAMPLES_PER_STRAIN)
+    time = np.arange(n) * dt
+    p = pressure_of(cfg.phi)
+    n_density = cfg.phi / cfg.mean_grain_area
+    u = np.zeros((2, cfg.n_modes, n))
+    if cfg.forcing:
+        for tone in cfg.forcing:
+            force = n_density * tone.amplitude
+            for c in range(2):
+                u[c, 0] += CHI[c] * force * np.sin(tone.angular_frequency
+                                                   * (time + RECORD_START) + ALPHA[c])
+        u += 1e-4 * rng.standard_normal(u.shape)
+    else:
+        sub = 10
+        osc = _oscillator(rng, n * sub, dt / sub, OMEGA0, QUALITY)[::sub]
+        u[1, 0] = osc
+        u[0, 0] = 0.3 * osc + 0.1 * rng.standard_normal(n)
+    u[:, 1:] = 0.01 * rng.standard_normal((2, cfg.n_modes - 1, n))
+    length = cfg.n_grains * cfg.mean_grain_area / (cfg.phi * cfg.gap_height)
+    gx = rng.uniform(0, length, cfg.n_grains)
+    gz = rng.uniform(1, cfg.gap_height - 1, cfg.n_grains)
+    wx = np.tile(np.arange(0.5, length, 1.0), 2)
+    wz = np.repeat([0.0, cfg.gap_height], wx.size // 2)
+    pressure_t = p * (1 + 0.05 * rng.standard_normal(n))
+    tau_t = mu_of(cfg.phi) * p * (1 + 0.05 * rng.standard_normal(n))
+
+    def v(dims, values, units, long_name):
+        return (dims, values, {"units": units, "long_name": long_name})
+
+    data = {
+        "u_hat_x": v(("mode", "time"), u[0], "d/time", "u_hat_x"),
+        "u_hat_z": v(("mode", "time"), u[1], "d/time", "u_hat_z"),
+        "pressure": v("time", pressure_t, "code", "P"),
+        "shear_stress": v("time", tau_t, "code", "tau"),
+        "grain_x": v("grain", gx, "d", "x"), "grain_z": v("grain", gz, "d", "z"),
+        "grain_diameter": v("grain", rng.uniform(cfg.diameter_min, cfg.diameter_max,
+                                                 cfg.n_grains), "d", "d_i"),
+        "wall_x": v("wall_grain", wx, "d", "x"), "wall_z": v("wall_grain", wz, "d", "z"),
+        "wall_diameter": v("wall_grain", np.ones(wx.size), "d", "d"),
+        "forcing_direction": v("tone", np.array([1 if t.direction == "z" else 0
+                                                 for t in cfg.forcing], dtype=int), "1", "dir"),
+        "forcing_amplitude": v("tone", np.array([t.amplitude for t in cfg.forcing]), "code",
+                               "f"),
+        "forcing_angular_frequency": v("tone", np.array([t.angular_frequency
+                                                         for t in cfg.forcing]), "1/time",
+                                       "omega"),
+    }
+    coords = {"time": v("time", time, "time", "t"),
+              "strain": v("time", time * cfg.shear_rate, "1", "strain"),
+              "mode": v("mode", np.arange(1, cfg.n_modes + 1), "1", "n")}
+    attrs = {"config_json": cfg.to_json(), "pressure": p, "shear_stress": mu_of(cfg.phi) * p,
+             "mu": mu_of(cfg.phi), "phi_bulk": cfg.phi, "phi_global": cfg.phi - 0.03,
+             "shear_rate_bulk": cfg.shear_rate, "shear_rate_nominal": cfg.shear_rate,
+             "inertial_number": 1 / np.sqrt(p), "kappa_n": cfg.kn / p,
+             "kappa_t": cfg.kt / p, "number_density": n_density,
+             "forcing_in_P_per_d": json.dumps([n_density * t.amplitude / p
+                                               for t in cfg.forcing]),
+             "cell_length": length, "gap_height": cfg.gap_height,
+             "record_start_time": RECORD_START, "transient_strain": cfg.transient_strain,
+             "stationary": 1, "phi_target_missed": 0}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def write_run(cfg: RunConfig, path, seed: int = 0) -> None:
+    write_netcdf(run_dataset(cfg, seed), path)
+
+
+SYNTHETIC_CONFIG = {
+    "run_defaults": {"n_grains": 200, "gap_height": 12.0, "kn": 1.0e4, "transient_strain": 5.0},
+    "studies": {
+        "spontaneous": {"base": {"record_strain": 600.0}, "sweeps": [
+            {"name": "phi_scan", "axes": {"phi": [0.72, 0.74, 0.76, 0.78, 0.80]}},
+            {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}}]},
+        "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [
+            {"name": "variants", "axes": {"phi": [0.78], "omega_ratio": [[0.6, 1.3], [1.0]]}},
+            {"name": "g_fit", "axes": {"phi": [0.76], "omega_ratio": [[0.8, 1.2]]}}]},
+    },
+    "rheology": {"group": "phi_scan"},
+    "continuum": {"g_values": [2.0, 0.0]},
+    "figures": {"reference": {"phi": 0.78}, "fig1_group": "variants", "fig3_phi": 0.78},
+}
+
+
+def build_datasets(root):
+    """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses, reduce: the five datasets.
+
+    Returns {name: Dataset} and writes them under root/datasets/.
+    """
+    from pathlib import Path
+
+    from granwaves.workflow import derived, reduce
+    from granwaves.workflow.resolve import forced_run_config, plan, reference_path
+
+    root = Path(root)
+    runs = plan(SYNTHETIC_CONFIG)
+    out = {}
+    for i, run in enumerate(sorted(runs, key=lambda r: r.study != "spontaneous")):
+        folder = root / run.study / run.path
+        if run.study == "spontaneous":
+            cfg = run.config
+        else:
+            ref = xr.open_dataset(root / "spontaneous" / run.reference / "run.nc").load()
+            ana = xr.open_dataset(root / "spontaneous" / run.reference / "analysis.nc").load()
+            cfg = forced_run_config(run.values, run.forcing, pressure=ref.attrs["pressure"],
+                                    number_density=ref.attrs["number_density"],
+                                    omega_star=reduce.analysis_omega_star(ana))
+        write_run(cfg, folder / "run.nc", seed=i)
+        with xr.open_dataset(folder / "run.nc") as ds:
+            write_netcdf(reduce.analyse_run(ds.load(), segment_periods=SEGMENT_PERIODS),
+                         folder / "analysis.nc")
+
+    def manifest(study):
+        return [{"path": r.path, "groups": list(r.groups)} for r in runs if r.study == study]
+
+    out["spontaneous"] = reduce.reduce_spontaneous(root / "spontaneous", manifest("spontaneous"))
+    out["forced"] = reduce.reduce_forced(root / "forced", manifest("forced"))
+    out["rheology"] = derived.reduce_rheology(out["spontaneous"], "phi_scan")
+    out["continuum"] = derived.reduce_continuum(out["rheology"], out["spontaneous"],
+                                                out["forced"], [2.0, 0.0], n_omega=40)
+    ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
+    with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
+        out["signals"] = derived.reduce_signals(ref.load(), ref_path, out["spontaneous"],
+                                                "variants")
+    for name, ds in out.items():
+        write_netcdf(ds, root / "datasets" / f"{name}.nc")
+    return out
