@@ -89,6 +89,20 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     return state
 
 
+def prepared_state(cfg: RunConfig, until: str = "record") -> tuple[State, Schedule]:
+    """A new state of cfg advanced, silently and without checkpoints, to the start of
+    phase `until` ("transient": after the growth; "record": after the transient)."""
+    order = ("grow", "transient", "record", "done")
+    if until not in order:
+        raise ValueError(f"until={until!r}; allowed: one of {list(order)}")
+    sched = make_schedule(cfg)
+    state = initial_state(cfg, sched)
+    reporter = _Progress(None, 0.0, sched, cfg.n_grains)
+    while order.index(state.meta["phase"]) < order.index(until):
+        _run_phase(cfg, sched, state, cfg.contact_duration, reporter, None, "")
+    return state, sched
+
+
 def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> None:
     meta = state.meta
     a = state.arrays

@@ -4,7 +4,7 @@ Everything that changes the trajectory from Python (radius growth, cell-length f
 the start of the record) happens at step counts fixed here from the config alone, so a
 run cut into chunks differently, or killed and resumed, follows the same trajectory.
 
-Phases: "grow" (grains grown from s0 d_i to d_i while the walls shear, GROWTH_STRAIN),
+Phases: "grow" (grains grown from s0 d_i to d_i while the walls shear, cfg.growth_strain),
 "transient" (sheared, with the cell length L fed back on the bulk phi during its first
 FEEDBACK_FRACTION, then L frozen), "record" (sampled), then "done".
 """
@@ -16,8 +16,6 @@ from dataclasses import dataclass
 
 from granwaves.config import RunConfig
 
-#: Strain over which the grains grow back to their diameters (preparation).
-GROWTH_STRAIN = 2.0
 #: Number of radius increments of the growth (one neighbour rebuild each).
 GROWTH_INCREMENTS = 200
 #: Strain over which the bulk phi is averaged before each correction of L.
@@ -59,7 +57,7 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     dt = cfg.time_step
     sps = 1.0 / (cfg.shear_rate * dt)
     n_sample = max(1, int(round(sps / cfg.samples_per_strain)))
-    growth_chunk = max(1, int(math.ceil(GROWTH_STRAIN * sps / GROWTH_INCREMENTS)))
+    growth_chunk = max(1, int(math.ceil(cfg.growth_strain * sps / GROWTH_INCREMENTS)))
     transient = int(round(cfg.transient_strain * sps / n_sample)) * n_sample
     window = max(1, int(round(FEEDBACK_WINDOW_STRAIN * sps / n_sample))) * n_sample
     feedback_end = int(FEEDBACK_FRACTION * transient // window) * window
