@@ -82,8 +82,8 @@ def _inputs(phi, y, sigma, n_params: int, what: str):
 
 def _result(names, popt, pcov, residuals, sigma, extra_cov=None) -> FitResult:
     dof = residuals.size - len(names)
-    scaled = residuals / sigma if sigma is not None else residuals / np.sqrt(
-        np.sum(residuals**2) / dof)
+    # Without sigmas, curve_fit scales the covariance by the residual scatter: chi2 = dof.
+    chi2 = float(np.sum((residuals / sigma) ** 2)) if sigma is not None else float(dof)
     cov = np.array(pcov, dtype=float)
     if extra_cov is not None:
         cov = cov + extra_cov
@@ -109,7 +109,7 @@ def _result(names, popt, pcov, residuals, sigma, extra_cov=None) -> FitResult:
         names=tuple(names),
         values={n: (float(v) if ident[n] else None) for n, v in zip(names, popt, strict=True)},
         stderr={n: (float(s) if ident[n] else None) for n, s in zip(names, stderr, strict=True)},
-        covariance=cov, residuals=residuals, chi2=float(np.sum(scaled**2)), dof=dof,
+        covariance=cov, residuals=residuals, chi2=chi2, dof=dof,
         identifiable=ident, message=message)
 
 
