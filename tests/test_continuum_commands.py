@@ -59,3 +59,25 @@ def test_missing_parameters_are_named(tmp_path, capsys):
     assert rc == 2
     err = capsys.readouterr().err
     assert "--phi-c: missing" in err and "--delta-mu: missing" in err
+
+
+def test_resonance_frequency_line(tmp_path):
+    out = tmp_path / "line.nc"
+    rc = main(["resonance-frequency", "--preset", "trulsson2012", "--gap", "40",
+               "--distance", "0.01", "0.06", "--n-phi", "4", "--out", str(out)])
+    assert rc == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.standing_wave_frequency.dims == ("phi",)
+        assert np.allclose(ds.phi_c_distance, np.geomspace(0.06, 0.01, 4))
+        # omega ~ (phi_c - phi)^(-3/2) at fixed gamma_dot (Fig. 2a's slope)
+        slope = np.polyfit(np.log(ds.phi_c_distance), np.log(ds.standing_wave_frequency), 1)[0]
+        assert slope == pytest.approx(-1.5, abs=1e-12)
+        ratio = ds.zero_phase_frequency / ds.standing_wave_frequency
+        assert np.all(np.abs(ratio - 1) < 0.05)
+        assert ds.zero_phase_frequency.attrs["units"] == "gamma_dot"
+
+
+def test_resonance_frequency_refuses_bad_range(tmp_path, capsys):
+    rc = main(["resonance-frequency", "--preset", "trulsson2012", "--gap", "40",
+               "--distance", "0.06", "0.01", "--out", str(tmp_path / "x.nc")])
+    assert rc == 2 and "--distance" in capsys.readouterr().err

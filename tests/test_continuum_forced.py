@@ -90,6 +90,8 @@ def test_undamped_limit_is_the_standing_wave(phi):
     # the phase goes through zero at resonance: velocity in phase with the force
     ds = F.resonance_curves(R, phi, GAP, [peaks[1][0]], viscous_scale=1e-4)
     assert abs(float(ds.phase_z[0])) < 1e-2
+    zero = F.zero_phase_frequency(R, phi, GAP, viscous_scale=1e-4)
+    assert zero == pytest.approx(omega0, rel=UNDAMPED_REL_TOL)
 
 
 @pytest.mark.parametrize("phi", [0.76, 0.78, 0.797])
@@ -109,6 +111,17 @@ def test_g_shifts_the_peak_little_but_changes_its_height(phi):
     w2, a2 = F.resonance_peak(R.replace(g=2.0), phi, GAP)
     assert abs(w2 / w0 - 1) < G_FREQUENCY_SHIFT
     assert a0 / a2 > G_AMPLITUDE_RATIO
+
+
+@pytest.mark.parametrize("phi", [0.76, 0.78, 0.797, 0.807])
+def test_zero_phase_frequency_does_not_depend_on_g(phi):
+    """The g-free prediction of the resonance, close to pi c / H."""
+    omega0 = F.standing_wave_frequency(R, phi, GAP)
+    zeros = [F.zero_phase_frequency(R.replace(g=g), phi, GAP) for g in (0.0, 2.0, 10.0)]
+    assert zeros == pytest.approx([zeros[0]] * 3, rel=1e-9)
+    assert abs(zeros[0] / omega0 - 1) < G_FREQUENCY_SHIFT
+    ds = F.resonance_curves(R, phi, GAP, [zeros[0]])
+    assert abs(float(ds.phase_z[0])) < 1e-9
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 
 from granwaves.continuum import chebyshev
 from granwaves.continuum.linearised import inertia_matrix, stress_matrix
@@ -177,3 +177,61 @@ def resonance_peak(rheology: Rheology, phi: float, gap: float, direction: str = 
     best = minimize_scalar(lambda s: -amplitude(s), bounds=(lo, hi), method="bounded",
                            options={"xatol": 1e-10})
     return math.exp(best.x), -best.fun
+
+
+def zero_phase_frequency(rheology: Rheology, phi: float, gap: float, direction: str = "z",
+                         viscous_scale: float = 1.0, search=(0.5, 2.0),
+                         resolution: int = DEFAULT_RESOLUTION) -> float:
+    """omega [gamma_dot] where the phase of u_hat_z crosses zero (velocity in phase with the
+    force), the sign change nearest to pi c / H within search * pi c / H.
+
+    It does not depend on g: g only adds the real term 2 g f k^2 to M_zz, and alpha_z =
+    -arg(M_zz - M_xz M_zx / M_xx) (docs/continuum.md), so the zero of Im(...) is g-free.
+    """
+    omega0 = standing_wave_frequency(rheology, phi, gap)
+
+    def phase(omega):
+        amp = projected_amplitude(rheology, phi, gap, omega, direction, resolution,
+                                  viscous_scale)[1]
+        return float(response_from_complex_amplitude(amp, 1.0)[1])
+
+    grid = omega0 * np.geomspace(search[0], search[1], 61)
+    values = np.array([phase(w) for w in grid])
+    # a genuine crossing, not the wrap of the phase at +-pi
+    crossings = [i for i in range(grid.size - 1) if values[i] > 0 >= values[i + 1]
+                 and values[i] - values[i + 1] < math.pi]
+    if not crossings:
+        raise ModelInputError([f"phase_z: no zero crossing within {search} pi c / H "
+                               f"= [{grid[0]:.4g}, {grid[-1]:.4g}] gamma_dot; allowed: a "
+                               "resonant state (widen `search`)"])
+    i = min(crossings, key=lambda j: abs(math.log(grid[j] / omega0)))
+    return brentq(phase, grid[i], grid[i + 1], xtol=1e-12 * omega0, rtol=1e-12)
+
+
+def frequency_prediction(rheology: Rheology, phi, gap: float,
+                         resolution: int = DEFAULT_RESOLUTION) -> xr.Dataset:
+    """The model's resonance frequency of the mode sin(pi z / H) versus phi (Fig. 2a's line).
+
+    phi: base volume fractions, shape [n_phi]. Returns a Dataset with dims (phi,):
+    standing_wave_frequency = pi c / H (undamped, no free parameter) and zero_phase_frequency
+    (the forced solution's phase-zero resonance, independent of g, so also free of adjustable
+    parameters), both [gamma_dot], and phi_c_distance = phi_c - phi.
+    """
+    phis = np.atleast_1d(np.asarray(phi, dtype=float))
+    require("phi", phi, "a non-empty 1-D array", phis.ndim == 1 and phis.size > 0)
+    standing = [standing_wave_frequency(rheology, p, gap) for p in phis]
+    zero = [zero_phase_frequency(rheology, p, gap, resolution=resolution) for p in phis]
+    attrs = {"units": "gamma_dot"}
+    return xr.Dataset(
+        {"standing_wave_frequency": ("phi", standing, {
+            **attrs, "long_name": "pi c / H, c = gamma_dot d sqrt(f'(phi)) (k = pi / H)"}),
+         "zero_phase_frequency": ("phi", zero, {
+            **attrs, "long_name": "omega where the forced u_hat_z is in phase with the force "
+                                  "(independent of g)"}),
+         "phi_c_distance": ("phi", rheology.phi_c - phis, {"units": "1",
+                                                           "long_name": "phi_c - phi"})},
+        coords={"phi": ("phi", phis, {"units": "1", "long_name": "base volume fraction"})},
+        attrs={**provenance_attrs(), "model": "granwaves.continuum.forced.frequency_prediction",
+               "gap": float(gap), "resolution": int(resolution),
+               "units_system": "rho = d = gamma_dot = 1",
+               **{f"rheology_{k}": float(v) for k, v in vars(rheology).items() if k != "g"}})
