@@ -165,8 +165,11 @@ def build_datasets(root):
     def manifest(study):
         return [{"path": r.path, "groups": list(r.groups)} for r in runs if r.study == study]
 
-    out["spontaneous"] = reduce.reduce_spontaneous(root / "spontaneous", manifest("spontaneous"))
-    out["forced"] = reduce.reduce_forced(root / "forced", manifest("forced"))
+    def files(study):
+        return [root / study / r.path / "analysis.nc" for r in runs if r.study == study]
+
+    out["spontaneous"] = reduce.reduce_spontaneous(files("spontaneous"), manifest("spontaneous"))
+    out["forced"] = reduce.reduce_forced(files("forced"), manifest("forced"))
     out["rheology"] = derived.reduce_rheology(out["spontaneous"], "phi_scan")
     out["continuum"] = derived.reduce_continuum(out["rheology"], out["spontaneous"],
                                                 out["forced"], [2.0, 0.0], n_omega=40)

@@ -18,7 +18,7 @@ rule reduce_spontaneous:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-reduce spontaneous --root {RUN_ROOT}/spontaneous"
+        "granwaves workflow-reduce spontaneous --analyses {input.analyses}"
         " --manifest {params.manifest} -o {output} 2> {log}"
 
 
@@ -38,7 +38,7 @@ rule reduce_forced:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-reduce forced --root {RUN_ROOT}/forced"
+        "granwaves workflow-reduce forced --analyses {input.analyses}"
         " --manifest {params.manifest} -o {output} 2> {log}"
 
 

@@ -35,7 +35,7 @@ def register(sub) -> None:
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
                                     "continuum"])
-    p.add_argument("--root", help="run folder of the study (spontaneous, forced)")
+    p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced)")
     p.add_argument("--manifest", help="JSON list of {path, groups} (spontaneous, forced)")
     p.add_argument("--estimator", default="gaussian_peak",
                    help="omega* estimator the datasets call omega_star")
@@ -114,9 +114,9 @@ def _reduce(args) -> int:
     from granwaves.workflow import derived, reduce
 
     if args.kind == "spontaneous":
-        ds = reduce.reduce_spontaneous(args.root, json.loads(args.manifest), args.estimator)
+        ds = reduce.reduce_spontaneous(args.analyses, json.loads(args.manifest), args.estimator)
     elif args.kind == "forced":
-        ds = reduce.reduce_forced(args.root, json.loads(args.manifest))
+        ds = reduce.reduce_forced(args.analyses, json.loads(args.manifest))
     elif args.kind == "rheology":
         ds = derived.reduce_rheology(_open(args.spontaneous), args.group)
     elif args.kind == "signals":

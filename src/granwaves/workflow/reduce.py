@@ -105,14 +105,15 @@ def analysis_omega_star(analysis: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR
 
 
 # ---------------------------------------------------------------------- helpers
-def _manifest(manifest: Sequence[Mapping]) -> list[tuple[str, str]]:
-    if not manifest:
-        raise ReduceError("manifest: no runs; allowed: one or more {path, groups}")
+def _manifest(files: Sequence, manifest: Sequence[Mapping]) -> list[tuple[str, str]]:
+    if not manifest or len(files) != len(manifest):
+        raise ReduceError(f"manifest: {len(manifest)} runs for {len(files)} analysis files; "
+                          "allowed: one {path, groups} per file, in the same order")
     return [(m["path"], ",".join(m["groups"])) for m in manifest]
 
 
-def _open(root: Path, path: str, name: str) -> xr.Dataset:
-    file = root / path / name
+def _open(file: str | Path) -> xr.Dataset:
+    file = Path(file)
     if not file.exists():
         raise ReduceError(f"{file}: missing; allowed: the workflow's run and analysis files")
     with xr.open_dataset(file) as ds:
@@ -141,19 +142,19 @@ def _interp_rows(xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], grid: np.nd
 
 
 # ---------------------------------------------------------------------- spontaneous
-def reduce_spontaneous(root: str | Path, manifest: Sequence[Mapping],
+def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
                        estimator: str = DEFAULT_ESTIMATOR) -> xr.Dataset:
-    """results/datasets/spontaneous.nc: one entry per spontaneous run (dim `run`).
+    """results/datasets/spontaneous.nc: one entry per spontaneous run (dim `run`), from
+    the runs' analysis files and the manifest [{path, groups}] in the same order.
 
     Scalars with block standard errors (omega* from each estimator, FWHM, P, mu), the
     measured run scalars, the swept parameters, and the autocorrelations C(gamma_dot tau)
     [run, strain_lag] and spectra D(omega) with their Gaussian fits [run, frequency] on
     common axes (frequency = omega / nominal shear rate).
     """
-    root = Path(root)
-    entries = _manifest(manifest)
+    entries = _manifest(files, manifest)
     paths = [p for p, _ in entries]
-    analyses = [_open(root, p, "analysis.nc") for p in paths]
+    analyses = [_open(f) for f in files]
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     chosen = omega_star_name(estimator)
     data: dict = {}
@@ -231,19 +232,18 @@ def in_group(ds: xr.Dataset, group: str) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- forced
-def reduce_forced(root: str | Path, manifest: Sequence[Mapping]) -> xr.Dataset:
+def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> xr.Dataset:
     """results/datasets/forced.nc: one entry per (run, tone) (dim `point`).
 
     |chi| and alpha of u_hat_x and u_hat_z per unit force density with block errors, in code
     units and in the paper's (rho, P, d), the tone's omega (code, / gamma_dot, d sqrt(rho/P),
     / omega* of the reference), its force density in P/d, and the run's scalars.
     """
-    root = Path(root)
-    entries = _manifest(manifest)
+    entries = _manifest(files, manifest)
     rows: dict[str, list] = {}
     paths, groups, configs = [], [], []
-    for path, group in entries:
-        a = _open(root, path, "analysis.nc")
+    for file, (path, group) in zip(files, entries, strict=True):
+        a = _open(file)
         config = json.loads(a.attrs["config_json"])
         ratios = parse_path(path).get("omega_ratio")
         ratios = ratios if isinstance(ratios, list) else [ratios]

@@ -1,0 +1,141 @@
+"""The caching contract and config validation, through Snakemake itself (SPEC §1, §7).
+
+The workflow runs in a scratch copy with a stand-in `granwaves` on PATH that only creates
+the files each rule names (-o/--pdf/--png): the jobs Snakemake schedules are real, the
+numbers are not (the engine is not exercised here).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+TIMEOUT_S = 120
+FAKE = """#!/usr/bin/env bash
+# Stand-in for granwaves: create the files named after -o, --output, --pdf, --png.
+while [ $# -gt 0 ]; do
+  case "$1" in -o|--output|--pdf|--png) mkdir -p "$(dirname "$2")"; echo x > "$2"; shift;; esac
+  shift
+done
+"""
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    wd = tmp_path_factory.mktemp("wf")
+    shutil.copy(REPO / "Snakefile", wd)
+    shutil.copytree(REPO / "workflow", wd / "workflow")
+    shutil.copytree(REPO / "config", wd / "config")
+    shutil.copytree(REPO / "src" / "granwaves", wd / "src" / "granwaves",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    bindir = wd / "bin"
+    bindir.mkdir()
+    (bindir / "granwaves").write_text(FAKE)
+    (bindir / "granwaves").chmod(0o755)
+    return wd
+
+
+def smk(wd, *args, config="config/test.yaml"):
+    env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}"}
+    return subprocess.run([SNAKEMAKE, "--configfile", config, *args], cwd=wd, env=env,
+                          capture_output=True, text=True, timeout=TIMEOUT_S)
+
+
+def scheduled(wd, config="config/test.yaml") -> dict[str, int]:
+    """{rule: count} of the jobs a dry run would execute."""
+    res = smk(wd, "-n", "--quiet", "rules", config=config)
+    assert res.returncode == 0, res.stderr
+    counts = {}
+    for line in (res.stdout + res.stderr).splitlines():
+        m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
+        if m and m.group(1) != "total":
+            counts[m.group(1)] = int(m.group(2))
+    return counts
+
+
+def variant_config(wd, name, edit) -> str:
+    cfg = yaml.safe_load((wd / "config" / "test.yaml").read_text())
+    edit(cfg)
+    path = wd / "config" / name
+    path.write_text(yaml.safe_dump(cfg))
+    return f"config/{name}"
+
+
+@pytest.fixture(scope="module")
+def complete(workdir):
+    res = smk(workdir, "-j2")
+    assert res.returncode == 0, res.stderr[-3000:]
+    return workdir
+
+
+def test_complete_run_leaves_nothing_to_do(complete):
+    assert scheduled(complete) == {}
+    for n in (1, 2, 3):
+        assert (complete / f"results/figures/fig{n}.png").exists()
+    logs = list((complete / "logs" / "simulate").rglob("*.log"))
+    assert len(logs) == 12  # one log per run job
+
+
+def test_one_new_axis_value_schedules_only_its_run_and_dependents(complete):
+    cfg = variant_config(complete, "more.yaml", lambda c: c["studies"]["spontaneous"]
+                         ["sweeps"][0]["axes"]["phi"].append(0.79))
+    jobs = scheduled(complete, cfg)
+    assert jobs.get("simulate") == 1 and jobs.get("analyse") == 1
+    assert jobs.get("run_config_spontaneous") == 1 and "run_config_forced" not in jobs
+    assert "reduce_forced" not in jobs
+    assert {"reduce_spontaneous", "reduce_rheology", "figure"} <= set(jobs)
+
+
+def test_equal_values_are_one_run(complete):
+    def respell(c):
+        c["studies"]["spontaneous"]["sweeps"][0]["axes"]["phi"] = [
+            "7.4e-1", 0.760, 0.77, 0.7800, 0.8]
+        c["run_defaults"]["kn"] = 100000
+    assert scheduled(complete, variant_config(complete, "respelt.yaml", respell)) == {}
+
+
+def test_new_axis_needs_no_code_change(complete):
+    cfg = variant_config(complete, "axis.yaml", lambda c: c["studies"]["spontaneous"]
+                         ["sweeps"][1]["axes"].update(friction=[0.4, 0.6]))
+    jobs = scheduled(complete, cfg)
+    assert jobs.get("simulate") == 1  # friction 0.4 is the base value: the existing run
+    res = smk(complete, "-n", "--quiet", "all", config=cfg)
+    assert "friction~0.6" in res.stdout + res.stderr
+
+
+def test_figure_code_change_reruns_only_figures(complete):
+    module = complete / "src/granwaves/figures/fig2.py"
+    time.sleep(1.1)
+    module.write_text(module.read_text() + "\n")
+    jobs = scheduled(complete)
+    assert set(jobs) == {"figure", "all"} and jobs["figure"] == 1
+
+
+@pytest.mark.parametrize("edit, names", [
+    (lambda c: c["studies"]["spontaneous"]["sweeps"][0]["axes"].update(phii=[0.7]), "phii"),
+    (lambda c: c["run_defaults"].update(kn="stiff"), "kn"),
+    (lambda c: c["studies"]["spontaneous"]["sweeps"][0]["axes"].update(phi=[1.2]), "phi"),
+    (lambda c: c.update(figurs={}), "figurs"),
+])
+def test_bad_config_stops_before_any_job(workdir, edit, names):
+    cfg = variant_config(workdir, "bad.yaml", edit)
+    res = smk(workdir, "-n", config=cfg)
+    assert res.returncode != 0
+    assert names in res.stdout + res.stderr
+    assert "Job stats" not in res.stdout + res.stderr
+
+
+def test_lint_is_clean(workdir):
+    res = smk(workdir, "--lint")
+    assert res.returncode == 0
+    assert "Lints for" not in res.stdout + res.stderr
