@@ -1,4 +1,4 @@
-"""Plane waves of the linearised model (docs/continuum.md, Eqs. D1-D3).
+"""Plane waves of the linearised model (docs/continuum.md, section 2).
 
 Conventions: perturbations ~ exp(i omega t + i k x_n) with x_n = y (transverse) or z
 (sagittal); omega in units of gamma_dot, k in units of 1/d. A damped wave has Im omega > 0 for
