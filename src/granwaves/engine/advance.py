@@ -34,7 +34,7 @@ def advance(state: State, n_steps: int, shear_rate: float, t_c: float) -> None:
         status = run_chunk(left, a["pos"], a["vel"], a["spin"], a["rad"], a["mass"],
                            a["inv_mass"], a["inertia"], a["inv_inertia"], a["wall_base"],
                            a["nbr"], a["nn"], a["hist"], a["gam"], a["pos_build"], a["force"],
-                           a["torque"], a["fpar"], a["ipar"], a["fst"], a["ist"],
+                           a["torque"], a["vel_pred"], a["fpar"], a["ipar"], a["fst"], a["ist"],
                            a["tone_dir"], a["tone_amp"], a["tone_omega"], a["wall_force"],
                            a["stats"], a["gs"], a["series"], a["u_hat"], a["prof"], a["info"],
                            a["finfo"])

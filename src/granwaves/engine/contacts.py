@@ -31,12 +31,18 @@ OK, OVERFLOW, OVERLAP_BLOWUP, NOT_FINITE, KE_JUMP, ESCAPED = range(6)
 
 
 @njit(cache=True)
-def contact_forces(pos, vel, spin, rad, nbr, nn, hist, gam, force, torque, n_free,
+def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
+                   torque, n_free,
                    n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed, max_overlap,
                    measure, slab_lo, slab_hi, stats, wall_force, info, finfo):
     """Accumulate contact forces [N, 2] and torques [N] of all listed pairs.
 
-    pos [N + N_wall, 2], vel [N, 2], spin [N], rad [N + N_wall] (radii);
+    pos [N + N_wall, 2], rad [N + N_wall] (radii); vel [N, 2], spin [N]: half-step
+    velocities v(t - dt/2), which give the slip increment over the step (v_ij . t) dt;
+    vel_pred [N, 2]: v(t) predicted as v(t - dt/2) + (dt/2) F(t - dt)/m, which gives
+    the damping rate d(delta)/dt at t (second order in dt, so that a clamped collision
+    returns e to well under 1 % at dt = t_c / 50; with the half-step velocity it is off by
+    5 % at e = 0.1);
     nbr/hist/gam [N, S]: neighbour ids, tangential displacement xi, gamma_n per slot;
     nn [N]: used slots. Wall grains have ids >= n_free; ids < n_wall_bottom_end are the
     bottom wall (velocity -wall_speed), the others the top wall (+wall_speed).
@@ -53,6 +59,8 @@ def contact_forces(pos, vel, spin, rad, nbr, nn, hist, gam, force, torque, n_fre
         vxi = vel[i, 0]
         vzi = vel[i, 1]
         wi = spin[i]
+        pxi = vel_pred[i, 0]
+        pzi = vel_pred[i, 1]
         fxi = 0.0
         fzi = 0.0
         ti = 0.0
@@ -78,13 +86,15 @@ def contact_forces(pos, vel, spin, rad, nbr, nn, hist, gam, force, torque, n_fre
                 vxj = vel[j, 0]
                 vzj = vel[j, 1]
                 rot = ri * wi + rj * spin[j]
+                # normal rate from the predicted velocities (rotation does not enter it)
+                vn = (pxi - vel_pred[j, 0]) * nx + (pzi - vel_pred[j, 1]) * nz
             else:
                 vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
                 vzj = 0.0
                 rot = ri * wi
+                vn = (pxi - vxj) * nx + pzi * nz
             vrx = vxi - vxj - rot * nz
             vrz = vzi - vzj + rot * nx
-            vn = vrx * nx + vrz * nz
             vt = vrz * nx - vrx * nz
             fn = kn * delta + gam[i, s] * vn
             if fn < 0.0:

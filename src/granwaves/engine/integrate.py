@@ -3,10 +3,11 @@
 One step at time t = step * dt, from positions x(t) and velocities v(t - dt/2) (the state
 between steps):
   1. wall grains moved to their positions at t; neighbour list rebuilt if flagged;
-  2. forces F(t) from x(t); the velocity-dependent parts (normal damping, tangential slip
-     increment) use the velocities the state holds, v(t - dt/2), i.e. the half-step
-     velocities of velocity Verlet (as LAMMPS does): explicit and O(dt) in the damping, which
-     the binary-collision test bounds (e within 1 % at dt = t_c / 50);
+  2. forces F(t) from x(t). The velocity-dependent parts are explicit: the tangential slip
+     increment over the step uses the half-step velocities v(t - dt/2) (exact for the
+     translation part of the displacement); the normal damping uses v(t) predicted as
+     v(t - dt/2) + (dt/2) F(t - dt)/m (second order; the half-step velocity alone, as in
+     LAMMPS, is first order and returns e = 0.095 instead of 0.1 at dt = t_c / 50);
   3. v(t) = v(t - dt/2) + (dt/2) F/m; on a sampling step the measurements see x(t), v(t);
   4. v(t + dt/2) = v(t) + (dt/2) F/m, x(t + dt) = x(t) + dt v(t + dt/2), periodic wrap in x,
      and the rebuild test on the displacement since the last build (walls included).
@@ -73,7 +74,7 @@ KE_JUMP_FACTOR = 10.0
 
 @njit(cache=True)
 def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia, wall_base,
-              nbr, nn, hist, gam, pos_build, force, torque, fpar, ipar, fst, ist,
+              nbr, nn, hist, gam, pos_build, force, torque, vel_pred, fpar, ipar, fst, ist,
               tone_dir, tone_amp, tone_omega, wall_force, stats, gs, series, u_hat, prof,
               info, finfo):
     """Advance n_steps steps in place. Returns OK or a blow-up/overflow code (contacts.py),
@@ -126,15 +127,17 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             sampling = (step - rec_start) % n_sample == 0 and step > rec_start
         else:
             sampling = step % n_sample == 0
-        for i in range(n_free):
+        for i in range(n_free):  # predicted v(t) for the damping, from F(t - dt)
+            vel_pred[i, 0] = vel[i, 0] + h * (force[i, 0] * inv_mass[i])
+            vel_pred[i, 1] = vel[i, 1] + h * (force[i, 1] * inv_mass[i])
             force[i, 0] = 0.0
             force[i, 1] = 0.0
             torque[i] = 0.0
         if sampling:
             for q in range(N_STATS):
                 stats[q] = 0.0
-        status = contact_forces(pos, vel, spin, rad, nbr, nn, hist, gam, force, torque,
-                                n_free, n_free + n_wall_bottom, length, dt, fpar[FP_KN],
+        status = contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
+                                torque, n_free, n_free + n_wall_bottom, length, dt, fpar[FP_KN],
                                 fpar[FP_KT], fpar[FP_MU], half_v, fpar[FP_MAX_OVERLAP],
                                 sampling, slab_lo, slab_hi, stats, wall_force, info, finfo)
         if status != OK:
@@ -163,8 +166,10 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_lo,
                           slab_hi, prof, gs, recording)
             ke = gs[GS_KE]
-            if not math.isfinite(ke) or ke > KE_JUMP_FACTOR * max(fst[FS_KE_PREV],
-                                                                  fpar[FP_KE_SCALE]):
+            # (no jump test on the first sample: there is nothing to jump from)
+            jump = fst[FS_KE_PREV] > 0.0 and ke > KE_JUMP_FACTOR * max(fst[FS_KE_PREV],
+                                                                       fpar[FP_KE_SCALE])
+            if not math.isfinite(ke) or jump:
                 code = NOT_FINITE if not math.isfinite(ke) else KE_JUMP
                 info[0] = code
                 info[1] = _fastest_grain(vel, n_free)

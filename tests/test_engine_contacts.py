@@ -1,0 +1,148 @@
+"""Contact law in the step loop: binary collisions (e, t_c), Coulomb sliding and elastic
+sticking against a moving wall, moment of inertia (issue 2, "What it must show" 1)."""
+
+import math
+
+import numpy as np
+import pytest
+from engine_states import hand_made
+
+from granwaves.config import RunConfig
+from granwaves.engine.advance import advance
+from granwaves.engine.contact_law import contact_duration
+from granwaves.engine.contacts import N_STATS, WF_BOTTOM_X, contact_forces
+from granwaves.engine.integrate import FP_DAMPING_SCALE
+from granwaves.engine.neighbours import build_neighbours
+
+E_REL_TOL = 0.01  # restitution within 1 % (issue 2), mean over contact-start phases
+TC_REL_TOL = 0.02  # contact duration within 2 % (issue 2), mean over start phases
+# One collision's e depends on where inside a step the contact starts (the damping force
+# jumps to gamma_n v at first touch): at dt = t_c / 50 the spread is about +-4 % at e = 0.1
+# and +-1.2 % at e = 0.5 about an unbiased mean (docs/engine.md).
+E_SINGLE_REL_TOL = 0.05
+E_FINE_DT_REL_TOL = 0.01  # a single collision at dt = t_c / 400 (first order in dt)
+N_PHASES = 8
+FORCE_REL_TOL = 1e-9  # kinematic force checks: exact up to round-off
+
+
+def _collide(e: float, d1: float, d2: float, wall: bool = False, phase: float = 0.0,
+             steps_per_contact: int = 50):
+    """Head-on collision of two free grains (or grain 1 onto a bottom wall grain) at
+    dt = t_c / steps_per_contact of *this* pair, touching `phase` of a step after the start.
+    Returns (measured e, measured t_c, predicted t_c)."""
+    kn = 1e5
+    m1, m2 = math.pi * d1**2 / 4, math.pi * d2**2 / 4
+    m_red = m1 if wall else m1 * m2 / (m1 + m2)
+    t_c = contact_duration(kn, e, m_red)
+    dt = t_c / steps_per_contact
+    cfg = RunConfig.from_dict({"kn": kn, "restitution": e, "dt": dt,
+                               "diameter_min": min(d1, d2), "shear_rate": 1e-6,
+                               "gap_height": 40.0})
+    gap = (3.0 + phase) * dt  # approach speed 1
+    if wall:  # straight down onto the wall grain at x = 0
+        st = hand_made(cfg, [0.0], [0.5 * (d1 + 1.0) + gap], [d1], vz=[-1.0])
+        v_rel = lambda: -st.vel[0, 1]  # noqa: E731
+    else:
+        st = hand_made(cfg, [8.0, 8.0 + 0.5 * (d1 + d2) + gap], [20.0, 20.0], [d1, d2],
+                       vx=[0.5, -0.5])
+        v_rel = lambda: st.vel[0, 0] - st.vel[1, 0]  # noqa: E731
+    v_before = v_rel()
+    touching, t_on, t_off = False, None, None
+    for step in range(100 * steps_per_contact):
+        advance(st, 1, cfg.shear_rate, t_c)
+        f = abs(st.force[0, 1] if wall else st.force[0, 0])
+        if f > 0 and not touching:
+            touching, t_on = True, step
+        elif f == 0 and touching:
+            t_off = step
+            break
+    assert t_off is not None, "contact never ended"
+    for _ in range(5):  # free flight: velocities are final
+        advance(st, 1, cfg.shear_rate, t_c)
+    return -v_rel() / v_before, (t_off - t_on) * cfg.time_step, t_c
+
+
+@pytest.mark.parametrize("e", [0.1, 0.5, 0.9])
+@pytest.mark.parametrize("d1, d2, wall", [(1.0, 1.0, False), (1.4, 0.6, False),
+                                          (1.0, 1.0, True)])
+def test_binary_collision_returns_e_and_lasts_t_c(e, d1, d2, wall):
+    runs = np.array([_collide(e, d1, d2, wall, phase=p)
+                     for p in np.arange(N_PHASES) / N_PHASES])
+    e_meas, tc_meas, tc = runs.T
+    assert e_meas.mean() == pytest.approx(e, rel=E_REL_TOL)
+    assert tc_meas.mean() == pytest.approx(tc[0], rel=TC_REL_TOL)
+    assert np.all(np.abs(e_meas / e - 1) < E_SINGLE_REL_TOL)
+
+
+@pytest.mark.parametrize("phase", [0.0, 0.4, 0.8])
+def test_single_collision_converges_with_dt(phase):
+    e_meas, _, _ = _collide(0.1, 1.0, 1.0, phase=phase, steps_per_contact=400)
+    assert e_meas == pytest.approx(0.1, rel=E_FINE_DT_REL_TOL)
+
+
+def _pressed_on_wall(mu: float, kt_ratio: float = 0.5, delta: float = 0.01):
+    """One grain at rest, pressed (overlap delta) on bottom wall grain 0, walls moving."""
+    cfg = RunConfig.from_dict({"kn": 1e5, "friction": mu, "kt_ratio": kt_ratio,
+                               "shear_rate": 0.01, "gap_height": 40.0})
+    st = hand_made(cfg, [0.0], [1.0 - delta], [1.0])
+    a = st.arrays
+    status = build_neighbours(a["pos"], a["rad"], a["mass"], 1, st.length, 40.0, 0.4,
+                              a["fpar"][FP_DAMPING_SCALE], a["nbr"], a["nn"], a["hist"],
+                              a["gam"], a["pos_build"], a["info"])
+    assert status == 0
+    return cfg, st
+
+
+def _force_step(cfg, st, wall_speed):
+    a = st.arrays
+    a["force"][:] = 0.0
+    a["torque"][:] = 0.0
+    wall_force = np.zeros(4)
+    contact_forces(a["pos"], a["vel"], a["spin"], a["vel"], a["rad"], a["nbr"], a["nn"], a["hist"],
+                   a["gam"], a["force"], a["torque"], 1, 1 + st.ipar[1], st.length,
+                   cfg.time_step, cfg.kn, cfg.kt, cfg.friction, wall_speed, 0.5, False, 0.0,
+                   1.0, np.zeros(N_STATS), wall_force, a["info"], a["finfo"])
+    return a["force"][0].copy(), a["torque"][0], wall_force
+
+
+def test_sliding_on_moving_wall_feels_coulomb_force():
+    """The bottom wall moves at -V/2 under a grain at rest: the spring loads elastically
+    (F_t = kt * slip) until |F_t| = mu_p F_n, then the grain slides at exactly mu_p F_n."""
+    cfg, st = _pressed_on_wall(mu=0.4)
+    fn = cfg.kn * 0.01
+    speed = 0.5
+    slip_to_slide = cfg.friction * fn / cfg.kt
+    n_steps = int(3 * slip_to_slide / (speed * cfg.time_step))
+    ft = []
+    for _ in range(n_steps):
+        f, torque, wf = _force_step(cfg, st, speed)
+        ft.append(f[0])
+        assert f[1] == pytest.approx(fn, rel=FORCE_REL_TOL)  # grain pushed up
+    ft = np.array(ft)
+    slip = speed * cfg.time_step * np.arange(1, n_steps + 1)
+    sticking = slip < 0.9 * slip_to_slide
+    # the wall drags the grain along -x; elastic spring while sticking
+    assert ft[sticking] == pytest.approx(-cfg.kt * slip[sticking], rel=FORCE_REL_TOL)
+    assert ft[slip > 1.1 * slip_to_slide] == pytest.approx(-cfg.friction * fn,
+                                                           rel=FORCE_REL_TOL)
+    assert wf[WF_BOTTOM_X] == pytest.approx(cfg.friction * fn, rel=FORCE_REL_TOL)
+    assert torque == pytest.approx(0.5 * ft[-1], rel=FORCE_REL_TOL)  # r_i F_t
+
+
+def test_sticking_spring_is_elastic_and_reversible():
+    """Below the threshold the tangential force depends on the slip only: slip forth and
+    back by the same amount brings it back to zero (a spring, not a dashpot)."""
+    cfg, st = _pressed_on_wall(mu=10.0)
+    forth = [_force_step(cfg, st, 0.3)[0][0] for _ in range(200)]
+    back = [_force_step(cfg, st, -0.3)[0][0] for _ in range(200)]
+    assert forth[-1] == pytest.approx(-cfg.kt * 0.3 * 200 * cfg.time_step, rel=FORCE_REL_TOL)
+    assert abs(back[-1]) < 1e-9 * abs(forth[-1])
+
+
+def test_moment_of_inertia_is_m_d2_over_8():
+    cfg = RunConfig.from_dict({"kn": 1e5})
+    d = np.array([0.5, 1.0, 1.5])
+    st = hand_made(cfg, [2.0, 6.0, 10.0], [20.0] * 3, d)
+    mass = np.pi * d**2 / 4
+    assert st.mass == pytest.approx(mass, rel=1e-15)
+    assert st.inertia == pytest.approx(mass * d**2 / 8, rel=1e-15)

@@ -1,0 +1,43 @@
+"""Step loop: momentum conservation, velocity Verlet accuracy (issue 2, "What it must
+show" 1)."""
+
+import numpy as np
+import pytest
+from engine_states import hand_made
+
+from granwaves.config import RunConfig
+from granwaves.engine.advance import advance
+
+MOMENTUM_REL_TOL = 1e-12  # round-off, relative to sum m |v|
+
+
+def test_total_momentum_conserved_in_periodic_box():
+    """Overlapping disks, random velocities, x-periodic and far from both walls (no wall
+    contact happens): pairwise forces conserve total momentum to round-off, also across
+    the periodic boundary."""
+    rng = np.random.default_rng(1)
+    cfg = RunConfig.from_dict({"kn": 1e5, "gap_height": 60.0, "shear_rate": 0.05})
+    length = 12.0
+    ix, iz = np.meshgrid(np.arange(12), np.arange(14))
+    x = (ix + 0.5 * (iz % 2)).ravel() * 0.99
+    z = 23.0 + iz.ravel() * 0.99 * np.sqrt(3) / 2
+    d = rng.uniform(0.95, 1.05, x.size)
+    st = hand_made(cfg, x, z, d, vx=rng.normal(0, 1, x.size), vz=rng.normal(0, 1, x.size),
+                   length=length * 0.99)
+    p0 = (st.mass[:, None] * st.vel).sum(axis=0)
+    scale = (st.mass[:, None] * np.abs(st.vel)).sum()
+    advance(st, 2000, cfg.shear_rate, cfg.contact_duration)
+    p1 = (st.mass[:, None] * st.vel).sum(axis=0)
+    assert np.all(st.wall_force == 0.0)
+    assert np.abs(p1 - p0).max() < MOMENTUM_REL_TOL * scale
+    assert np.abs(st.vel).max() > 0.1 and st.nn.sum() > 0
+
+
+def test_free_flight_is_exact_and_periodic():
+    cfg = RunConfig.from_dict({"kn": 1e5, "shear_rate": 0.05})
+    st = hand_made(cfg, [19.9], [20.0], [1.0], vx=[3.0], vz=[0.5])
+    n = 1000
+    advance(st, n, cfg.shear_rate, cfg.contact_duration)
+    t = n * cfg.time_step
+    assert st.pos[0, 0] == pytest.approx((19.9 + 3.0 * t) % 20.0, abs=1e-10)
+    assert st.pos[0, 1] == pytest.approx(20.0 + 0.5 * t, abs=1e-10)
