@@ -38,6 +38,9 @@ MIN_SEGMENTS_PER_BLOCK = 4
 # The Gaussian is fitted where D >= this fraction of the peak (the paper's FWHM is at 0.5).
 GAUSSIAN_LEVEL = 0.5
 MIN_PEAK_BINS = 5
+# Default Welch segment, in periods of the ACF's omega*: a peak of FWHM omega*/4 (the
+# paper's) then spans 7 frequency bins, enough for the Gaussian fit of a block's noisy PSD.
+SEGMENT_PERIODS = 28.0
 
 
 # ---------------------------------------------------------------------- autocorrelation
@@ -148,30 +151,42 @@ class GaussianPeak:
 
 
 def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_LEVEL,
-                      iterations: int = 3):
+                      iterations: int = 3, fit_range: tuple[float, float] | None = None):
     """Fit a Gaussian to the top of the largest PSD peak inside `search` (rad/time).
 
     The first range is the contiguous run of bins with D >= level * (highest bin); it is then
     re-chosen as the bins where the fitted Gaussian is >= level of its own amplitude, so that
-    a noisy highest bin does not set the range. A Gaussian fitted to an asymmetric peak
-    centres near the midpoint of its half maxima, not exactly at its maximum.
+    a noisy highest bin does not set the range. fit_range (omega_lo, omega_hi) given: fit
+    exactly those bins, once (the blocks of a record use the whole record's range, so that
+    they differ by their noise only). A Gaussian fitted to an asymmetric peak centres near
+    the midpoint of its half maxima, not exactly at its maximum.
     """
     omega = np.asarray(omega, dtype=float)
     psd = np.asarray(psd, dtype=float)
-    i = _peak_index(omega, psd, search)
-    above = psd >= level * psd[i]
+    if fit_range is not None:
+        sel = np.flatnonzero((omega >= fit_range[0]) & (omega <= fit_range[1]))
+        if sel.size < MIN_PEAK_BINS:
+            raise AnalysisError(f"fit_range: {fit_range!r} holds {sel.size} PSD bins; "
+                                f"allowed: >= {MIN_PEAK_BINS}")
+        j = sel[np.argmax(psd[sel])]
+        width = (omega[sel[-1]] - omega[sel[0]]) / (2 * np.sqrt(2 * np.log(1 / level)))
+        return _gaussian_fit(omega, psd, sel, (psd[j], omega[j], width))
+    # First range from a 3-bin running mean, so that one noisy dip does not cut the peak;
+    # at least MIN_PEAK_BINS bins (the iterations then set the range from the fit itself).
+    smooth = np.convolve(psd, np.ones(3) / 3, mode="same")
+    i = _peak_index(omega, smooth, search)
+    above = smooth >= level * smooth[i]
     lo = i
     while lo > 0 and above[lo - 1] and omega[lo - 1] > 0:
         lo -= 1
     hi = i
     while hi < omega.size - 1 and above[hi + 1]:
         hi += 1
+    while hi - lo + 1 < MIN_PEAK_BINS and (lo > 1 or hi < omega.size - 1):
+        lo, hi = max(lo - 1, 1), min(hi + 1, omega.size - 1)
     half_width = np.sqrt(2 * np.log(1 / level))  # in units of sigma, at `level`
     params = (psd[i], omega[i], max((omega[hi] - omega[lo]) / (2 * half_width),
                                     omega[1] - omega[0]))
-
-    def gauss(w, amp, centre, sig):
-        return amp * np.exp(-0.5 * ((w - centre) / sig) ** 2)
 
     for _ in range(iterations):
         sel = np.arange(lo, hi + 1)
@@ -179,18 +194,25 @@ def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_
             raise AnalysisError(f"PSD peak near omega={params[1]:.4g} spans {sel.size} bins "
                                 f"above {level:g} of its height; allowed: >= {MIN_PEAK_BINS} "
                                 "(use longer Welch segments)")
-        try:
-            params, _ = optimize.curve_fit(gauss, omega[sel], psd[sel], p0=params)
-        except RuntimeError as err:
-            raise AnalysisError(f"Gaussian fit of the PSD peak near omega={omega[i]:.4g} did "
-                                f"not converge: {err}") from err
-        amp, centre, sig = params
-        inside = np.flatnonzero(np.abs(omega - centre) <= half_width * abs(sig))
+        peak = _gaussian_fit(omega, psd, sel, params)
+        params = (peak.amplitude, peak.centre, peak.fwhm / (2 * np.sqrt(2 * np.log(2))))
+        inside = np.flatnonzero(np.abs(omega - peak.centre) <= half_width * params[2])
         inside = inside[omega[inside] > 0]
         if inside.size == 0:
             break
         lo, hi = inside[0], inside[-1]
-    amp, centre, sig = params
+    return peak
+
+
+def _gaussian_fit(omega, psd, sel, p0) -> GaussianPeak:
+    def gauss(w, amp, centre, sig):
+        return amp * np.exp(-0.5 * ((w - centre) / sig) ** 2)
+
+    try:
+        (amp, centre, sig), _ = optimize.curve_fit(gauss, omega[sel], psd[sel], p0=p0)
+    except RuntimeError as err:
+        raise AnalysisError(f"Gaussian fit of the PSD peak near omega={p0[1]:.4g} did not "
+                            f"converge: {err}") from err
     return GaussianPeak(float(centre), float(2 * np.sqrt(2 * np.log(2)) * abs(sig)),
                         float(amp), (float(omega[sel[0]]), float(omega[sel[-1]])))
 
@@ -299,7 +321,8 @@ class SpontaneousSpectrum:
     settings: dict = field(default_factory=dict)
 
 
-def analyse_spontaneous(time, signal, n_blocks: int = 4, segment_periods: float = 16.0,
+def analyse_spontaneous(time, signal, n_blocks: int = 4,
+                        segment_periods: float = SEGMENT_PERIODS,
                         nperseg: int | None = None, window: str = "hann",
                         line_shape: str = "velocity", max_lag: int | None = None,
                         unit: str = "rad per time") -> SpontaneousSpectrum:
@@ -335,7 +358,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4, segment_periods: float 
     omega, psd = welch_psd(signal, dt, nperseg, window)
     _, block_psd = welch_psd(np.stack([signal[b] for b in blocks]), dt, nperseg, window)
     gauss = fit_gaussian_peak(omega, psd, search)
-    block_gauss = [fit_gaussian_peak(omega, p, search) for p in block_psd]
+    block_gauss = [fit_gaussian_peak(omega, p, fit_range=gauss.fit_range) for p in block_psd]
     osc = fit_oscillator_peak(omega, psd, gauss.centre, gauss.fwhm, line_shape)
     block_osc = [fit_oscillator_peak(omega, p, gauss.centre, gauss.fwhm, line_shape)
                  for p in block_psd]

@@ -43,7 +43,7 @@ def _var(ds: xr.Dataset, name: str, mode: int | None = None) -> np.ndarray:
     if mode is not None:
         if "mode" not in da.dims or mode not in da["mode"].values:
             raise AnalysisError(f"mode: {mode!r} not in {name}; allowed: "
-                                f"{list(np.atleast_1d(da['mode'].values))}")
+                                f"{np.atleast_1d(da['mode'].values).tolist()}")
         da = da.sel(mode=mode)
     return check_finite(name, da.values)
 

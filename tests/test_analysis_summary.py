@@ -1,0 +1,120 @@
+"""Run-file analysis (summary.py) and `granwaves analyse`, on synthetic run files with known
+answers (tests/synthetic_runs.py: a damped oscillator for u_hat_z, known chi and alpha per
+tone for forced runs)."""
+
+import json
+
+import numpy as np
+import pytest
+import synthetic_runs as sr
+import xarray as xr
+
+from granwaves.analysis.commands import format_summary
+from granwaves.analysis.series import AnalysisError
+from granwaves.analysis.summary import (
+    forced_response,
+    spontaneous_spectrum,
+    steady_state,
+    summarise_run,
+)
+from granwaves.cli import main
+from granwaves.config import RunConfig
+from granwaves.io import write_netcdf
+
+WITHIN_STDERR = 4.0
+CHI_RTOL = 0.05          # forced runs carry 1e-4 noise on a 2e-4 to 2e-3 signal
+PHASE_ATOL = 0.05
+OMEGA0_RTOL = 0.05       # the synthetic oscillator is integrated with dt/10 Euler-Cromer
+BASE = {"n_grains": 200, "gap_height": 12.0, "kn": 1.0e4, "phi": 0.78}
+TONES = [{"direction": "z", "amplitude": 0.05, "angular_frequency": 6.0},
+         {"direction": "z", "amplitude": 0.04, "angular_frequency": 9.7}]
+
+
+@pytest.fixture(scope="module")
+def spontaneous_run():
+    return sr.run_dataset(RunConfig.from_dict({**BASE, "record_strain": 600.0}), seed=1)
+
+
+@pytest.fixture(scope="module")
+def forced_run():
+    return sr.run_dataset(RunConfig.from_dict({**BASE, "record_strain": 100.0,
+                                               "forcing": TONES}), seed=3)
+
+
+def test_forced_response_recovers_chi_and_phase(forced_run):
+    fr = forced_response(forced_run)
+    assert fr.sizes == {"component": 2, "tone": 2}
+    for i, c in enumerate(("x", "z")):
+        sel = fr.sel(component=c)
+        assert np.all(np.abs(sel.chi_amplitude - sr.CHI[i]) < WITHIN_STDERR
+                      * sel.chi_amplitude_stderr)
+        assert np.all(np.abs(sel.phase - sr.ALPHA[i]) < WITHIN_STDERR * sel.phase_stderr)
+        np.testing.assert_allclose(sel.chi_amplitude, sr.CHI[i], rtol=CHI_RTOL)
+        np.testing.assert_allclose(sel.phase, sr.ALPHA[i], atol=PHASE_ATOL)
+        assert np.all(sel.chi_amplitude_ci_low < sel.chi_amplitude)
+    force = forced_run.attrs["number_density"] * np.array([t["amplitude"] for t in TONES])
+    np.testing.assert_allclose(fr.forcing_density, force)
+
+
+def test_spontaneous_spectrum_names_its_estimators(spontaneous_run, tmp_path):
+    spec = spontaneous_spectrum(spontaneous_run, segment_periods=sr.SEGMENT_PERIODS)
+    a = spec.attrs
+    assert a["omega_star_autocorrelation_estimator"] == "autocorrelation_first_maximum"
+    assert a["omega_peak_gaussian_estimator"] == "gaussian_peak"
+    assert a["omega0_oscillator_estimator"] == "damped_oscillator_fit"
+    assert a["omega0_oscillator"] == pytest.approx(sr.OMEGA0, rel=OMEGA0_RTOL)
+    assert a["omega0_oscillator_ci_low"] < a["omega0_oscillator"] < a["omega0_oscillator_ci_high"]
+    assert a["setting_welch_window"] == "hann"
+    np.testing.assert_allclose(spec.strain_lag, spec.lag * a["shear_rate_nominal"])
+    # the psd integrates to the variance of the signal (one-sided, per rad/time)
+    var = spontaneous_run.u_hat_z.sel(mode=1).values.var()
+    assert np.trapezoid(spec.psd, spec.omega) == pytest.approx(var, rel=0.05)
+    write_netcdf(spec, tmp_path / "spectrum.nc")
+    with xr.open_dataset(tmp_path / "spectrum.nc") as back:
+        assert back.attrs["omega0_oscillator"] == a["omega0_oscillator"]
+
+
+def test_steady_state(spontaneous_run):
+    s = steady_state(spontaneous_run)
+    p = spontaneous_run.attrs["pressure"]
+    assert abs(s["pressure"].value - p) < 4 * s["pressure"].stderr
+    assert s["mu"].value == pytest.approx(sr.mu_of(0.78), rel=0.01)
+    assert s["phi_bulk"] == 0.78 and s["pressure"].estimator == "record_mean"
+
+
+def test_summary_is_json_and_printable(spontaneous_run, forced_run):
+    for ds in (spontaneous_run, forced_run):
+        summary = summarise_run(ds)
+        json.dumps(summary)
+        text = format_summary(summary)
+        assert "P (wall mean)" in text
+    assert "omega_star_autocorrelation" in format_summary(summarise_run(spontaneous_run))
+    assert "u_hat_z: |chi|" in format_summary(summarise_run(forced_run))
+
+
+def test_cli_analyse(forced_run, tmp_path, capsys):
+    path = tmp_path / "run.nc"
+    write_netcdf(forced_run, path)
+    assert main(["analyse", str(path)]) == 0
+    assert "lock-in (8 blocks)" in capsys.readouterr().out
+    assert main(["analyse", str(path), "--json", "--blocks", "4"]) == 0
+    assert json.loads(capsys.readouterr().out)["lockin"]["n_blocks"] == 4
+    assert main(["analyse", str(tmp_path / "missing.nc")]) == 2
+    assert "missing.nc" in capsys.readouterr().err
+
+
+def test_bad_run_files(spontaneous_run, forced_run):
+    with pytest.raises(AnalysisError, match="no tones"):
+        forced_response(spontaneous_run)
+    no_density = forced_run.copy()
+    no_density.attrs = {k: v for k, v in forced_run.attrs.items() if k != "number_density"}
+    with pytest.raises(AnalysisError, match="attribute 'number_density' is missing"):
+        forced_response(no_density)
+    with pytest.raises(AnalysisError, match=r"mode: 7 not in u_hat_z; allowed: \[1, 2, 3\]"):
+        spontaneous_spectrum(spontaneous_run, mode=7)
+    with pytest.raises(AnalysisError, match="component: 'y'"):
+        spontaneous_spectrum(spontaneous_run, component="y")
+    broken = forced_run.copy(deep=True)
+    broken["u_hat_x"][0, 5] = np.nan
+    with pytest.raises(AnalysisError, match="u_hat_x: 1 non-finite"):
+        forced_response(broken)
