@@ -8,7 +8,9 @@ answers.
 
 from __future__ import annotations
 
+import functools
 import json
+import tempfile
 
 import numpy as np
 import xarray as xr
@@ -121,7 +123,7 @@ def write_run(cfg: RunConfig, path, seed: int = 0) -> None:
 SYNTHETIC_CONFIG = {
     "run_defaults": {"n_grains": 200, "gap_height": 12.0, "kn": 1.0e4, "transient_strain": 5.0},
     "studies": {
-        "spontaneous": {"base": {"record_strain": 600.0}, "sweeps": [
+        "spontaneous": {"base": {"record_strain": 1500.0}, "sweeps": [
             {"name": "phi_scan", "axes": {"phi": [0.72, 0.74, 0.76, 0.78, 0.80]}},
             {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}}]},
         "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [
@@ -180,3 +182,10 @@ def build_datasets(root):
     for name, ds in out.items():
         write_netcdf(ds, root / "datasets" / f"{name}.nc")
     return out
+
+
+@functools.lru_cache(maxsize=1)
+def cached_datasets() -> tuple[dict, str]:
+    """build_datasets once per test session, in a scratch folder: (datasets, folder)."""
+    root = tempfile.mkdtemp(prefix="granwaves-synthetic-")
+    return build_datasets(root), root

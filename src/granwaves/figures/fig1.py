@@ -7,6 +7,9 @@ from matplotlib.collections import EllipseCollection
 
 from granwaves.figures.common import metadata_of, save, subplots
 
+# Fig. 1c shows C over this many strain units (the paper's few oscillation periods).
+LAG_SHOWN = 10.0
+
 
 def _disks(ax, x, z, diameter, color):
     ax.add_collection(EllipseCollection(diameter, diameter, np.zeros_like(diameter),
@@ -48,6 +51,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
                  f"e={float(s['c_restitution'][i]):g}")
         ax.plot(s["strain_lag"].values, s["autocorrelation"].values[i], lw=1, label=label)
     ax.axhline(0, color="0.6", lw=0.5)
+    ax.set_xlim(0, min(LAG_SHOWN, float(s["strain_lag"].values[-1])))
     ax.set_xlabel(r"$\dot\gamma \tau$")
     ax.set_ylabel(r"$\mathcal{C}(\dot\gamma\tau)$")
     ax.set_title("(c) autocorrelation of $\\hat u_z$", fontsize=9)

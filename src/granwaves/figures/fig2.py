@@ -21,8 +21,10 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
     fig, (ax, bx) = subplots(1, 2, figsize=(11, 4.5))
     ax.errorbar(x, y, yerr=yerr, fmt="o", color="k", ms=5, capsize=2,
                 label=rf"DEM $\omega^*$ ({sp['omega_star'].attrs.get('estimator', '')})")
-    ax.plot(co["phi_c_minus_phi"].values, co["omega_1"].values, "-", color="C0",
-            label=r"model $\pi c/H$, $c = \dot\gamma d\sqrt{f'}$ (no free parameter)")
+    ax.plot(co["phi_c_minus_phi"].values, co["omega_resonance"].values, "-", color="C0",
+            label="model resonance (forced, phase zero; no free parameter)")
+    ax.plot(co["phi_c_minus_phi"].values, co["omega_1"].values, "--", color="C0", lw=0.8,
+            label=r"$\pi c/H$, $c = \dot\gamma d\sqrt{f'}$")
     ok = x > 0
     anchor = np.exp(np.mean(np.log(y[ok]) + 1.5 * np.log(x[ok])))
     xs = np.geomspace(x[ok].min(), x[ok].max(), 10)
@@ -31,11 +33,13 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
     ax.set_yscale("log")
     ax.set_xlabel(rf"$\phi_c - \phi$ ($\phi_c$ = {phi_c:.4f} fitted, $\phi$ bulk)")
     ax.set_ylabel(r"$\omega^* / \dot\gamma$ (bulk shear rate)")
-    ax.set_title(f"(a) exponent {float(rh['omega_star_exponent']):.2f} +- "
-                 f"{float(rh['omega_star_exponent_stderr']):.2f}", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    expo = float(rh["omega_star_exponent"])
+    ax.set_title(f"(a) fitted exponent {expo:.2f} +- "
+                 f"{float(rh['omega_star_exponent_stderr']):.2f}" if np.isfinite(expo) else
+                 "(a) exponent not identifiable from these runs", fontsize=9)
+    ax.legend(fontsize=6, loc="lower left")
     order = np.argsort(runs["phi_bulk"].values)
-    for k, pos in enumerate(([0.62, 0.62, 0.35, 0.33], [0.62, 0.2, 0.35, 0.33])):
+    for k, pos in enumerate(([0.63, 0.66, 0.34, 0.28], [0.63, 0.27, 0.34, 0.28])):
         idx = np.flatnonzero(sg["run"].values == runs["run"].values[order[[0, -1]][k]])[0]
         inset = ax.inset_axes(pos)
         inset.plot(sg["frequency"].values, sg["psd"].values[idx], "k-", lw=0.8)

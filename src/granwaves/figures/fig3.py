@@ -35,6 +35,8 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
     for col, comp in enumerate(("z", "x")):
         amp_ax, ph_ax = axes[0, col], axes[1, col]
         for j, g in enumerate(co["g"].values):
+            if not np.isfinite(co["amplitude"].values[i_phi, j]).any():
+                continue  # no fitted g at this phi (too few DEM points near resonance)
             style = LINESTYLES[j % len(LINESTYLES)] if g != "fitted" else "--"
             label = f"model g = {g}" if g != "fitted" else \
                 f"model g fitted = {float(co['g_fitted'][i_phi]):.2f}"

@@ -14,13 +14,21 @@ import xarray as xr
 
 from granwaves.analysis.rheology import fit_friction, fit_omega_exponent, fit_pressure
 from granwaves.continuum.fit import fit_bulk_viscosity
-from granwaves.continuum.forced import resonance_curves, standing_wave_frequency
+from granwaves.continuum.forced import (
+    frequency_prediction,
+    resonance_curves,
+    standing_wave_frequency,
+)
 from granwaves.continuum.rheology_law import Rheology
 from granwaves.workflow.reduce import TRACE_STRAIN, ReduceError, finish, in_group, var
 
 # DEM points used by the g fit: omega within this factor of the model's resonance.
 G_FIT_WINDOW = (0.7, 1.4)
 N_PHI_GRID = 200
+# The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
+# (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
+N_PREDICTION = 25
+PHI_MARGIN = 0.005
 # What labels a Fig. 1c curve.
 LABEL_KEYS = ("kappa_n", "kappa_t", "restitution", "phi_bulk")
 
@@ -94,8 +102,9 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
 
     For each phi of the forced study (its runs' mean measured phi_bulk and gap): the fitted
     g and the resonance curves [phi, g, omega] for g_values plus the fitted g, in paper units
-    (omega d sqrt(rho/P), |chi| sqrt(rho P)/d); and the no-free-parameter frequency
-    omega_1 = pi c / H (c = gamma_dot d sqrt(f')) on a phi grid for Fig. 2a.
+    (omega d sqrt(rho/P), |chi| sqrt(rho P)/d); and the no-free-parameter frequencies on a
+    phi grid for Fig. 2a: omega_1 = pi c / H (c = gamma_dot d sqrt(f')) and the forced
+    solution's phase-zero resonance (g-free), all over the bulk gamma_dot.
     """
     law = rheology_of(rheology)
     gap = float(np.unique(spontaneous["gap_height"].values)[0])
@@ -106,9 +115,10 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     omega_paper = np.full((phis.size, n_omega), np.nan)
     g_fit = np.full(phis.size, np.nan)
     g_err = np.full(phis.size, np.nan)
+    phis_mean = np.empty(phis.size)
     for i, phi_r in enumerate(phis):
         mask = np.round(forced["phi_bulk"].values, 3) == phi_r
-        phi = float(forced["phi_bulk"].values[mask].mean())
+        phi = phis_mean[i] = float(forced["phi_bulk"].values[mask].mean())
         f = law.f(phi)
         omega0 = standing_wave_frequency(law, phi, gap)
         omega = omega0 * np.geomspace(*omega_ratio_range, n_omega)
@@ -130,10 +140,11 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
             for k, c in enumerate(("x", "z")):
                 amp[i, j, :, k] = curves[f"amplitude_{c}"].values * scale
                 phase[i, j, :, k] = curves[f"phase_{c}"].values
-    grid = np.linspace(float(spontaneous["phi_bulk"].min()) - 0.01,
-                       min(float(spontaneous["phi_bulk"].max()) + 0.01, law.phi_c - 1e-3),
-                       N_PHI_GRID)
-    omega1 = np.array([standing_wave_frequency(law, p, gap) for p in grid])
+    grid = np.linspace(float(spontaneous["phi_bulk"].min()) - PHI_MARGIN,
+                       min(float(spontaneous["phi_bulk"].max()) + PHI_MARGIN,
+                           law.phi_c - PHI_MARGIN), N_PREDICTION)
+    prediction = frequency_prediction(law, grid, gap)
+    resonance = frequency_prediction(law, phis_mean, gap)
     dims = ("phi", "g", "omega_index", "component")
     data = {
         "amplitude": var(dims, amp, "sqrt(P/rho) per (P/d)",
@@ -145,8 +156,15 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
         "g_fitted": var("phi", g_fit, "1", "bulk viscosity g fitted to the DEM |chi_z| "
                         f"within {G_FIT_WINDOW} x the model resonance"),
         "g_fitted_stderr": var("phi", g_err, "1", "one-sigma error of the fitted g"),
-        "omega_1": var("phi_grid", omega1, "1", "pi c / H / gamma_dot, c = gamma_dot d "
-                       "sqrt(f'): fundamental standing wave, no free parameter"),
+        "omega_1": var("phi_grid", prediction["standing_wave_frequency"].values, "1",
+                       "pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): undamped "
+                       "fundamental standing wave, no free parameter"),
+        "omega_resonance": var("phi_grid", prediction["zero_phase_frequency"].values, "1",
+                               "omega / gamma_dot where the forced model's u_hat_z is in "
+                               "phase with the force (independent of g: no free parameter)"),
+        "omega_resonance_forced": var("phi", resonance["zero_phase_frequency"].values, "1",
+                                      "model phase-zero resonance / gamma_dot at the forced "
+                                      "runs' phi"),
     }
     coords = {
         "phi": ("phi", phis, {"units": "1", "long_name": "measured bulk phi (rounded) of "

@@ -259,8 +259,9 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
                 "forcing_in_P_per_d": a["forcing_density"].values / p}
         for c in ("x", "z"):
             sel = a.sel(component=c)
-            for name in ("chi_amplitude", "chi_amplitude_stderr", "phase", "phase_stderr"):
+            for name in ("chi_amplitude", "phase"):
                 cols[f"{name}_{c}"] = sel[name].values
+                cols[f"{name}_{c}_stderr"] = sel[f"{name}_stderr"].values
             cols[f"response_{c}"] = sel["chi_amplitude"].values * np.sqrt(p)
             cols[f"response_{c}_stderr"] = sel["chi_amplitude_stderr"].values * np.sqrt(p)
         for key in ("phi_bulk", "kappa_n", "inertial_number", "pressure", "shear_rate_bulk"):

@@ -1,0 +1,77 @@
+"""Reduce steps on synthetic run files with known answers (tests/synthetic_runs.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import synthetic_runs as syn
+
+OMEGA_REL_TOL = 0.05      # Gaussian centre of a Q = 2.5 velocity peak vs omega0
+CHI_REL_TOL = 0.01        # lock-in on a clean tone
+PHASE_ABS_TOL = 0.01      # rad
+PRESSURE_FIT_REL_TOL = 0.01
+MU_C_ABS_TOL = 0.01
+
+
+@pytest.fixture(scope="module")
+def ds():
+    return syn.cached_datasets()[0]
+
+
+def test_omega_star_recovered(ds):
+    sp = ds["spontaneous"]
+    rate = sp["shear_rate_bulk"].values
+    np.testing.assert_allclose(sp["omega_star"].values * rate, syn.OMEGA0,
+                               rtol=OMEGA_REL_TOL)
+    assert np.all(sp["omega_star_stderr"].values > 0)
+
+
+@pytest.mark.parametrize("comp, index", [("x", 0), ("z", 1)])
+def test_forced_response_recovered(ds, comp, index):
+    fo = ds["forced"]
+    np.testing.assert_allclose(fo[f"chi_amplitude_{comp}"].values, syn.CHI[index],
+                               rtol=CHI_REL_TOL)
+    np.testing.assert_allclose(fo[f"phase_{comp}"].values, syn.ALPHA[index],
+                               atol=PHASE_ABS_TOL)
+    # paper units: |chi| sqrt(rho P) / d
+    np.testing.assert_allclose(fo[f"response_{comp}"].values,
+                               fo[f"chi_amplitude_{comp}"].values * np.sqrt(fo["pressure"]))
+
+
+def test_forced_tones_follow_reference_omega_star(ds):
+    fo, sp = ds["forced"], ds["spontaneous"]
+    ref = {r: float(w) for r, w in zip(sp["run"].values, sp["omega_star"].values,
+                                       strict=True)}
+    for point in range(fo.sizes["point"]):
+        phi = fo["param_phi"].values[point]
+        omega_star = ref[f"phi~{phi:g}"]
+        assert fo["omega_over_shear_rate"].values[point] == pytest.approx(
+            fo["omega_ratio"].values[point] * omega_star, rel=1e-9)
+    np.testing.assert_allclose(fo["forcing_in_P_per_d"].values, 0.05, rtol=0.01)
+
+
+def test_rheology_fit_recovers_the_synthetic_law(ds):
+    rh = ds["rheology"]
+    assert float(rh["phi_c"]) == pytest.approx(syn.PHI_C, rel=PRESSURE_FIT_REL_TOL)
+    assert float(rh["b"]) == pytest.approx(syn.B, rel=PRESSURE_FIT_REL_TOL)
+    assert float(rh["mu_c"]) == pytest.approx(syn.MU_C, abs=MU_C_ABS_TOL)
+    # omega* does not depend on phi here: its exponent must be reported unidentifiable
+    assert np.isnan(float(rh["omega_star_exponent"]))
+
+
+def test_groups_and_parameters_are_coordinates(ds):
+    sp = ds["spontaneous"]
+    assert set(sp["group"].values) == {"phi_scan", "variants"}
+    assert "param_restitution" in sp.coords and "param_phi" in sp.coords
+
+
+@pytest.mark.parametrize("name", ["spontaneous", "forced", "rheology", "continuum", "signals"])
+def test_datasets_are_cf(name):
+    import xarray as xr
+
+    _, root = syn.cached_datasets()
+    with xr.open_dataset(f"{root}/datasets/{name}.nc") as d:
+        for v in list(d.data_vars) + list(d.coords):
+            assert {"units", "long_name"} <= set(d[v].attrs), v
+        assert d.attrs["Conventions"].startswith("CF-")
+        assert "history" in d.attrs and "git_commit" in d.attrs
