@@ -1,0 +1,151 @@
+"""Reliability of a run (issue 7, engine side): kill and resume bit-identical, a kill while
+a checkpoint is written, blow-up detection without output, reproducibility by seed."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from granwaves.cli import main as cli_main
+from granwaves.config import RunConfig
+from granwaves.engine.advance import BlowUpError
+from granwaves.engine.checkpoint import load_checkpoint
+from granwaves.engine.commands import checkpoint_path
+from granwaves.engine.run import simulate
+
+KILL_WAIT_S = 120.0  # longest wait for the first checkpoint of the killed run
+BLOWUP_MAX_S = 20.0  # a blow-up is reported within this wall time (compile included)
+
+SMALL = {"n_grains": 150, "gap_height": 12.0, "kn": 1.0e5, "growth_strain": 0.5,
+         "transient_strain": 1.0, "record_strain": 6.0, "samples_per_strain": 20.0,
+         "checkpoint_every_strain": 1.5, "seed": 7}
+
+
+def _write_config(tmp_path: Path, **changes) -> Path:
+    path = tmp_path / "run.yaml"
+    path.write_text(yaml.safe_dump({**SMALL, **changes}))
+    return path
+
+
+def _same_run(a: xr.Dataset, b: xr.Dataset) -> None:
+    """Identical variables (bit for bit) and attributes, except the creation time."""
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.variables:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    strip = lambda attrs: {k: v for k, v in attrs.items() if k != "created"}  # noqa: E731
+    assert strip(a.attrs) == strip(b.attrs)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted run, through the command line, in process."""
+    tmp = tmp_path_factory.mktemp("ref")
+    out = tmp / "ref.nc"
+    assert cli_main(["simulate", str(_write_config(tmp)), "-o", str(out)]) == 0
+    assert not checkpoint_path(out).exists()  # removed once the run file is written
+    with xr.open_dataset(out) as ds:
+        return ds.load()
+
+
+def _cli(config: Path, out: Path) -> list[str]:
+    return [sys.executable, "-m", "granwaves.cli", "simulate", str(config), "-o", str(out),
+            "--progress-every", "1000"]
+
+
+def test_sigkill_then_rerun_resumes_bit_identical(tmp_path, reference):
+    config, out = _write_config(tmp_path), tmp_path / "run.nc"
+    ckpt = checkpoint_path(out)
+    proc = subprocess.Popen(_cli(config, out), stderr=subprocess.DEVNULL)
+    t0 = time.monotonic()
+    while not ckpt.exists() and proc.poll() is None and time.monotonic() - t0 < KILL_WAIT_S:
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not out.exists() and ckpt.exists()
+    cfg = RunConfig.from_dict(SMALL)
+    resumed_from = load_checkpoint(ckpt, cfg.to_json())
+    assert resumed_from is not None and resumed_from.ist[0] > 0
+    subprocess.run(_cli(config, out), check=True, stderr=subprocess.DEVNULL)
+    with xr.open_dataset(out) as ds:
+        _same_run(ds.load(), reference)
+
+
+_DIE_IN_SECOND_CHECKPOINT = textwrap.dedent("""
+    import os, signal, sys
+    import granwaves.engine.run as run
+    from granwaves.cli import main
+    from granwaves.io import atomic_path
+    original, calls = run.save_checkpoint, []
+    def dying(state, config_json, path):
+        calls.append(1)
+        if len(calls) == 2:  # killed half-way through writing the second checkpoint
+            with atomic_path(path) as tmp:
+                tmp.write_bytes(b"PK half a checkpoint")
+                os.kill(os.getpid(), signal.SIGKILL)
+        original(state, config_json, path)
+    run.save_checkpoint = dying
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+def test_kill_while_writing_checkpoint_keeps_previous_one(tmp_path, reference):
+    config, out = _write_config(tmp_path), tmp_path / "run.nc"
+    ckpt = checkpoint_path(out)
+    r = subprocess.run([sys.executable, "-c", _DIE_IN_SECOND_CHECKPOINT, "simulate",
+                        str(config), "-o", str(out)], stderr=subprocess.DEVNULL)
+    assert r.returncode == -signal.SIGKILL
+    assert list(tmp_path.glob(f".{ckpt.name}.*.tmp")), "the torn temporary file is left"
+    first = load_checkpoint(ckpt, RunConfig.from_dict(SMALL).to_json())
+    assert first is not None  # the previous (first) checkpoint is intact and usable
+    subprocess.run(_cli(config, out), check=True, stderr=subprocess.DEVNULL)
+    with xr.open_dataset(out) as ds:
+        _same_run(ds.load(), reference)
+
+
+@pytest.mark.parametrize("changes, cause", [
+    ({"dt": 2.0e-3}, "overlap"),  # ~1 t_c of the lightest pair, validation bypassed
+    ({"forcing": [{"direction": "z", "amplitude": 1.0e4, "angular_frequency": 3.0}]},
+     "kinetic energy|overlap"),
+])
+def test_blow_up_fails_fast_with_diagnostic_and_no_output(tmp_path, monkeypatch, changes,
+                                                          cause, capsys):
+    monkeypatch.setattr(RunConfig, "validate", lambda self: None)
+    config, out = _write_config(tmp_path, **changes), tmp_path / "run.nc"
+    t0 = time.monotonic()
+    assert cli_main(["simulate", str(config), "-o", str(out)]) == 3
+    assert time.monotonic() - t0 < BLOWUP_MAX_S
+    err = capsys.readouterr().err
+    assert "blew up at step" in err and "strain" in err and "grain" in err
+    assert re.search(cause, err) and "likely cause: dt" in err and "forcing" in err
+    assert not out.exists()
+    assert not list(tmp_path.glob("*.nc"))
+
+
+def test_blow_up_raises_from_api(monkeypatch):
+    monkeypatch.setattr(RunConfig, "validate", lambda self: None)
+    cfg = RunConfig.from_dict({**SMALL, "dt": 2.0e-3})
+    with pytest.raises(BlowUpError, match=r"blew up at step \d+ .*grains \d+ and \d+"):
+        simulate(cfg, progress=None)
+
+
+def test_same_seed_same_file_other_seed_differs(tmp_path, reference):
+    again = tmp_path / "again.nc"
+    assert cli_main(["simulate", str(_write_config(tmp_path)), "-o", str(again)]) == 0
+    with xr.open_dataset(again) as ds:
+        _same_run(ds.load(), reference)
+    other = tmp_path / "other.nc"
+    assert cli_main(["simulate", str(_write_config(tmp_path, seed=8)), "-o", str(other)]) == 0
+    with xr.open_dataset(other) as ds:
+        assert not np.array_equal(ds["pressure"].values, reference["pressure"].values)
+        assert not np.array_equal(ds["grain_diameter"].values,
+                                  reference["grain_diameter"].values)
