@@ -13,6 +13,8 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--blocks", type=int, default=None, metavar="N",
                    help="blocks for the spectrum / lock-in errors (default 4 / 8)")
+    p.add_argument("--segment-periods", type=float, default=None, metavar="P",
+                   help="Welch segment length in periods of omega* (default 28)")
     p.set_defaults(func=_analyse)
 
 
@@ -24,6 +26,8 @@ def _analyse(args) -> int:
 
     kwargs = {} if args.blocks is None else {"n_blocks_spectrum": args.blocks,
                                              "n_blocks_lockin": args.blocks}
+    if args.segment_periods is not None:
+        kwargs["segment_periods"] = args.segment_periods
     try:
         with xr.open_dataset(args.run) as ds:
             summary = summarise_run(ds.load(), **kwargs)

@@ -101,17 +101,16 @@ def first_maximum_after_zero(corr, lag_step: float, n_samples: int | None = None
         lo -= 1
     while hi < lobe[-1] and corr[hi + 1] >= REFINE_LEVEL * corr[peak]:
         hi += 1
-    # at least the three points around the maximum (the lobe has >= 1 point each side of
-    # a sampled maximum unless it is one sample wide)
+    # At least the three samples around the maximum, for a coarsely sampled lobe.
     top = np.arange(min(lo, peak - 1), max(hi, peak + 1) + 1)
     # A cubic, not a parabola: the lobe of a damped oscillation is skewed (a parabola over
     # its top 20 % puts the maximum ~0.3 % early at Q = 2).
     coef = np.polyfit(top - peak, corr[top], min(3, top.size - 1))
     roots = np.roots(np.polyder(coef))
     roots = roots[np.isreal(roots)].real
-    roots = roots[(roots >= top.min() - peak) & (roots <= top.max() - peak)
-                  & (np.polyval(np.polyder(coef, 2), roots) < 0)] if roots.size else roots
-    shift = float(roots[np.argmin(np.abs(roots))]) if roots.size else 0.0
+    is_max = ((roots >= top[0] - peak) & (roots <= top[-1] - peak)
+              & (np.polyval(np.polyder(coef, 2), roots) < 0))
+    shift = float(roots[is_max][np.argmin(np.abs(roots[is_max]))]) if is_max.any() else 0.0
     return (peak + shift) * lag_step
 
 

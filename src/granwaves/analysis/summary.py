@@ -18,7 +18,7 @@ import xarray as xr
 from granwaves.analysis.blocks import Estimate, from_blocks
 from granwaves.analysis.lockin import lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
-from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
+from granwaves.analysis.spectra import SEGMENT_PERIODS, analyse_spontaneous, oscillator_line
 
 COMPONENTS = ("x", "z")
 # Flags of the run file's forcing_direction (docs/run-file.md: "x"/"z" as 0/1).
@@ -207,7 +207,7 @@ def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = 8) -> xr.Data
 
 
 def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: int = 4,
-                  n_blocks_lockin: int = 8) -> dict:
+                  n_blocks_lockin: int = 8, segment_periods: float = SEGMENT_PERIODS) -> dict:
     """Steady state and the run's oscillation measurement, as plain numbers (JSON-able).
 
     Spontaneous run: omega* from each estimator with stderr and interval, FWHM, Q.
@@ -233,7 +233,8 @@ def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: i
             tones.append(tone)
         out["lockin"] = {"n_blocks": n_blocks_lockin, "tones": tones}
     else:
-        spec = spontaneous_spectrum(ds, n_blocks=n_blocks_spectrum)
+        spec = spontaneous_spectrum(ds, n_blocks=n_blocks_spectrum,
+                                    segment_periods=segment_periods)
         out["spectrum"] = {k: (v.item() if isinstance(v, np.generic) else v)
                            for k, v in spec.attrs.items()
                            if not isinstance(v, np.ndarray)}
