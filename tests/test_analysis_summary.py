@@ -12,6 +12,7 @@ import xarray as xr
 from granwaves.analysis.commands import format_summary
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import (
+    forced_linearity,
     forced_response,
     spontaneous_spectrum,
     steady_state,
@@ -118,3 +119,21 @@ def test_bad_run_files(spontaneous_run, forced_run):
     broken["u_hat_x"][0, 5] = np.nan
     with pytest.raises(AnalysisError, match="u_hat_x: 1 non-finite"):
         forced_response(broken)
+
+
+def test_forced_linearity_across_runs():
+    """Synthetic runs respond linearly (chi fixed): linear; a response that saturates (chi
+    scaled down 30 % at the larger force) is flagged."""
+    runs = [forced_response(sr.run_dataset(RunConfig.from_dict(
+        {**BASE, "record_strain": 100.0, "forcing": [{**TONES[0], "amplitude": amp}]}),
+        seed=10 + i)) for i, amp in enumerate((0.03, 0.06))]
+    assert forced_linearity(runs, "z")["linear"]
+    saturated = runs[1].copy()
+    for name in ("amplitude_real", "amplitude_imag"):
+        saturated[name] = saturated[name] * 0.7
+    out = forced_linearity([runs[0], saturated], "z")
+    assert not out["linear"] and out["forcing_density"][1] > out["forcing_density"][0]
+    other = forced_response(sr.run_dataset(RunConfig.from_dict(
+        {**BASE, "record_strain": 100.0, "forcing": [{**TONES[1]}]}), seed=3))
+    with pytest.raises(AnalysisError, match="angular_frequency: .* differ"):
+        forced_linearity([runs[0], other])

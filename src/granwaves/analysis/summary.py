@@ -4,6 +4,7 @@
     steady_state(ds) -> dict of Estimate  P, tau, mu with block errors; I, kappa_n, phi_bulk
     spontaneous_spectrum(ds) -> Dataset   ACF, Welch PSD, peak fits, omega* per estimator
     forced_response(ds) -> Dataset        lock-in per component (x, z) and tone
+    forced_linearity([responses]) -> dict chi independent of the forcing amplitude?
 
 Pure functions of the Dataset (no files written; the caller adds provenance and writes with
 granwaves.io.write_netcdf). Frequencies stay in code units [rad per code time]; the nominal
@@ -16,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.blocks import Estimate, from_blocks
-from granwaves.analysis.lockin import lockin
+from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import SEGMENT_PERIODS, analyse_spontaneous, oscillator_line
 
@@ -204,6 +205,33 @@ def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = 8) -> xr.Data
     for name in out.data_vars:
         out[name].attrs["units"] = next(u for prefix, u in units if name.startswith(prefix))
     return out
+
+
+def forced_linearity(responses, component: str = "z", tone: int = 0,
+                     significance: float = 0.01) -> dict:
+    """lockin.linearity_check across runs forced at one frequency with different amplitudes.
+
+    responses: forced_response() Datasets (>= 2), whose tone `tone` has the same angular
+    frequency; component: "x" or "z". chi = A / F per run, its stderr that of A over F.
+    Returns linearity_check's dict plus the angular_frequency and the forcing densities.
+    """
+    if component not in COMPONENTS:
+        raise AnalysisError(f"component: {component!r}; allowed: one of {list(COMPONENTS)}")
+    if len(responses) < 2:
+        raise AnalysisError(f"responses: {len(responses)} run(s); allowed: >= 2 forcing "
+                            "amplitudes")
+    sel = [r.sel(component=component).isel(tone=tone) for r in responses]
+    omegas = np.array([float(r.angular_frequency) for r in sel])
+    if not np.allclose(omegas, omegas[0], rtol=1e-9):
+        raise AnalysisError(f"angular_frequency: {omegas.tolist()} differ; allowed: runs "
+                            "forced at the same frequency")
+    force = np.array([float(r.forcing_density) for r in sel])
+    chi = np.array([complex(float(r.amplitude_real), float(r.amplitude_imag)) for r in sel])
+    s_re = np.array([float(r.amplitude_stderr_real) for r in sel]) / force
+    s_im = np.array([float(r.amplitude_stderr_imag) for r in sel]) / force
+    out = linearity_check(force, chi / force, s_re, s_im, significance)
+    return {**out, "angular_frequency": float(omegas[0]), "forcing_density": force.tolist(),
+            "component": component}
 
 
 def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: int = 4,
