@@ -133,7 +133,8 @@ class RunConfig:
             if key not in names:
                 close = difflib.get_close_matches(str(key), names, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
-                problems.append(f"{key}: unknown key{hint}; allowed keys: {', '.join(names)}")
+                problems.append(f"{key}: unknown key (given {value!r}){hint}; allowed keys: "
+                                f"{', '.join(names)}")
                 continue
             kwargs[key] = value
         for f in dataclasses.fields(cls):

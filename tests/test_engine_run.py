@@ -1,0 +1,153 @@
+"""simulate(): the run file's contract (docs/run-file.md), bad input refused before any
+stepping (issue 2, "What it must show" 4), and, marked slow, the bulk-phi targets (2) and
+a steady sheared state of the paper's cell (3)."""
+
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from granwaves.cli import main as cli_main
+from granwaves.config import RunConfig
+from granwaves.engine.output import bulk_shear_rate
+from granwaves.engine.run import simulate
+
+SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
+         "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 25.0,
+         "checkpoint_every_strain": 0.0, "seed": 3,
+         "forcing": [{"direction": "z", "amplitude": 0.5, "angular_frequency": 2.0}]}
+STRESS_REL_TOL = 0.15  # bulk sigma_zz vs wall P, top vs bottom wall (short record)
+REFUSE_MAX_S = 10.0  # a refusal comes before any stepping (no compile, no packing)
+PHI_TOL = 0.002  # issue 2: measured bulk phi within 0.002 of its target
+PROFILE_LINEAR_TOL = 0.10  # issue 2: bulk profile linear within 10 %
+MEAN_OVERLAP_MAX = 0.01  # issue 2: mean overlap below 1 % of d
+
+VARIABLES = ["u_hat_x", "u_hat_z", "pressure_bottom", "pressure_top", "shear_stress_bottom",
+             "shear_stress_top", "pressure", "shear_stress", "bulk_stress_xx",
+             "bulk_stress_zz", "bulk_stress_xz", "kinetic_energy", "max_overlap",
+             "mean_overlap", "n_contacts", "phi_bulk_series", "phi_profile", "u_x_profile",
+             "u_x_rms", "u_z_rms", "forcing_direction", "forcing_amplitude",
+             "forcing_angular_frequency", "grain_x", "grain_z", "grain_diameter", "wall_x",
+             "wall_z", "wall_diameter"]
+ATTRIBUTES = ["config_json", "granwaves_version", "git_commit", "created", "pressure",
+              "shear_stress", "mu", "phi_bulk", "phi_global", "shear_rate_bulk",
+              "shear_rate_nominal", "inertial_number", "kappa_n", "kappa_t",
+              "number_density", "forcing_in_P_per_d", "time_step", "contact_duration",
+              "cell_length", "record_start_time", "transient_strain", "stationary",
+              "phi_target_missed"]
+
+
+@pytest.fixture(scope="module")
+def run():
+    return simulate(RunConfig.from_dict(SMALL), progress=None)
+
+
+def test_run_file_has_every_documented_name_with_units(run):
+    for name in VARIABLES:
+        assert name in run.variables, name
+        assert run[name].attrs.get("units") and run[name].attrs.get("long_name"), name
+    for name in ("time", "strain", "mode", "z"):
+        assert run[name].attrs.get("units") and run[name].attrs.get("long_name"), name
+    for name in ATTRIBUTES + list(RunConfig().to_dict()):
+        assert name in run.attrs, name
+    assert run["u_hat_z"].dims == ("mode", "time")
+    assert run.sizes["mode"] == RunConfig().n_modes
+    assert run.sizes["time"] == SMALL["record_strain"] * SMALL["samples_per_strain"]
+
+
+def test_run_file_stresses_are_consistent(run):
+    p = run.attrs["pressure"]
+    assert p > 0 and 0 < run.attrs["mu"] < 1
+    assert float(run["pressure_top"].mean()) == pytest.approx(
+        float(run["pressure_bottom"].mean()), rel=STRESS_REL_TOL)
+    assert -float(run["bulk_stress_zz"].mean()) == pytest.approx(p, rel=STRESS_REL_TOL)
+    assert float(run["bulk_stress_xz"].mean()) == pytest.approx(run.attrs["shear_stress"],
+                                                                rel=STRESS_REL_TOL)
+    n = run.attrs["number_density"]
+    assert run.attrs["kappa_n"] == pytest.approx(SMALL["kn"] / p)
+    assert run.attrs["inertial_number"] == pytest.approx(run.attrs["shear_rate_bulk"]
+                                                         / np.sqrt(p))
+    assert run.attrs["forcing_in_P_per_d"] == f"[{n * 0.5 / p!r}]"
+    assert 0 < run.attrs["shear_rate_bulk"] < SMALL.get("shear_rate", 1.0) * 1.05
+
+
+def test_bulk_shear_rate_is_the_central_slope():
+    z = np.linspace(0.5, 39.5, 40)
+    u = 0.9 * (z - 20) + np.where(z < 10, -3.0, 0.0)  # slipping wall layer outside
+    assert bulk_shear_rate(z, u, 40.0) == pytest.approx(0.9, rel=1e-12)
+
+
+@pytest.mark.parametrize("override, key, allowed", [
+    ("phi=0.95", "phi", "< 0.9"),
+    ("phi=0.0", "phi", "> 0.0"),
+    ("restitution=0.0", "restitution", "> 0.0"),
+    ("restitution=1.5", "restitution", "<= 1.0"),
+    ("dt=0.01", "dt", "dt <= 0.1 t_c"),
+    ("kn=-1.0", "kn", "> 0.0"),
+    ("gap_height=6.0", "gap_height", ">= 5 * diameter_max"),
+    ("restitutoin=0.5", "restitutoin", "did you mean 'restitution'"),
+])
+def test_bad_input_refused_before_any_stepping(tmp_path, capsys, override, key, allowed):
+    config = tmp_path / "run.yaml"
+    config.write_text(yaml.safe_dump(SMALL))
+    out = tmp_path / "run.nc"
+    t0 = time.monotonic()
+    assert cli_main(["simulate", str(config), "-o", str(out), "--set", override]) == 2
+    assert time.monotonic() - t0 < REFUSE_MAX_S
+    err = capsys.readouterr().err
+    value = override.split("=")[1]
+    assert f"{key}:" in err and value in err and allowed in err
+    assert not out.exists() and not list(tmp_path.glob("*.npz"))
+
+
+def test_api_refuses_an_unvalidated_config():
+    import dataclasses
+
+    bad = dataclasses.replace(RunConfig(), phi=1.2)  # bypasses from_dict
+    with pytest.raises(ValueError, match="phi: 1.2 is out of range"):
+        simulate(bad, progress=None)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("phi", [0.76, 0.78, 0.80])
+def test_bulk_phi_hits_its_target(phi):
+    cfg = RunConfig.from_dict({"n_grains": 800, "gap_height": 20.0, "kn": 1.0e5, "phi": phi,
+                               "transient_strain": 30.0, "record_strain": 20.0,
+                               "checkpoint_every_strain": 0.0, "seed": 11})
+    ds = simulate(cfg, progress=None)
+    assert ds.attrs["phi_bulk"] == pytest.approx(phi, abs=PHI_TOL)
+    assert ds.attrs["phi_target_missed"] == 0
+    assert ds.attrs["phi_global"] < ds.attrs["phi_bulk"]  # wall layers are looser
+
+
+@pytest.mark.slow
+def test_missed_target_is_reported(caplog):
+    cfg = RunConfig.from_dict({"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5,
+                               "phi": 0.78, "transient_strain": 0.0, "record_strain": 2.0,
+                               "phi_tolerance": 1e-4, "checkpoint_every_strain": 0.0})
+    ds = simulate(cfg, progress=None)  # no transient, so no feedback on L: a miss
+    assert ds.attrs["phi_target_missed"] == 1
+    assert "PHI TARGET MISSED" in caplog.text
+
+
+@pytest.mark.slow
+def test_paper_cell_reaches_a_steady_state():
+    """About 2000 grains, H = 40 d, phi = 0.78, e = 0.5, kn = 1e6 (kappa_n ~ 1e4), mu_p =
+    0.4: after the transient P and tau are stationary, the bulk profile is linear, the
+    overlaps small and I ~ 0.1 (a shorter run than docs/engine.md's reference)."""
+    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "phi": 0.78,
+                               "restitution": 0.5, "kn": 1.0e6, "transient_strain": 25.0,
+                               "record_strain": 25.0, "checkpoint_every_strain": 0.0})
+    ds = simulate(cfg, progress=None)
+    a = ds.attrs
+    assert a["stationary"] == 1, (a["pressure_drift"], a["pressure_drift_error"])
+    z, u = ds["z"].values, ds["u_x_profile"].values
+    central = (z >= 10.0) & (z <= 30.0)
+    fit = np.polyval(np.polyfit(z[central], u[central], 1), z[central])
+    span = abs(fit[-1] - fit[0])
+    assert np.max(np.abs(u[central] - fit)) < PROFILE_LINEAR_TOL * span
+    assert a["mean_overlap_record"] < MEAN_OVERLAP_MAX
+    assert 0.05 < a["inertial_number"] < 0.2
+    assert 3e3 < a["kappa_n"] < 3e4
+    assert a["phi_bulk"] == pytest.approx(0.78, abs=PHI_TOL)
