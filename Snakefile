@@ -7,6 +7,9 @@ if not workflow.overwrite_configfiles:
 
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reduce.smk"
@@ -18,4 +21,5 @@ rule all:
     input:
         FIGURES,
         DATASETS,
+        TABLES,
     default_target: True

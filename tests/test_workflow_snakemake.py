@@ -22,9 +22,12 @@ REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT_S = 120
 FAKE = """#!/usr/bin/env bash
-# Stand-in for granwaves: create the files named after -o, --output, --pdf, --png.
+# Stand-in for granwaves: create the files named after its output options.
 while [ $# -gt 0 ]; do
-  case "$1" in -o|--output|--pdf|--png) mkdir -p "$(dirname "$2")"; echo x > "$2"; shift;; esac
+  case "$1" in
+    -o|--output|--pdf|--png|--fit-csv|--runs-csv)
+      mkdir -p "$(dirname "$2")"; echo x > "$2"; shift;;
+  esac
   shift
 done
 """
@@ -139,3 +142,11 @@ def test_lint_is_clean(workdir):
     res = smk(workdir, "--lint")
     assert res.returncode == 0
     assert "Lints for" not in res.stdout + res.stderr
+
+
+def test_report_holds_the_three_figures(complete):
+    res = smk(complete, "--report", "report.html")
+    assert res.returncode == 0, res.stderr[-2000:]
+    html = (complete / "report.html").read_text(errors="replace")
+    for name in ("fig1.png", "fig2.png", "fig3.png", "rheology_fit.csv", "runs.csv"):
+        assert name in html

@@ -11,6 +11,8 @@ from snakemake.utils import validate
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
 from granwaves.workflow.resolve import (  # noqa: E402
+    DEFAULT_ESTIMATOR,
+    DEFAULT_SPECTRUM_BLOCKS,
     PlanError,
     mem_mb,
     plan,
@@ -26,8 +28,14 @@ except PlanError as err:
     raise WorkflowError(str(err)) from None
 
 RUN_ROOT = "results/runs"
+ANALYSIS = {"omega_star_estimator": DEFAULT_ESTIMATOR,
+            "spectrum_blocks": DEFAULT_SPECTRUM_BLOCKS, **config.get("analysis", {})}
+ANALYSIS_OPTIONS = f"--blocks {ANALYSIS['spectrum_blocks']}" + (
+    f" --segment-periods {ANALYSIS['segment_periods']}" if "segment_periods" in ANALYSIS else ""
+)
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
 DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
+TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv"]
 FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
 FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])

@@ -18,9 +18,9 @@ rule figure:
         module=lambda w: FIGURE_MODULES[int(w.n)],
         datasets=lambda w: FIGURE_INPUTS[int(w.n)],
     output:
-        pdf=report("results/figures/fig{n}.pdf", caption="../report/fig{n}.rst",
+        pdf=report("results/figures/fig{n}.pdf", caption="../report/figure.rst",
                    category="Figures"),
-        png=report("results/figures/fig{n}.png", caption="../report/fig{n}.rst",
+        png=report("results/figures/fig{n}.png", caption="../report/figure.rst",
                    category="Figures"),
     params:
         dpi=config["figures"].get("dpi", 150),

@@ -10,6 +10,7 @@ rule reduce_spontaneous:
         "results/datasets/spontaneous.nc",
     params:
         manifest=manifest("spontaneous"),
+        estimator=ANALYSIS["omega_star_estimator"],
     log:
         "logs/reduce/spontaneous.log",
     resources:
@@ -19,6 +20,7 @@ rule reduce_spontaneous:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-reduce spontaneous --analyses {input.analyses}"
+        " --estimator {params.estimator}"
         " --manifest {params.manifest} -o {output} 2> {log}"
 
 
@@ -81,3 +83,25 @@ rule reduce_signals:
         "granwaves workflow-reduce signals --reference {input.reference}"
         " --reference-path {params.reference} --spontaneous {input.spontaneous}"
         " --group {params.group} -o {output} 2> {log}"
+
+
+rule tables:
+    input:
+        rheology="results/datasets/rheology.nc",
+        analyses=study_files("spontaneous", "analysis.nc") + study_files("forced", "analysis.nc"),
+    output:
+        fit=report("results/tables/rheology_fit.csv", caption="../report/rheology_fit.rst",
+                   category="Tables"),
+        runs=report("results/tables/runs.csv", caption="../report/runs.rst",
+                    category="Tables"),
+    params:
+        # the run paths are relative to results/runs, beside results/datasets
+        root=lambda w, input: str(Path(input.rheology).parents[1] / "runs"),
+    log:
+        "logs/reduce/tables.log",
+    localrule: True
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-tables --rheology {input.rheology} --analyses {input.analyses}"
+        " --runs-root {params.root} --fit-csv {output.fit} --runs-csv {output.runs} 2> {log}"

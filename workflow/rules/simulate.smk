@@ -28,6 +28,7 @@ rule run_config_forced:
     params:
         values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
         forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
+        estimator=ANALYSIS["omega_star_estimator"],
     log:
         "logs/run_config/forced/{path}.log",
     localrule: True
@@ -36,7 +37,7 @@ rule run_config_forced:
     shell:
         "granwaves workflow-config --values {params.values} --forcing {params.forcing}"
         " --reference {input.reference} --reference-analysis {input.reference_analysis}"
-        " -o {output} 2> {log}"
+        " --estimator {params.estimator} -o {output} 2> {log}"
 
 
 rule simulate:
@@ -61,6 +62,8 @@ rule analyse:
         run="results/runs/{study}/{path}/run.nc",
     output:
         "results/runs/{study}/{path}/analysis.nc",
+    params:
+        options=ANALYSIS_OPTIONS,
     log:
         "logs/analyse/{study}/{path}.log",
     resources:
@@ -69,4 +72,4 @@ rule analyse:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-analyse {input.run} -o {output} > {log} 2>&1"
+        "granwaves workflow-analyse {input.run} {params.options} -o {output} > {log} 2>&1"

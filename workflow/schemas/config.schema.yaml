@@ -76,6 +76,21 @@ properties:
                   omega_ratio: {$ref: "#/$defs/forcing_axes/omega_ratio"}
                   forcing_amplitude: {$ref: "#/$defs/forcing_axes/forcing_amplitude"}
                   forcing_direction: {$ref: "#/$defs/forcing_axes/forcing_direction"}
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      omega_star_estimator:
+        description: the omega* that datasets, fits, figures and forced windows use
+        enum: [gaussian_peak, autocorrelation, damped_oscillator]
+      spectrum_blocks:
+        description: consecutive blocks of a spontaneous record for the error bars
+        type: integer
+        minimum: 2
+      segment_periods:
+        description: Welch segment length in periods of omega* (default of the analysis)
+        type: number
+        exclusiveMinimum: 0
   rheology:
     type: object
     additionalProperties: false

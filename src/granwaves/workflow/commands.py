@@ -4,6 +4,7 @@
     workflow-analyse   analysis file of one run (spectrum or lock-in, steady state)
     workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
     workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
+    workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-estimate  CPU time of a workflow config, per study
 """
 
@@ -26,9 +27,9 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-analyse", help="analysis file of one run")
     p.add_argument("run")
-    p.add_argument("--segment-periods", type=float, default=28.0,
+    p.add_argument("--segment-periods", type=float, default=None,
                    help="Welch segment length in periods of omega*")
-    p.add_argument("--blocks", type=int, default=4, help="blocks for the spectrum errors")
+    p.add_argument("--blocks", type=int, default=4, help="blocks of the spectrum errors")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_analyse)
 
@@ -59,6 +60,14 @@ def register(sub) -> None:
     p.add_argument("--pdf", required=True)
     p.add_argument("--png", required=True)
     p.set_defaults(func=_figure)
+
+    p = sub.add_parser("workflow-tables", help="rheology fit and run parameter tables (CSV)")
+    p.add_argument("--rheology", required=True, help="rheology.nc")
+    p.add_argument("--analyses", nargs="+", required=True, help="analysis files of all runs")
+    p.add_argument("--runs-root", required=True, help="folder the run paths are relative to")
+    p.add_argument("--fit-csv", required=True)
+    p.add_argument("--runs-csv", required=True)
+    p.set_defaults(func=_tables)
 
     p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
@@ -103,7 +112,8 @@ def _analyse(args) -> int:
     from granwaves.io import write_netcdf
     from granwaves.workflow.reduce import analyse_run
 
-    out = analyse_run(_open(args.run), args.segment_periods, args.blocks)
+    options = {} if args.segment_periods is None else {"segment_periods": args.segment_periods}
+    out = analyse_run(_open(args.run), n_blocks=args.blocks, **options)
     out.attrs["history"] = f"granwaves workflow-analyse {args.run}"
     write_netcdf(out, args.output)
     return 0
@@ -156,3 +166,34 @@ def _estimate(args) -> int:
     print(f"{'total':<12} {len(runs):3d} runs  {total / 3600:7.2f} CPU-hours, "
           f"{total / 7200:.2f} h wall with -j2")
     return 0
+
+
+def _tables(args) -> int:
+    from pathlib import Path
+
+    rh = _open(args.rheology)
+    rows = [("parameter", "value", "stderr", "long_name")]
+    for name in [v for v in rh.data_vars if rh[v].ndim == 0 and not v.endswith("_stderr")]:
+        err = rh.get(f"{name}_stderr")
+        rows.append((name, f"{float(rh[name]):.6g}",
+                     "" if err is None else f"{float(err):.3g}", rh[name].attrs["long_name"]))
+    _write_csv(rows, args.fit_csv)
+    configs = []
+    for file in args.analyses:
+        run = Path(file).parent.relative_to(args.runs_root).as_posix()
+        configs.append({"run": run, **json.loads(_open(file).attrs["config_json"])})
+    keys = ["run"] + sorted({k for c in configs for k in c} - {"run"})
+    _write_csv([keys] + [[c.get(k, "") for k in keys] for c in configs], args.runs_csv)
+    return 0
+
+
+def _write_csv(rows, path) -> None:
+    import csv
+    import io
+
+    from granwaves.io import atomic_path
+
+    buffer = io.StringIO()
+    csv.writer(buffer).writerows(rows)
+    with atomic_path(path) as tmp:
+        tmp.write_text(buffer.getvalue())

@@ -17,18 +17,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granwaves.analysis.spectra import SEGMENT_PERIODS
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
+from granwaves.workflow.resolve import DEFAULT_ESTIMATOR, OMEGA_STAR_ESTIMATORS
 from granwaves.workflow.sweep import parse_path
 
-# Which omega* the datasets call `omega_star` (all three are kept under their own names).
-OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
-                         "autocorrelation": "omega_star_autocorrelation",
-                         "damped_oscillator": "omega0_oscillator"}
-DEFAULT_ESTIMATOR = "gaussian_peak"
-# Welch segments in periods of omega*: a peak of FWHM omega*/4 (the paper's) then spans
-# segment_periods / 4 frequency bins; the Gaussian fit needs >= 5 of them (20 gave 4).
-SEGMENT_PERIODS = 28.0
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
 # Strain shown by Fig. 1b.

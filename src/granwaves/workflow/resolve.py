@@ -27,6 +27,14 @@ from granwaves.workflow.sweep import (
 
 STUDIES = ("spontaneous", "forced")
 
+# Which omega* the datasets call `omega_star` (config analysis.omega_star_estimator; all
+# three are kept under the analysis' own names).
+OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
+                         "autocorrelation": "omega_star_autocorrelation",
+                         "damped_oscillator": "omega0_oscillator"}
+DEFAULT_ESTIMATOR = "gaussian_peak"
+DEFAULT_SPECTRUM_BLOCKS = 4
+
 # Forcing axes of the forced study (not RunConfig fields: resolved at job time).
 FORCING_AXES = {
     "omega_ratio": "tone angular frequencies in units of the reference run's omega* (a list: "
