@@ -13,8 +13,10 @@
 #     s ~ (G/omega*) / sqrt(N) = 0.25 * sqrt(8 pi / (omega*_code T)),
 # omega*_code = omega*/gamma_dot. The smallest omega* (lowest phi = 0.74; pi c/H with
 # c = sqrt(f'), f' = 2 b^2/(phi_c-phi)^3 from the 2D values phi_c 0.817, b 0.33 of the earlier
-# study, used for sizing only) is ~1.7, so T = 800 gives s ~ 3.4 % (2 % at phi 0.78, < 1.5 %
-# at 0.80): within 5 % with margin for a non-ideal peak. The autocorrelation's first maximum
+# study, used for sizing only; a test cell at phi 0.785 gave omega*/gd = 6.3 against pi c/H
+# = 6.5) is ~1.7, so T = 1200 there gives s ~ 2.8 %, and T = 800 gives 2.7 % at 0.76, 2 % at
+# 0.78, < 1.5 % at 0.80: within 5 % with margin for a non-ideal peak. The analysis also
+# needs 4 blocks of >= 70 periods (Welch segments of 28 periods), which sets T = 1200 at 0.74. The autocorrelation's first maximum
 # is ~4x noisier (shared/notes/statistics.md: +-20 % per 126-strain block, i.e. ~8 % from
 # 500 strain units), which is why the budget relies on the spectral-peak estimator; the
 # datasets carry the measured block errors, so the budget is checked, not assumed.
@@ -27,8 +29,9 @@
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot (the paper's protocol): kn = 1e5 for
 # phi <= 0.78 (P/(rho d^2 gd^2) ~ 18..80) and kn = 1e6 for phi 0.79, 0.80 (P ~ 150..380).
 # Cost (`granwaves workflow-estimate config/config.yaml`, 20 ns per particle-step):
-# 3.0 CPU-hours spontaneous (10 runs) + 3.7 CPU-hours forced (32 runs) = 6.7 CPU-hours,
-# i.e. ~3.3 h wall with -j2 (plus numba compilation, ~20 s once).
+# 3.1 CPU-hours spontaneous (10 runs) + 3.7 CPU-hours forced (32 runs) = 6.8 CPU-hours,
+# i.e. ~3.4 h wall with -j2 (plus numba compilation, ~20 s once; the engine measured
+# 13.7 ns per particle-step on an idle core, so expect less).
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
@@ -47,11 +50,15 @@ run_defaults:                 # every run (RunConfig fields, code units rho = d 
 studies:
   spontaneous:
     base:
-      record_strain: 800.0    # omega* error <= 3.4 % at the lowest phi (budget above)
+      record_strain: 800.0    # omega* error <= 3 % at every phi (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
         axes:
-          phi: [0.74, 0.76, 0.77, 0.78]
+          phi: [0.76, 0.77, 0.78]
+      - name: phi_scan        # the slowest oscillation: 4 blocks of 70 periods (28-period
+        axes:                 # Welch segments) need ~1040 strain units at omega* ~ 1.7
+          phi: [0.74]
+          record_strain: [1200.0]
       - name: phi_scan        # near jamming: stiffer grains keep kappa_n above 10^3
         axes:
           phi: [0.79, 0.80]
@@ -104,8 +111,12 @@ studies:
           kn: [1.0e+6]
           omega_ratio: *tones
 
+analysis:
+  omega_star_estimator: gaussian_peak   # the PSD-peak centre (the budget relies on it)
+  spectrum_blocks: 4          # block errors of omega*, FWHM (Student-t, 3 dof)
+
 rheology:
-  group: phi_scan             # spontaneous runs that the f(phi), mu(phi) fits use
+  group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)
 
 continuum:
   g_values: [2.0, 0.0]        # model lines of Fig. 3 (solid, dotted)
@@ -116,6 +127,5 @@ continuum:
 figures:
   reference: {phi: 0.78}      # the spontaneous run of Fig. 1a,b (values over the base)
   fig1_group: variants        # Fig. 1c: the reference run plus these
-  fig2_group: phi_scan
   fig3_phi: 0.78              # Fig. 3 draws the forced runs at this phi
   dpi: 150

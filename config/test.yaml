@@ -1,25 +1,32 @@
 # Tiny version of config/config.yaml for CI: the whole workflow in a few minutes on 2 cores.
-# Small cell (300 grains, H = 15 d), short records; enough phi values for every fit
-# (5 for f(phi) and mu(phi), 2 forced phi values for g). Numbers from it test the plumbing,
-# not the physics: they miss the error budget of config/config.yaml by design.
+# A narrow cell of the paper's height (400 grains, H = 40 d, length ~11 d): the spontaneous
+# mode sin(pi z/H) is damped as 1/H^2, so a short cell (H = 15 d) shows no significant
+# oscillation (autocorrelation lobe below its noise), while this one has Q ~ 2. Records are
+# short (250 strain units, 2 blocks), but there are enough phi values for every fit
+# (5 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
+# the physics: they miss the error budget of config/config.yaml by design.
 run_defaults:
   seed: 1
-  n_grains: 300
-  gap_height: 15.0
-  kn: 1.0e+5                  # kappa_n ~ 1e3 at phi 0.78
+  n_grains: 400
+  gap_height: 40.0
+  kn: 1.0e+5                  # kappa_n ~ 1.3e3 at phi 0.78
   restitution: 0.5
   transient_strain: 10.0
   samples_per_strain: 40.0
   checkpoint_every_strain: 0.0
 
+analysis:
+  omega_star_estimator: gaussian_peak
+  spectrum_blocks: 2
+
 studies:
   spontaneous:
     base:
-      record_strain: 60.0
+      record_strain: 250.0
     sweeps:
       - name: phi_scan
         axes:
-          phi: [0.74, 0.76, 0.77, 0.78, 0.80]
+          phi: [0.76, 0.77, 0.78, 0.79, 0.80]
       - name: variants
         axes:
           phi: [0.78]
@@ -52,6 +59,5 @@ continuum:
 figures:
   reference: {phi: 0.78}
   fig1_group: variants
-  fig2_group: phi_scan
   fig3_phi: 0.78
   dpi: 80

@@ -1,7 +1,9 @@
 # Config validation, the run plan and path helpers. Everything here runs when the DAG is
 # built, so a bad config stops the workflow before any job (SPEC §7).
 import json
+import os
 import shlex
+import shutil
 import sys
 from pathlib import Path
 
@@ -9,6 +11,10 @@ from snakemake.utils import validate
 
 # Parse-time imports come from this checkout, whether or not the package is installed.
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+# Jobs call `granwaves`: without one on PATH, use the one installed beside this snakemake
+# (e.g. .venv/bin when the venv is not activated).
+if shutil.which("granwaves") is None:
+    os.environ["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"
 
 from granwaves.workflow.resolve import (  # noqa: E402
     DEFAULT_ESTIMATOR,

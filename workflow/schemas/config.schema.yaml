@@ -113,12 +113,11 @@ properties:
   figures:
     type: object
     additionalProperties: false
-    required: [reference, fig1_group, fig2_group, fig3_phi]
+    required: [reference, fig1_group, fig3_phi]
     properties:
       reference:
         description: values (over the spontaneous base) of the run drawn in Fig. 1a,b
         type: object
       fig1_group: {type: string}
-      fig2_group: {type: string}
       fig3_phi: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.9}
       dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}

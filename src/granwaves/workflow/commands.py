@@ -5,6 +5,7 @@
     workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
     workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
+    workflow-check     a finished workflow's datasets and figures exist and are finite
     workflow-estimate  CPU time of a workflow config, per study
 """
 
@@ -68,6 +69,11 @@ def register(sub) -> None:
     p.add_argument("--fit-csv", required=True)
     p.add_argument("--runs-csv", required=True)
     p.set_defaults(func=_tables)
+
+    p = sub.add_parser("workflow-check", help="the five datasets and three figures of a "
+                       "finished workflow exist and hold finite numbers")
+    p.add_argument("results", nargs="?", default="results")
+    p.set_defaults(func=_check)
 
     p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
@@ -197,3 +203,33 @@ def _write_csv(rows, path) -> None:
     csv.writer(buffer).writerows(rows)
     with atomic_path(path) as tmp:
         tmp.write_text(buffer.getvalue())
+
+
+def _check(args) -> int:
+    from pathlib import Path
+
+    import numpy as np
+
+    from granwaves.workflow.reduce import DATASET_KEYS
+
+    root, problems = Path(args.results), []
+    for name, keys in DATASET_KEYS.items():
+        file = root / "datasets" / f"{name}.nc"
+        if not file.exists():
+            problems.append(f"{file}: missing")
+            continue
+        ds = _open(file)
+        for key in keys:
+            values = np.asarray(ds[key].values, dtype=float) if key in ds else np.array([])
+            if not np.isfinite(values).any():
+                problems.append(f"{file}: {key} holds no finite number")
+        print(f"{file}: " + ", ".join(f"{k} {np.nanmean(ds[k].values):.4g}" for k in keys
+                                      if k in ds))
+    for n in (1, 2, 3):
+        for ext in ("pdf", "png"):
+            fig = root / "figures" / f"fig{n}.{ext}"
+            if not fig.exists() or fig.stat().st_size == 0:
+                problems.append(f"{fig}: missing or empty")
+    for p in problems:
+        print(f"granwaves workflow-check: {p}", file=sys.stderr)
+    return 1 if problems else 0

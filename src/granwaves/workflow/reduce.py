@@ -47,6 +47,14 @@ PARAMETER_UNITS = {"n_grains": "1", "phi": "1", "kn": "rho d^2 gamma_dot^2", "kt
                    "forcing_amplitude": "P/d", "omega_ratio": "1"}
 
 
+# What each dataset must hold as finite numbers for a finished workflow (workflow-check).
+DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bulk"),
+                "forced": ("response_z", "phase_z", "response_x"),
+                "rheology": ("phi_c", "b", "mu_c"),
+                "continuum": ("amplitude", "omega_resonance"),
+                "signals": ("u_hat_z", "autocorrelation", "grain_x")}
+
+
 class ReduceError(ValueError):
     """Inputs that cannot be reduced; the message names the run and what is missing."""
 
