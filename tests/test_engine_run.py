@@ -54,6 +54,8 @@ def test_run_file_has_every_documented_name_with_units(run):
     assert run["u_hat_z"].dims == ("mode", "time")
     assert run.sizes["mode"] == RunConfig().n_modes
     assert run.sizes["time"] == SMALL["record_strain"] * SMALL["samples_per_strain"]
+    assert np.all(run["n_contacts"] > 0) and np.all(run["pressure"] > 0)  # every sample
+    assert run["strain"][-1] == pytest.approx(SMALL["record_strain"], rel=1e-3)
 
 
 def test_run_file_stresses_are_consistent(run):
@@ -112,7 +114,9 @@ def test_api_refuses_an_unvalidated_config():
 @pytest.mark.slow
 @pytest.mark.parametrize("phi", [0.76, 0.78, 0.80])
 def test_bulk_phi_hits_its_target(phi):
-    cfg = RunConfig.from_dict({"n_grains": 800, "gap_height": 20.0, "kn": 1.0e5, "phi": phi,
+    """The paper's geometry (2000 grains, H = 40 d) at kappa_n ~ 1e3 (kn = 1e5) for speed;
+    the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap."""
+    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": 1.0e5, "phi": phi,
                                "transient_strain": 30.0, "record_strain": 20.0,
                                "checkpoint_every_strain": 0.0, "seed": 11})
     ds = simulate(cfg, progress=None)

@@ -124,7 +124,9 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             fst[FS_T_BUILD] = t
         # 2. forces at t
         if recording:
-            sampling = (step - rec_start) % n_sample == 0 and step > rec_start
+            # sample k at rec_start + (k + 1) n_sample - 1: the last falls on the record's
+            # last step, and each averages the wall forces of n_sample whole steps
+            sampling = (step - rec_start + 1) % n_sample == 0
         else:
             sampling = step % n_sample == 0
         for i in range(n_free):  # predicted v(t) for the damping, from F(t - dt)

@@ -48,8 +48,9 @@ from granwaves.engine.state import State, draw_diameters, new_state, rescale_len
 log = logging.getLogger("granwaves.engine")
 
 #: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L
-#: (calibrated on sheared runs: with it the first guess lands within ~1 % of the bulk phi).
-WALL_DEPLETION = 0.74
+#: (calibrated on a sheared paper cell, phi = 0.78, H = 40 d: there the final L is within
+#: 0.1 % of this guess; the feedback corrects the rest).
+WALL_DEPLETION = 0.79
 
 
 def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
@@ -133,7 +134,10 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
         advance(state, stop - done, cfg.shear_rate, t_c)
         meta["phase_step"] = stop
         if feedback and stop % sched.window_steps == 0:
-            _correct_length(cfg, sched, state)
+            if stop > sched.feedback_start:
+                _correct_length(cfg, sched, state)
+            else:  # still developing: forget this window
+                a["fst"][FS_PHI_SUM] = a["fst"][FS_PHI_COUNT] = 0.0
         reporter.update(state, phase)
         if (sched.checkpoint_steps and checkpoint
                 and a["ist"][IS_STEP] % sched.checkpoint_steps == 0):
@@ -150,15 +154,25 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
 
 
 def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:
-    """Rescale L by phi_measured / phi_target (bulk phi is inversely proportional to L at
-    fixed structure), capped at FEEDBACK_MAX_CHANGE per window."""
+    """Set L from the bulk phi measured over the windows so far.
+
+    At fixed structure the bulk phi is inversely proportional to L, so window k, measured
+    at L_k, estimates the length that gives the target: L*_k = L_k phi_k / phi_target.
+    One window's phi is noisy (about +-0.004 in a 20 d gap, +-0.0015 in the paper cell,
+    and correlated over strains), so L is set to the mean of L*_k over the latest half of
+    the windows: the error shrinks as 1/sqrt(windows) while the older windows, taken
+    while the flow was still settling, drop out. Capped at FEEDBACK_MAX_CHANGE per window.
+    """
     fst = state.fst
-    phi = fst[FS_PHI_SUM] / fst[FS_PHI_COUNT]
+    phi = float(fst[FS_PHI_SUM] / fst[FS_PHI_COUNT])
     fst[FS_PHI_SUM] = fst[FS_PHI_COUNT] = 0.0
-    factor = min(max(phi / cfg.phi, 1.0 - FEEDBACK_MAX_CHANGE), 1.0 + FEEDBACK_MAX_CHANGE)
-    rescale_length(state, factor)
+    history = state.meta["feedback"]
     strain = state.ist[IS_STEP] / sched.steps_per_strain
-    state.meta["feedback"].append([round(strain, 6), float(phi), state.length])
+    history.append([round(strain, 6), phi, state.length, state.length * phi / cfg.phi])
+    estimates = [h[3] for h in history[len(history) // 2:]]
+    factor = float(np.mean(estimates)) / state.length
+    factor = min(max(factor, 1.0 - FEEDBACK_MAX_CHANGE), 1.0 + FEEDBACK_MAX_CHANGE)
+    rescale_length(state, factor)
     log.debug("strain %.3f: bulk phi %.5f -> L = %.5f", strain, phi, state.length)
 
 

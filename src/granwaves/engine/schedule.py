@@ -20,8 +20,11 @@ from granwaves.config import RunConfig
 GROWTH_INCREMENTS = 200
 #: Strain over which the bulk phi is averaged before each correction of L.
 FEEDBACK_WINDOW_STRAIN = 1.0
+#: Corrections start after this strain of the transient (the flow is still developing
+#: before, and its looser early structure would make L overshoot).
+FEEDBACK_START_STRAIN = 2.0
 #: Fraction of the transient during which L is fed back; the rest relaxes at fixed L.
-FEEDBACK_FRACTION = 0.6
+FEEDBACK_FRACTION = 0.8
 #: Largest relative change of L per correction (keeps wall grains nearly touching).
 FEEDBACK_MAX_CHANGE = 0.02
 #: Particle-steps per call of the numba loop (about 0.4 s): sets the progress cadence only.
@@ -38,6 +41,7 @@ class Schedule:
     growth_steps: int
     transient_steps: int
     window_steps: int  # steps per L correction
+    feedback_start: int  # first transient step (from the phase start) of a window
     feedback_end: int  # last transient step (from the phase start) with a correction
     n_samples: int
     record_steps: int
@@ -61,11 +65,13 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     transient = int(round(cfg.transient_strain * sps / n_sample)) * n_sample
     window = max(1, int(round(FEEDBACK_WINDOW_STRAIN * sps / n_sample))) * n_sample
     feedback_end = int(FEEDBACK_FRACTION * transient // window) * window
+    feedback_start = min(feedback_end, int(round(FEEDBACK_START_STRAIN * sps / window)) * window)
     n_samples = max(1, int(round(cfg.record_strain * cfg.samples_per_strain)))
     checkpoint = int(round(cfg.checkpoint_every_strain * sps))
     chunk = max(n_sample, int(CHUNK_PARTICLE_STEPS / cfg.n_grains))
     return Schedule(steps_per_strain=sps, n_sample=n_sample, growth_chunk=growth_chunk,
                     growth_steps=growth_chunk * GROWTH_INCREMENTS, transient_steps=transient,
-                    window_steps=window, feedback_end=feedback_end, n_samples=n_samples,
+                    window_steps=window, feedback_start=feedback_start,
+                    feedback_end=feedback_end, n_samples=n_samples,
                     record_steps=n_samples * n_sample, checkpoint_steps=checkpoint,
                     chunk_steps=chunk)
