@@ -41,3 +41,22 @@ def test_free_flight_is_exact_and_periodic():
     t = n * cfg.time_step
     assert st.pos[0, 0] == pytest.approx((19.9 + 3.0 * t) % 20.0, abs=1e-10)
     assert st.pos[0, 1] == pytest.approx(20.0 + 0.5 * t, abs=1e-10)
+
+
+def test_forcing_tone_drives_a_free_grain_exactly():
+    """f sin(omega t) sin(k z) along x on a grain moving slowly in z, no contacts:
+    v_x(t) = (A / (m omega)) (1 - cos omega t) sin(k z) to O(dt^2), and the rotated
+    sin(k z) of the loop stays equal to sin(k z) to round-off."""
+    amp, omega = 2.0, 30.0
+    cfg = RunConfig.from_dict({"kn": 1e5, "shear_rate": 0.05, "forcing": [
+        {"direction": "x", "amplitude": amp, "angular_frequency": omega}]})
+    st = hand_made(cfg, [5.0], [13.0], [1.0], vz=[1e-3])
+    n = 4000
+    advance(st, n, cfg.shear_rate, cfg.contact_duration)
+    t = n * cfg.time_step
+    k = np.pi / cfg.gap_height
+    z = st.pos[0, 1]
+    assert st.sin_kz[0] == pytest.approx(np.sin(k * z), abs=1e-13)
+    # v_x is at the half step t - dt/2; z has barely moved (sin(kz) changes by 1e-4)
+    expected = amp / (st.mass[0] * omega) * (1 - np.cos(omega * (t - 0.5 * cfg.time_step)))
+    assert st.vel[0, 0] == pytest.approx(expected * np.sin(k * z), rel=1e-3)

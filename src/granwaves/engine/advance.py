@@ -17,6 +17,13 @@ from granwaves.engine.integrate import (
 )
 from granwaves.engine.state import State, grow_slots
 
+#: The arrays of run_chunk's signature, in order.
+LOOP_ARRAYS = ("pos", "vel", "spin", "rad", "mass", "inv_mass", "inertia", "inv_inertia",
+               "wall_base", "nbr", "nn", "hist", "gam", "pos_build", "force", "torque",
+               "vel_pred", "sin_kz", "cos_kz", "fpar", "ipar", "fst", "ist", "tone_dir",
+               "tone_amp", "tone_omega", "wall_force", "stats", "gs", "series", "u_hat",
+               "prof", "info", "finfo")
+
 
 class BlowUpError(RuntimeError):
     """The simulation became unphysical (NaN, huge overlap, kinetic-energy jump)."""
@@ -31,13 +38,7 @@ def advance(state: State, n_steps: int, shear_rate: float, t_c: float) -> None:
     target = int(a["ist"][IS_STEP]) + n_steps
     while a["ist"][IS_STEP] < target:
         left = target - int(a["ist"][IS_STEP])
-        status = run_chunk(left, a["pos"], a["vel"], a["spin"], a["rad"], a["mass"],
-                           a["inv_mass"], a["inertia"], a["inv_inertia"], a["wall_base"],
-                           a["nbr"], a["nn"], a["hist"], a["gam"], a["pos_build"], a["force"],
-                           a["torque"], a["vel_pred"], a["fpar"], a["ipar"], a["fst"], a["ist"],
-                           a["tone_dir"], a["tone_amp"], a["tone_omega"], a["wall_force"],
-                           a["stats"], a["gs"], a["series"], a["u_hat"], a["prof"], a["info"],
-                           a["finfo"])
+        status = run_chunk(left, *(a[name] for name in LOOP_ARRAYS))
         if status == OK:
             continue
         if status == OVERFLOW:

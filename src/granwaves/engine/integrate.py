@@ -74,9 +74,9 @@ KE_JUMP_FACTOR = 10.0
 
 @njit(cache=True)
 def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia, wall_base,
-              nbr, nn, hist, gam, pos_build, force, torque, vel_pred, fpar, ipar, fst, ist,
-              tone_dir, tone_amp, tone_omega, wall_force, stats, gs, series, u_hat, prof,
-              info, finfo):
+              nbr, nn, hist, gam, pos_build, force, torque, vel_pred, sin_kz, cos_kz, fpar,
+              ipar, fst, ist, tone_dir, tone_amp, tone_omega, wall_force, stats, gs, series,
+              u_hat, prof, info, finfo):
     """Advance n_steps steps in place. Returns OK or a blow-up/overflow code (contacts.py),
     with info = [code, grain, other grain, step] and finfo = [value]; on OVERFLOW the step
     has not started and can be re-run after growing the neighbour slots.
@@ -122,6 +122,10 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             ist[IS_REBUILD] = 0
             ist[IS_N_REBUILDS] += 1
             fst[FS_T_BUILD] = t
+            if n_tones > 0:  # exact sin/cos(k z) at each rebuild, rotated in between
+                for i in range(n_free):
+                    sin_kz[i] = math.sin(k_force * pos[i, 1])
+                    cos_kz[i] = math.cos(k_force * pos[i, 1])
         # 2. forces at t
         if recording:
             # sample k at rec_start + (k + 1) n_sample - 1: the last falls on the record's
@@ -156,7 +160,7 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
                 else:
                     fz_t += a
             for i in range(n_free):
-                s = math.sin(k_force * pos[i, 1])
+                s = sin_kz[i]
                 force[i, 0] += fx_t * s
                 force[i, 1] += fz_t * s
         # 3. v(t) and the measurements
@@ -209,7 +213,18 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             elif x < 0.0:
                 x += length
             pos[i, 0] = x
-            pos[i, 1] += dt * vel[i, 1]
+            dz_step = dt * vel[i, 1]
+            pos[i, 1] += dz_step
+            if n_tones > 0:
+                # sin/cos(k z) advanced by the angle k dz (|k dz| ~ 1e-5: Taylor to third
+                # order is exact to round-off) instead of a sin per grain and step, which
+                # cost ~10 ns per particle-step
+                th = k_force * dz_step
+                sn = th - th * th * th / 6.0
+                cs = 1.0 - 0.5 * th * th
+                s_old = sin_kz[i]
+                sin_kz[i] = s_old * cs + cos_kz[i] * sn
+                cos_kz[i] = cos_kz[i] * cs - s_old * sn
             dx = x - pos_build[i, 0]
             if dx > 0.5 * length:
                 dx -= length

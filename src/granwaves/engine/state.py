@@ -130,7 +130,7 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         nbr=np.zeros((n, INITIAL_SLOTS), np.int64), nn=np.zeros(n, np.int64),
         hist=np.zeros((n, INITIAL_SLOTS)), gam=np.zeros((n, INITIAL_SLOTS)),
         pos_build=np.zeros((n, 2)), force=np.zeros((n, 2)), torque=np.zeros(n),
-        vel_pred=np.zeros((n, 2)),
+        vel_pred=np.zeros((n, 2)), sin_kz=np.zeros(n), cos_kz=np.zeros(n),
         fpar=fpar, ipar=ipar, fst=np.zeros(N_FST), ist=ist,
         tone_dir=np.array([0 if t.direction == "x" else 1 for t in tones], np.int64),
         tone_amp=np.array([t.amplitude for t in tones], float),
