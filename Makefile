@@ -17,7 +17,7 @@ $(BIN)/granwaves: pyproject.toml
 install: $(BIN)/granwaves
 
 reproduce: install
-	$(BIN)/snakemake -j$(JOBS) --profile profiles/local
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local
 
 lint: install
 	$(BIN)/ruff check .

@@ -91,7 +91,7 @@ def test_complete_run_leaves_nothing_to_do(complete):
 
 def test_one_new_axis_value_schedules_only_its_run_and_dependents(complete):
     cfg = variant_config(complete, "more.yaml", lambda c: c["studies"]["spontaneous"]
-                         ["sweeps"][0]["axes"]["phi"].append(0.79))
+                         ["sweeps"][0]["axes"]["phi"].append(0.75))
     jobs = scheduled(complete, cfg)
     assert jobs.get("simulate") == 1 and jobs.get("analyse") == 1
     assert jobs.get("run_config_spontaneous") == 1 and "run_config_forced" not in jobs
@@ -101,9 +101,9 @@ def test_one_new_axis_value_schedules_only_its_run_and_dependents(complete):
 
 def test_equal_values_are_one_run(complete):
     def respell(c):
-        c["studies"]["spontaneous"]["sweeps"][0]["axes"]["phi"] = [
-            "7.4e-1", 0.760, 0.77, 0.7800, 0.8]
-        c["run_defaults"]["kn"] = 100000
+        axes = c["studies"]["spontaneous"]["sweeps"][0]["axes"]
+        axes["phi"] = [f"{v:.4e}" for v in axes["phi"]]  # e.g. "7.8000e-01" for 0.78
+        c["run_defaults"]["kn"] = int(c["run_defaults"]["kn"])
     assert scheduled(complete, variant_config(complete, "respelt.yaml", respell)) == {}
 
 
@@ -114,6 +114,13 @@ def test_new_axis_needs_no_code_change(complete):
     assert jobs.get("simulate") == 1  # friction 0.4 is the base value: the existing run
     res = smk(complete, "-n", "--quiet", "all", config=cfg)
     assert "friction~0.6" in res.stdout + res.stderr
+
+
+def test_plotting_option_reruns_only_that_figure(complete):
+    cfg = variant_config(complete, "fig3.yaml", lambda c: c["figures"].update(fig3_phi=0.76))
+    assert scheduled(complete, cfg) == {"figure": 1, "all": 1}
+    cfg = variant_config(complete, "dpi.yaml", lambda c: c["figures"].update(dpi=120))
+    assert scheduled(complete, cfg) == {"figure": 3, "all": 1}
 
 
 def test_figure_code_change_reruns_only_figures(complete):

@@ -1,7 +1,6 @@
 # Config validation, the run plan and path helpers. Everything here runs when the DAG is
 # built, so a bad config stops the workflow before any job (SPEC §7).
 import json
-import os
 import shlex
 import shutil
 import sys
@@ -11,10 +10,10 @@ from snakemake.utils import validate
 
 # Parse-time imports come from this checkout, whether or not the package is installed.
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
-# Jobs call `granwaves`: without one on PATH, use the one installed beside this snakemake
-# (e.g. .venv/bin when the venv is not activated).
-if shutil.which("granwaves") is None:
-    os.environ["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"
+# The rules call `granwaves`: it must be on PATH unless jobs get their own conda env.
+if shutil.which("granwaves") is None and not workflow.deployment_settings.deployment_method:
+    raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
+                        "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
 from granwaves.workflow.resolve import (  # noqa: E402
     DEFAULT_ESTIMATOR,

@@ -12,6 +12,14 @@ FIGURE_INPUTS = {
     3: ["results/datasets/forced.nc", "results/datasets/continuum.nc"],
 }
 
+# Plotting options per figure, so that changing one figure's option redraws only that one.
+_DPI = config["figures"].get("dpi", 150)
+FIGURE_OPTIONS = {
+    1: f"--dpi {_DPI}",
+    2: f"--dpi {_DPI}",
+    3: f"--dpi {_DPI} --fig3-phi {config['figures']['fig3_phi']}",
+}
+
 
 rule figure:
     input:
@@ -23,8 +31,7 @@ rule figure:
         png=report("results/figures/fig{n}.png", caption="../report/figure.rst",
                    category="Figures"),
     params:
-        dpi=config["figures"].get("dpi", 150),
-        fig3_phi=config["figures"]["fig3_phi"],
+        options=lambda w: FIGURE_OPTIONS[int(w.n)],
     wildcard_constraints:
         n="[123]",
     log:
@@ -36,5 +43,5 @@ rule figure:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-figure {wildcards.n} --datasets {input.datasets}"
-        " --dpi {params.dpi} --fig3-phi {params.fig3_phi}"
+        " {params.options}"
         " --pdf {output.pdf} --png {output.png} 2> {log}"
