@@ -125,8 +125,7 @@ def _plan_study(config, study, runs) -> None:
         for values in expand_group(group.get("axes"), where):
             point = run_point(base, values, path_keys)
             full = {**base, **point}
-            run_values = {k: v if k == "forcing" else normalise(v, k)
-                          for k, v in full.items() if k not in FORCING_AXES}
+            run_values = _run_values(full)
             forcing = {k: normalise(full[k], k) for k in FORCING_AXES if k in full}
             _validate(where, run_values, forcing, study)
             reference = None
@@ -135,9 +134,17 @@ def _plan_study(config, study, runs) -> None:
                             if k not in RECORD_KEYS and k != "forcing"}
                 ref_point = run_point(spont_base, physical, path_keys)
                 reference = point_path(ref_point)
-                _add(runs, Run("spontaneous", reference, {**spont_base, **ref_point},
-                               ("reference",)))
+                ref_values = _run_values({**spont_base, **ref_point})
+                _validate(f"{where} (its spontaneous reference)", ref_values, {},
+                          "spontaneous")
+                _add(runs, Run("spontaneous", reference, ref_values, ("reference",)))
             _add(runs, Run(study, point_path(point), run_values, (name,), forcing, reference))
+
+
+def _run_values(full: Mapping[str, Any]) -> dict[str, Any]:
+    """The RunConfig fields of a resolved point, normalised (canonical values)."""
+    return {k: v if k == "forcing" else normalise(v, k)
+            for k, v in full.items() if k not in FORCING_AXES}
 
 
 def run_point(base: Mapping[str, Any], values: Mapping[str, Any],
