@@ -24,7 +24,7 @@ FEEDBACK_WINDOW_STRAIN = 1.0
 #: before, and its looser early structure would make L overshoot).
 FEEDBACK_START_STRAIN = 2.0
 #: Fraction of the transient during which L is fed back; the rest relaxes at fixed L.
-FEEDBACK_FRACTION = 0.8
+FEEDBACK_FRACTION = 0.9
 #: Largest relative change of L per correction (keeps wall grains nearly touching).
 FEEDBACK_MAX_CHANGE = 0.02
 #: Particle-steps per call of the numba loop (about 0.4 s): sets the progress cadence only.
