@@ -1,6 +1,7 @@
 """Reliability of a run (issue 7, engine side): kill and resume bit-identical, a kill while
 a checkpoint is written, blow-up detection without output, reproducibility by seed."""
 
+import json
 import os
 import re
 import signal
@@ -26,7 +27,7 @@ KILL_WAIT_S = 120.0  # longest wait for the first checkpoint of the killed run
 BLOWUP_MAX_S = 20.0  # a blow-up is reported within this wall time (compile included)
 
 SMALL = {"n_grains": 150, "gap_height": 12.0, "kn": 1.0e5, "growth_strain": 0.5,
-         "transient_strain": 1.0, "record_strain": 6.0, "samples_per_strain": 20.0,
+         "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 20.0,
          "checkpoint_every_strain": 1.5, "seed": 7}
 
 
@@ -53,6 +54,7 @@ def reference(tmp_path_factory):
     assert cli_main(["simulate", str(_write_config(tmp)), "-o", str(out)]) == 0
     assert not checkpoint_path(out).exists()  # removed once the run file is written
     with xr.open_dataset(out) as ds:
+        assert len(json.loads(ds.attrs["length_feedback"])) == 1  # resumes cover a correction
         return ds.load()
 
 
@@ -74,7 +76,9 @@ def test_sigkill_then_rerun_resumes_bit_identical(tmp_path, reference):
     assert not out.exists() and ckpt.exists()
     cfg = RunConfig.from_dict(SMALL)
     resumed_from = load_checkpoint(ckpt, cfg.to_json())
-    assert resumed_from is not None and resumed_from.ist[0] > 0
+    # killed in the transient, before the L correction at strain 3 (growth 0.5 + 2.5)
+    assert resumed_from is not None and resumed_from.meta["phase"] == "transient"
+    assert resumed_from.meta["feedback"] == []
     subprocess.run(_cli(config, out), check=True, stderr=subprocess.DEVNULL)
     with xr.open_dataset(out) as ds:
         _same_run(ds.load(), reference)
