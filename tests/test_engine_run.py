@@ -117,7 +117,7 @@ def test_bulk_phi_hits_its_target(phi):
     """The paper's geometry (2000 grains, H = 40 d) at kappa_n ~ 1e3 (kn = 1e5) for speed;
     the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap."""
     cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": 1.0e5, "phi": phi,
-                               "transient_strain": 30.0, "record_strain": 20.0,
+                               "transient_strain": 40.0, "record_strain": 30.0,
                                "checkpoint_every_strain": 0.0, "seed": 11})
     ds = simulate(cfg, progress=None)
     assert ds.attrs["phi_bulk"] == pytest.approx(phi, abs=PHI_TOL)
