@@ -176,5 +176,17 @@ def test_no_oscillation_is_said():
     """An overdamped (Q = 0.3) position signal has no positive lobe after the first zero."""
     dt, n = 0.05, 2**15
     x = damped_oscillator_noise(np.random.default_rng(1), n, dt, 1.0, 0.3, "position")
-    with pytest.raises(AnalysisError, match="autocorrelation:"):
+    with pytest.raises(AnalysisError, match="no spectral peak"):
         analyse_spontaneous(np.arange(n) * dt, x)
+
+
+def test_insignificant_autocorrelation_lobe_gives_nan_not_a_number():
+    """Q = 1 over short blocks: the lobe after the first zero (C ~ exp(-pi) ~ 0.04) is in
+    the noise of C, so omega* from the autocorrelation is NaN with its reason, while the
+    spectral fits, which use the whole peak, still measure omega0."""
+    dt, n = 2 * np.pi / 50, 2**15
+    x = damped_oscillator_noise(np.random.default_rng(4), n, dt, 1.0, 1.0)
+    res = analyse_spontaneous(np.arange(n) * dt, x, n_blocks=4, segment_periods=16)
+    assert np.isnan(res.omega_star.value) or np.isnan(res.omega_star.stderr)
+    assert "no significant oscillation" in res.settings["autocorrelation_status"]
+    assert res.oscillator_omega0.value == pytest.approx(1.0, rel=0.05)

@@ -14,7 +14,8 @@ def register(sub) -> None:
     p.add_argument("--blocks", type=int, default=None, metavar="N",
                    help="blocks for the spectrum / lock-in errors (default 4 / 8)")
     p.add_argument("--segment-periods", type=float, default=None, metavar="P",
-                   help="Welch segment length in periods of omega* (default 28)")
+                   help="Welch segment length in periods of omega* (default 28, shortened to "
+                   "fit 4 segments in a block)")
     p.set_defaults(func=_analyse)
 
 
@@ -52,10 +53,10 @@ def format_summary(s: dict) -> str:
                 "shear_rate_nominal", "number_density"):
         if key in s:
             lines.append(f"{key:<17} {s[key]:.5g}")
-    for flag, bad, text in (("stationary", 0, "NOT STATIONARY (first vs second half)"),
-                            ("phi_target_missed", 1, "MISSED ITS TARGET phi")):
+    for flag, bad, text in (("stationary", 0, "the run is NOT STATIONARY (first vs second half)"),
+                            ("phi_target_missed", 1, "the measured bulk phi MISSED its target")):
         if s.get(flag) == bad:
-            lines.append(f"WARNING: the run is {text}")
+            lines.append(f"WARNING: {text}")
     if "spectrum" in s:
         sp = s["spectrum"]
         rate = sp["shear_rate_nominal"]
@@ -68,6 +69,8 @@ def format_summary(s: dict) -> str:
             est["value"] = sp[prefix]
             ratio = "" if prefix.startswith("quality") else f"  ({sp[prefix] / rate:.4g} gd)"
             lines.append(f"  {prefix:<27} {_pm(est)}{ratio}")
+        if sp["omega_star_autocorrelation_status"] != "ok":
+            lines.append(f"  autocorrelation: {sp['omega_star_autocorrelation_status']}")
         lines.append(f"  Welch: {sp['setting_welch_window']} window, nperseg "
                      f"{sp['setting_welch_nperseg']} ({sp['setting_welch_segment_duration']:.4g}"
                      f" time), resolution {sp['setting_frequency_resolution']:.4g}")

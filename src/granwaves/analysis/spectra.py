@@ -283,7 +283,8 @@ def fit_oscillator_peak(omega, psd, guess_centre: float, guess_fwhm: float,
                    np.log(psd[sel].min() * 1e-2)])
 
     def resid(p):
-        amp, w0, q, base = np.exp(p)
+        # clipped: a trial step of the optimiser may wander far in log space
+        amp, w0, q, base = np.exp(np.clip(p, -300.0, 300.0))
         return np.log(oscillator_line(x, amp, w0, q, base, line_shape)) - logy
 
     sol = optimize.least_squares(resid, p0, method="lm")
@@ -320,8 +321,41 @@ class SpontaneousSpectrum:
     settings: dict = field(default_factory=dict)
 
 
+def _acf_omega_star(corr, block_corr, dt, n_samples, block_len, unit):
+    """(Estimate, status) of the autocorrelation estimator. A record or block whose first
+    lobe after zero is not significant gives NaN (and its reason in status), not a number:
+    the spectral estimators still apply."""
+    nan = float("nan")
+    try:
+        full = 2 * np.pi / first_maximum_after_zero(corr, dt, n_samples)
+    except AnalysisError as err:
+        return from_blocks(np.full(len(block_corr), nan), ACF, unit, value=nan), (
+            f"whole record: {err}")
+    values, problems = [], []
+    for i, c in enumerate(block_corr):
+        try:
+            values.append(2 * np.pi / first_maximum_after_zero(c, dt, block_len))
+        except AnalysisError as err:
+            values.append(nan)
+            problems.append(f"block {i}: {err}")
+    return from_blocks(values, ACF, unit, value=full), "; ".join(problems) or "ok"
+
+
+def _psd_peak_guess(signal, dt, block_len) -> float:
+    """Angular frequency of the highest bin of a coarse Welch PSD (segments of 1/8 block),
+    the starting point when the autocorrelation gives none; AnalysisError if the PSD is
+    highest at its lowest frequency (no peak)."""
+    omega, psd = welch_psd(signal, dt, max(block_len // 8, 16))
+    i = 1 + int(np.argmax(psd[1:]))
+    if i == 1:
+        raise AnalysisError("signal: no spectral peak (the PSD is highest at its lowest "
+                            f"frequency {omega[1]:.4g}) and no significant autocorrelation "
+                            "lobe; allowed: an oscillating signal or a longer record")
+    return float(omega[i])
+
+
 def analyse_spontaneous(time, signal, n_blocks: int = 4,
-                        segment_periods: float = SEGMENT_PERIODS,
+                        segment_periods: float | None = None,
                         nperseg: int | None = None, window: str = "hann",
                         line_shape: str = "velocity", max_lag: int | None = None,
                         unit: str = "rad per time") -> SpontaneousSpectrum:
@@ -329,7 +363,10 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
 
     time: [n_time] uniform; signal: [n_time]. n_blocks: consecutive blocks for the errors.
     nperseg: Welch segment length in samples; None: segment_periods periods of the ACF's
-    omega*. max_lag: ACF lags in samples; None: a quarter of a block.
+    omega* (of the coarse PSD peak where the ACF gives none: see settings
+    "autocorrelation_status"); segment_periods None: SEGMENT_PERIODS, shortened if needed so
+    that a block holds MIN_SEGMENTS_PER_BLOCK segments (an explicit segment_periods or nperseg
+    that does not fit is an error). max_lag: ACF lags in samples; None: a quarter of a block.
     """
     time, signal, dt = check_series(time, signal)
     if signal.ndim != 1:
@@ -339,13 +376,17 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     max_lag = block_len // 4 if max_lag is None else int(max_lag)
     corr = autocorrelation(signal, max_lag)
     block_corr = autocorrelation(np.stack([signal[b] for b in blocks]), max_lag)
-    omega_star_full = 2 * np.pi / first_maximum_after_zero(corr, dt, signal.size)
-    omega_star_blocks = [2 * np.pi / first_maximum_after_zero(c, dt, block_len)
-                         for c in block_corr]
-    omega_star = from_blocks(omega_star_blocks, ACF, unit, value=omega_star_full)
+    omega_star, acf_status = _acf_omega_star(corr, block_corr, dt, signal.size, block_len,
+                                             unit)
+    guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(
+        signal, dt, block_len)
 
+    longest = 2 * block_len // (MIN_SEGMENTS_PER_BLOCK + 1)
     if nperseg is None:
-        nperseg = int(round(segment_periods * 2 * np.pi / (omega_star_full * dt)))
+        periods = SEGMENT_PERIODS if segment_periods is None else segment_periods
+        nperseg = int(round(periods * 2 * np.pi / (guess * dt)))
+        if segment_periods is None:  # the default is shortened to fit the blocks
+            nperseg = min(nperseg, longest)
     min_block = (MIN_SEGMENTS_PER_BLOCK + 1) * nperseg // 2
     if block_len < min_block:
         raise AnalysisError(f"n_blocks: {n_blocks} blocks of {block_len} samples are shorter "
@@ -353,7 +394,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                             f"(segment_periods={segment_periods:g}); allowed: blocks >= "
                             f"{min_block} samples (fewer blocks, shorter segments or a longer "
                             "record)")
-    search = (omega_star_full / 4, 4 * omega_star_full)
+    search = (guess / 4, 4 * guess)
     omega, psd = welch_psd(signal, dt, nperseg, window)
     _, block_psd = welch_psd(np.stack([signal[b] for b in blocks]), dt, nperseg, window)
     gauss = fit_gaussian_peak(omega, psd, search)
@@ -370,7 +411,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                 "welch_noverlap": nperseg // 2, "welch_segment_duration": nperseg * dt,
                 "frequency_resolution": 2 * np.pi / (nperseg * dt),
                 "gaussian_level": GAUSSIAN_LEVEL, "line_shape": line_shape,
-                "peak_search_range": search}
+                "peak_search_range": search, "autocorrelation_status": acf_status}
     return SpontaneousSpectrum(
         lag=np.arange(max_lag + 1) * dt, autocorrelation=corr, omega=omega, psd=psd,
         omega_star=omega_star,

@@ -19,7 +19,7 @@ import xarray as xr
 from granwaves.analysis.blocks import Estimate, from_blocks
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
-from granwaves.analysis.spectra import SEGMENT_PERIODS, analyse_spontaneous, oscillator_line
+from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
 
 COMPONENTS = ("x", "z")
 # Flags of the run file's forcing_direction (docs/run-file.md: "x"/"z" as 0/1).
@@ -90,7 +90,9 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
     psd_gaussian_fit, psd_oscillator_fit (omega); and attributes: every estimate under its
     estimator's name (omega_star_autocorrelation, omega_peak_gaussian, fwhm_gaussian,
     omega0_oscillator, quality_oscillator, fwhm_oscillator, each with _stderr, _ci_low,
-    _ci_high, _n_blocks, _estimator, _unit, _confidence), the settings, the shear rates.
+    _ci_high, _n_blocks, _estimator, _unit, _confidence; NaN where the autocorrelation's
+    lobe is not significant, with the reason in omega_star_autocorrelation_status), the
+    settings (setting_*), the shear rates.
     """
     if component not in COMPONENTS:
         raise AnalysisError(f"component: {component!r}; allowed: one of {list(COMPONENTS)}")
@@ -104,7 +106,8 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
                                o.line_shape)
     shear_rate = float(_attr(ds, "shear_rate_nominal"))
     settings = {f"setting_{k}": (np.asarray(v, dtype=float) if isinstance(v, tuple) else v)
-                for k, v in res.settings.items()}
+                for k, v in res.settings.items() if k != "autocorrelation_status"}
+    settings["omega_star_autocorrelation_status"] = res.settings["autocorrelation_status"]
     attrs = {"signal": name, "mode": mode, "shear_rate_nominal": shear_rate,
              "shear_rate_bulk": float(ds.attrs.get("shear_rate_bulk", np.nan)),
              "psd_convention": "one-sided, per unit angular frequency: integral_0^inf "
@@ -235,7 +238,7 @@ def forced_linearity(responses, component: str = "z", tone: int = 0,
 
 
 def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: int = 4,
-                  n_blocks_lockin: int = 8, segment_periods: float = SEGMENT_PERIODS) -> dict:
+                  n_blocks_lockin: int = 8, segment_periods: float | None = None) -> dict:
     """Steady state and the run's oscillation measurement, as plain numbers (JSON-able).
 
     Spontaneous run: omega* from each estimator with stderr and interval, FWHM, Q.
