@@ -36,7 +36,8 @@ class LockinResult:
     block_amplitude [..., n_tones, n_blocks] complex; amplitude [..., n_tones] complex (block
     mean), amplitude_stderr_real/imag [..., n_tones]; forcing_density [n_tones] F (1 if not
     given); chi_amplitude |A|/F and phase alpha (u = |chi| F sin(omega t + alpha)) as
-    Estimates with delta-method standard errors from the block covariance of (Re A, Im A).
+    Estimates with delta-method standard errors from the block covariance of (Re A, Im A)
+    (the phase interval is value -/+ its half-width and may reach past +-pi).
     """
 
     angular_frequency: np.ndarray

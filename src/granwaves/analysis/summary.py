@@ -62,9 +62,9 @@ def steady_state(ds: xr.Dataset, n_blocks: int = 4) -> dict:
     p_b = np.array([pressure[b].mean() for b in blocks])
     t_b = np.array([tau[b].mean() for b in blocks])
     out: dict = {
-        "pressure": from_blocks(p_b, "record_mean", "rho d gamma_dot^2 (code)",
+        "pressure": from_blocks(p_b, "record_mean", "rho d^2 gamma_dot^2 (code)",
                                 value=pressure.mean()),
-        "shear_stress": from_blocks(t_b, "record_mean", "rho d gamma_dot^2 (code)",
+        "shear_stress": from_blocks(t_b, "record_mean", "rho d^2 gamma_dot^2 (code)",
                                     value=tau.mean()),
         "mu": from_blocks(t_b / p_b, "ratio_of_record_means", "1",
                           value=tau.mean() / pressure.mean()),
