@@ -18,6 +18,7 @@ run_defaults:
 analysis:
   omega_star_estimator: gaussian_peak
   spectrum_blocks: 2
+  segment_periods: 14         # the narrow cell's peak is broad (FWHM ~ omega*/2): 7 bins
 
 studies:
   spontaneous:
@@ -33,19 +34,19 @@ studies:
           restitution: [0.2]
   forced:
     base:
-      record_strain: 40.0
-      forcing_amplitude: 0.05
+      record_strain: 80.0        # 8 lock-in blocks must each hold a period of the lowest tone
+      forcing_amplitude: 0.025
       forcing_direction: z
     sweeps:
       - name: variants
         axes:
           phi: [0.78]
-          forcing_amplitude: [0.05, 0.1]
-          omega_ratio: [[0.5, 1.13, 1.9], [0.8, 1.45]]
+          forcing_amplitude: [0.025, 0.05]
+          omega_ratio: [[0.5, 1.13], [0.8, 1.45]]
       - name: g_fit
         axes:
           phi: [0.76]
-          omega_ratio: [[0.5, 1.13, 1.9], [0.8, 1.45]]
+          omega_ratio: [[0.5, 1.13], [0.8, 1.45]]
 
 rheology:
   group: phi_scan

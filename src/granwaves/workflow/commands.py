@@ -114,18 +114,38 @@ def _config(args) -> int:
     return 0
 
 
+def _refusal(command: str, err: Exception) -> int:
+    """A clear one-line refusal (analysis and reduce errors name what is wrong)."""
+    print(f"granwaves {command}: {err}", file=sys.stderr)
+    return 2
+
+
 def _analyse(args) -> int:
+    from granwaves.analysis.series import AnalysisError
     from granwaves.io import write_netcdf
     from granwaves.workflow.reduce import analyse_run
 
     options = {} if args.segment_periods is None else {"segment_periods": args.segment_periods}
-    out = analyse_run(_open(args.run), n_blocks=args.blocks, **options)
+    try:
+        out = analyse_run(_open(args.run), n_blocks=args.blocks, **options)
+    except AnalysisError as err:
+        return _refusal(f"workflow-analyse {args.run}", err)
     out.attrs["history"] = f"granwaves workflow-analyse {args.run}"
     write_netcdf(out, args.output)
     return 0
 
 
 def _reduce(args) -> int:
+    from granwaves.analysis.series import AnalysisError
+    from granwaves.workflow.reduce import ReduceError
+
+    try:
+        return _reduce_one(args)
+    except (AnalysisError, ReduceError) as err:
+        return _refusal(f"workflow-reduce {args.kind}", err)
+
+
+def _reduce_one(args) -> int:
     from granwaves.io import write_netcdf
     from granwaves.workflow import derived, reduce
 
