@@ -29,7 +29,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
                          f"{sorted(set(fo['param_phi'].values.tolist()))}")
     pts = fo.isel(point=mask)
     phi_bulk = float(pts["phi_bulk"].mean())
-    i_phi = int(np.argmin(np.abs(co["phi"].values - phi_bulk)))
+    i_phi = int(np.argmin(np.abs(co["phi"].values - phi)))
     fig, axes = subplots(2, 2, figsize=(11, 7.5), sharex=True)
     variants = sorted(set(_variant(r) for r in pts["run"].values))
     for col, comp in enumerate(("z", "x")):

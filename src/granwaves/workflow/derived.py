@@ -100,7 +100,8 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
                      n_omega: int = 200) -> xr.Dataset:
     """results/datasets/continuum.nc: the model at the fitted rheology.
 
-    For each phi of the forced study (its runs' mean measured phi_bulk and gap): the fitted
+    For each target phi of the forced study (the model at its runs' mean measured phi_bulk,
+    between walls H apart): the fitted
     g and the resonance curves [phi, g, omega] for g_values plus the fitted g, in paper units
     (omega d sqrt(rho/P), |chi| sqrt(rho P)/d); and the no-free-parameter frequencies on a
     phi grid for Fig. 2a: omega_1 = pi c / H (c = gamma_dot d sqrt(f')) and the forced
@@ -108,7 +109,8 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     """
     law = rheology_of(rheology)
     gap = float(np.unique(spontaneous["gap_height"].values)[0])
-    phis = np.unique(np.round(forced["phi_bulk"].values, 3))
+    targets = forced["param_phi"].values  # runs at one target phi form one model phi
+    phis = np.unique(targets)
     labels = [f"{g:g}" for g in g_values] + ["fitted"]
     amp = np.full((phis.size, len(labels), n_omega, 2), np.nan)
     phase = np.full_like(amp, np.nan)
@@ -117,7 +119,7 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     g_err = np.full(phis.size, np.nan)
     phis_mean = np.empty(phis.size)
     for i, phi_r in enumerate(phis):
-        mask = np.round(forced["phi_bulk"].values, 3) == phi_r
+        mask = targets == phi_r
         phi = phis_mean[i] = float(forced["phi_bulk"].values[mask].mean())
         f = law.f(phi)
         omega0 = standing_wave_frequency(law, phi, gap)
@@ -167,8 +169,9 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
                                       "runs' phi"),
     }
     coords = {
-        "phi": ("phi", phis, {"units": "1", "long_name": "measured bulk phi (rounded) of "
-                                                          "the forced runs"}),
+        "phi": ("phi", phis, {"units": "1", "long_name": "target phi of the forced runs"}),
+        "phi_bulk": ("phi", phis_mean, {"units": "1", "long_name": "mean measured bulk phi "
+                                                                   "of those runs (the model's)"}),
         "g": ("g", labels, {"units": "1", "long_name": "bulk viscosity g of the curve"}),
         "omega_index": ("omega_index", np.arange(n_omega),
                         {"units": "1", "long_name": "index along the model frequency axis"}),
