@@ -39,7 +39,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
                  "(a) exponent not identifiable from these runs", fontsize=9)
     ax.legend(fontsize=6, loc="lower left")
     order = np.argsort(runs["phi_bulk"].values)
-    for k, pos in enumerate(([0.63, 0.66, 0.34, 0.28], [0.63, 0.27, 0.34, 0.28])):
+    for k, pos in enumerate(([0.46, 0.66, 0.24, 0.28], [0.75, 0.66, 0.24, 0.28])):
         idx = np.flatnonzero(sg["run"].values == runs["run"].values[order[[0, -1]][k]])[0]
         inset = ax.inset_axes(pos)
         inset.plot(sg["frequency"].values, sg["psd"].values[idx], "k-", lw=0.8)
