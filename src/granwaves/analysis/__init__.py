@@ -8,6 +8,8 @@ docs/run-file.md; nothing here knows the engine's internals.
     spectra.py   autocorrelation, Welch PSD, Gaussian and damped-oscillator peak fits
     lockin.py    lock-in amplifier at one or several forcing tones, linearity check
     rheology.py  fits of f(phi), mu(phi) and of the omega* exponent, identifiability
-    summary.py   the same on run Datasets: summarise_run, spontaneous_spectrum, forced_response
+    summary.py   the same on run Datasets: summarise_run, spontaneous_spectrum, forced_response,
+                 forced_linearity
+    synthetic.py noise-driven damped oscillator with an exact spectrum (tests, checks)
     commands.py  `granwaves analyse RUN.nc`
 """
