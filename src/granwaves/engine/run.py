@@ -35,6 +35,7 @@ from granwaves.engine.integrate import (
     IS_SAMPLE,
     IS_STEP,
 )
+from granwaves.engine.ordering import sort_grains
 from granwaves.engine.output import build_dataset
 from granwaves.engine.packing import estimated_length, place_on_lattice
 from granwaves.engine.schedule import (
@@ -47,10 +48,13 @@ from granwaves.engine.state import State, draw_diameters, new_state, rescale_len
 
 log = logging.getLogger("granwaves.engine")
 
+#: Growth increments between two spatial sorts during the preparation.
+GROWTH_SORT_EVERY = 50
+
 #: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L
-#: (calibrated on a sheared paper cell, phi = 0.78, H = 40 d: there the final L is within
-#: 0.1 % of this guess; the feedback corrects the rest).
-WALL_DEPLETION = 0.79
+#: (calibrated on sheared paper cells, phi = 0.78, H = 40 d: there the final L is within
+#: 0.3 % of this guess; the feedback corrects the rest).
+WALL_DEPLETION = 0.76
 
 
 def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
@@ -85,6 +89,7 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     length = estimated_length(cfg, diameters, WALL_DEPLETION)
     state = new_state(cfg, diameters, length, sched.n_samples, sched.n_sample)
     s0 = place_on_lattice(cfg, state, rng)
+    sort_grains(state, _sort_cell(cfg))
     state.meta = {"phase": "grow", "phase_step": 0, "s0": s0, "feedback": [],
                   "initial_length": length, "rng_state": rng.bit_generator.state}
     return state
@@ -114,6 +119,8 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
             s = meta["s0"] + (1.0 - meta["s0"]) * (k + 1) / GROWTH_INCREMENTS
             a["rad"][:n] = 0.5 * a["diameter"] * (1.0 if k == GROWTH_INCREMENTS - 1 else s)
             a["ist"][IS_REBUILD] = 1
+            if k % GROWTH_SORT_EVERY == 0:
+                sort_grains(state, _sort_cell(cfg))
             advance(state, sched.growth_chunk, cfg.shear_rate, t_c)
             meta["phase_step"] += sched.growth_chunk
             reporter.update(state, "grow")
@@ -127,12 +134,14 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
         feedback = phase == "transient" and done < sched.feedback_end
         if feedback:
             stop = min(stop, (done // sched.window_steps + 1) * sched.window_steps)
-        if sched.checkpoint_steps and checkpoint:
-            step = int(a["ist"][IS_STEP])
-            next_ckpt = (step // sched.checkpoint_steps + 1) * sched.checkpoint_steps
-            stop = min(stop, done + next_ckpt - step)
+        step = int(a["ist"][IS_STEP])
+        for every in (sched.sort_steps, sched.checkpoint_steps if checkpoint else 0):
+            if every:  # stop on the next multiple of `every` (absolute step)
+                stop = min(stop, done + (step // every + 1) * every - step)
         advance(state, stop - done, cfg.shear_rate, t_c)
         meta["phase_step"] = stop
+        if a["ist"][IS_STEP] % sched.sort_steps == 0:
+            sort_grains(state, _sort_cell(cfg))
         if feedback and stop % sched.window_steps == 0:
             if stop > sched.feedback_start:
                 _correct_length(cfg, sched, state)
@@ -151,6 +160,11 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
     else:
         meta["phase"] = "done"
         reporter.finish(state)
+
+
+def _sort_cell(cfg: RunConfig) -> float:
+    """Band and cell width of the spatial sort: a neighbour-list cell of free grains [d]."""
+    return cfg.diameter_max + cfg.neighbour_skin
 
 
 def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:

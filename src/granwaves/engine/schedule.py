@@ -27,6 +27,8 @@ FEEDBACK_START_STRAIN = 2.0
 FEEDBACK_FRACTION = 0.9
 #: Largest relative change of L per correction (keeps wall grains nearly touching).
 FEEDBACK_MAX_CHANGE = 0.02
+#: Strain between two spatial sorts of the grains in memory (ordering.py).
+SORT_EVERY_STRAIN = 1.0
 #: Particle-steps per call of the numba loop (about 0.4 s): sets the progress cadence only.
 CHUNK_PARTICLE_STEPS = 2.0e7
 
@@ -46,6 +48,7 @@ class Schedule:
     n_samples: int
     record_steps: int
     checkpoint_steps: int  # 0: no checkpoints
+    sort_steps: int  # steps between spatial sorts (transient and record)
     chunk_steps: int
 
     @property
@@ -74,4 +77,5 @@ def make_schedule(cfg: RunConfig) -> Schedule:
                     window_steps=window, feedback_start=feedback_start,
                     feedback_end=feedback_end, n_samples=n_samples,
                     record_steps=n_samples * n_sample, checkpoint_steps=checkpoint,
+                    sort_steps=max(1, int(round(SORT_EVERY_STRAIN * sps))),
                     chunk_steps=chunk)
