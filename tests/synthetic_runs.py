@@ -127,7 +127,8 @@ SYNTHETIC_CONFIG = {
             {"name": "phi_scan", "axes": {"phi": [0.72, 0.74, 0.76, 0.78, 0.80]}},
             {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}}]},
         "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [
-            {"name": "variants", "axes": {"phi": [0.78], "omega_ratio": [[0.6, 1.3], [1.0]]}},
+            {"name": "variants", "axes": {"phi": [0.78], "forcing_amplitude": [0.05, 0.1],
+                                          "omega_ratio": [[0.6, 1.3], [1.0]]}},
             {"name": "g_fit", "axes": {"phi": [0.76], "omega_ratio": [[0.8, 1.2]]}}]},
     },
     "rheology": {"group": "phi_scan"},

@@ -11,6 +11,7 @@ CHI_REL_TOL = 0.01        # lock-in on a clean tone
 PHASE_ABS_TOL = 0.01      # rad
 PRESSURE_FIT_REL_TOL = 0.01
 MU_C_ABS_TOL = 0.01
+LINEAR_P_MIN = 0.01       # linearity_check's significance
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +48,16 @@ def test_forced_tones_follow_reference_omega_star(ds):
         omega_star = ref[f"phi~{phi:g}"]
         assert fo["omega_over_shear_rate"].values[point] == pytest.approx(
             fo["omega_ratio"].values[point] * omega_star, rel=1e-9)
-    np.testing.assert_allclose(fo["forcing_in_P_per_d"].values, 0.05, rtol=0.01)
+    expected = [0.1 if "forcing_amplitude~0.1" in r else 0.05 for r in fo["run"].values]
+    np.testing.assert_allclose(fo["forcing_in_P_per_d"].values, expected, rtol=0.01)
+
+
+def test_linearity_tested_per_tone_across_amplitudes(ds):
+    fo = ds["forced"]
+    # tones 0.6, 1.3 and 1.0 of omega* at phi 0.78, each at F = 0.05 and 0.1 P/d
+    assert sorted(fo["linearity_omega_ratio"].values.tolist()) == [0.6, 1.0, 1.3]
+    assert np.all(fo["linearity_dof"].values == 2)
+    assert np.all(fo["linearity_p_value"].values > LINEAR_P_MIN)  # the synthetic chi is linear
 
 
 def test_rheology_fit_recovers_the_synthetic_law(ds):

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granwaves.analysis.lockin import linearity_check
 from granwaves.analysis.spectra import SEGMENT_PERIODS
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
@@ -47,6 +48,8 @@ PARAMETER_UNITS = {"n_grains": "1", "phi": "1", "kn": "rho d^2 gamma_dot^2", "kt
                    "forcing_amplitude": "P/d", "omega_ratio": "1"}
 
 
+# A p-value below this says the response depends on the forcing amplitude (not linear).
+LINEARITY_SIGNIFICANCE = 0.01
 # What each dataset must hold as finite numbers for a finished workflow (workflow-check).
 DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bulk"),
                 "forced": ("response_z", "phase_z", "response_x"),
@@ -264,6 +267,10 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
             for name in ("chi_amplitude", "phase"):
                 cols[f"{name}_{c}"] = sel[name].values
                 cols[f"{name}_{c}_stderr"] = sel[f"{name}_stderr"].values
+            force = a["forcing_density"].values
+            for part in ("real", "imag"):
+                cols[f"chi_{part}_{c}"] = sel[f"amplitude_{part}"].values / force
+                cols[f"chi_{part}_{c}_stderr"] = sel[f"amplitude_stderr_{part}"].values / force
             cols[f"response_{c}"] = sel["chi_amplitude"].values * np.sqrt(p)
             cols[f"response_{c}_stderr"] = sel["chi_amplitude_stderr"].values * np.sqrt(p)
         for key in ("phi_bulk", "kappa_n", "inertial_number", "pressure", "shear_rate_bulk"):
@@ -312,4 +319,42 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
                                                 "long_name": "sweep groups holding the run"}),
         **_parameter_coords(paths, "point", configs),
     }
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce forced")
+    ds = xr.Dataset(data, coords=coords)
+    ds = ds.merge(_linearity(paths, col))
+    return finish(ds, "granwaves workflow-reduce forced")
+
+
+def _linearity(paths: Sequence[str], col: Mapping[str, np.ndarray]) -> xr.Dataset:
+    """Linearity of the z response (SPEC §4): for each tone measured at several forcing
+    amplitudes (runs whose paths differ only by forcing_amplitude), the chi-square test of
+    analysis.lockin.linearity_check on the complex chi = A / F (dim `linearity_test`)."""
+    def key(i):
+        rest = "/".join(p for p in paths[i].split("/") if not p.startswith("forcing_amplitude~"))
+        return rest, round(float(col["omega_ratio"][i]), 9)
+
+    sets: dict = {}
+    for i in range(len(paths)):
+        sets.setdefault(key(i), []).append(i)
+    sets = {k: v for k, v in sets.items() if len(v) >= 2}
+    out = {n: [] for n in ("p_value", "chi2", "dof", "max_deviation_in_stderr")}
+    for idx in sets.values():
+        chi = col["chi_real_z"][idx] + 1j * col["chi_imag_z"][idx]
+        res = linearity_check(col["forcing_in_P_per_d"][idx], chi,
+                              col["chi_real_z_stderr"][idx], col["chi_imag_z_stderr"][idx],
+                              LINEARITY_SIGNIFICANCE)
+        for n in out:
+            out[n].append(res[n])
+    dim = "linearity_test"
+    return xr.Dataset(
+        {"linearity_p_value": var(dim, np.asarray(out["p_value"], float), "1",
+                                  "p-value: chi_z the same at every forcing amplitude"),
+         "linearity_chi2": var(dim, np.asarray(out["chi2"], float), "1",
+                               "chi-square of chi_z about its weighted mean"),
+         "linearity_dof": var(dim, np.asarray(out["dof"], float), "1", "degrees of freedom"),
+         "linearity_max_deviation": var(dim, np.asarray(out["max_deviation_in_stderr"], float),
+                                        "1", "largest deviation from the mean [standard errors]")},
+        coords={"linearity_run": (dim, np.asarray([k[0] for k in sets], dtype=str),
+                                  {"units": "1", "long_name": "run path without its amplitude"}),
+                "linearity_omega_ratio": (dim, np.asarray([k[1] for k in sets], float),
+                                          {"units": "1", "long_name": "omega / omega*"})},
+        attrs={"linearity_significance": LINEARITY_SIGNIFICANCE})
