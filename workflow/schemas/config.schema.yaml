@@ -59,7 +59,7 @@ properties:
   studies:
     type: object
     additionalProperties: false
-    required: [spontaneous]
+    required: [spontaneous, forced]   # every dataset and figure needs both
     properties:
       spontaneous:
         allOf:
