@@ -2,7 +2,7 @@
 # A narrow cell of the paper's height (400 grains, H = 40 d, length ~11 d): the spontaneous
 # mode sin(pi z/H) is damped as 1/H^2, so a short cell (H = 15 d) shows no significant
 # oscillation (autocorrelation lobe below its noise), while this one has Q ~ 2. Records are
-# short (250 strain units, 2 blocks), but there are enough phi values for every fit
+# short (360 strain units, 2 blocks), but there are enough phi values for every fit
 # (5 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
 # the physics: they miss the error budget of config/config.yaml by design.
 run_defaults:
@@ -18,12 +18,12 @@ run_defaults:
 analysis:
   omega_star_estimator: gaussian_peak
   spectrum_blocks: 2
-  segment_periods: 14         # the narrow cell's peak is broad (FWHM ~ omega*/2): 7 bins
+  segment_periods: 24         # FWHM ~ omega*/2 in this cell: ~12 bins (14 gave 4 at phi 0.77)
 
 studies:
   spontaneous:
     base:
-      record_strain: 250.0
+      record_strain: 360.0      # 2 blocks of 5 x 24 / 2 = 60 periods at omega* ~ 2.2 (phi 0.76)
     sweeps:
       - name: phi_scan
         axes:
