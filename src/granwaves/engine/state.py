@@ -39,8 +39,9 @@ from granwaves.engine.integrate import (
 )
 from granwaves.measure.sample import N_GS, N_PROF
 
-#: Initial neighbour slots per grain (grown automatically when a grain needs more).
-INITIAL_SLOTS = 24
+#: Initial neighbour slots per grain (doubled automatically when a grain needs more; the
+#: paper cell uses ~3 on average and up to ~9 in the half list).
+INITIAL_SLOTS = 16
 
 
 @dataclass
@@ -127,8 +128,10 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         pos=pos, vel=np.zeros((n, 2)), spin=np.zeros(n), rad=rad, diameter=diameters.copy(),
         mass=mass, inv_mass=1.0 / mass, inertia=inertia, inv_inertia=1.0 / inertia,
         wall_base=wall_base,
-        nbr=np.zeros((n, INITIAL_SLOTS), np.int64), nn=np.zeros(n, np.int64),
-        hist=np.zeros((n, INITIAL_SLOTS)), gam=np.zeros((n, INITIAL_SLOTS)),
+        # slots: int32 ids and float32 damping keep the streamed slot arrays small (16 bytes
+        # per slot): past ~4000 grains they leave the 2 MB L2 cache and bandwidth counts
+        nbr=np.zeros((n, INITIAL_SLOTS), np.int32), nn=np.zeros(n, np.int64),
+        hist=np.zeros((n, INITIAL_SLOTS)), gam=np.zeros((n, INITIAL_SLOTS), np.float32),
         pos_build=np.zeros((n, 2)), force=np.zeros((n, 2)), torque=np.zeros(n),
         vel_pred=np.zeros((n, 2)), sin_kz=np.zeros(n), cos_kz=np.zeros(n),
         fpar=fpar, ipar=ipar, fst=np.zeros(N_FST), ist=ist,
@@ -147,7 +150,7 @@ def grow_slots(state: State) -> None:
     """Double the neighbour slots per grain, keeping every listed pair and its history."""
     a = state.arrays
     n, s = a["nbr"].shape
-    for name, dtype in (("nbr", np.int64), ("hist", float), ("gam", float)):
+    for name, dtype in (("nbr", np.int32), ("hist", float), ("gam", np.float32)):
         bigger = np.zeros((n, 2 * s), dtype)
         bigger[:, :s] = a[name]
         a[name] = bigger
