@@ -9,7 +9,8 @@ run_defaults:
   seed: 1
   n_grains: 400
   gap_height: 40.0
-  kn: 1.0e+5                  # kappa_n ~ 1.3e3 at phi 0.78
+  kn: 2.0e+5                  # kappa_n ~ 2.6e3 at phi 0.78, ~900 at 0.80 (1e5 overlapped
+                              # beyond max_overlap = 0.1 d at phi 0.80)
   restitution: 0.5
   transient_strain: 10.0
   samples_per_strain: 40.0
