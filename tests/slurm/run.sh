@@ -11,7 +11,9 @@
 # slurm-on-localhost.md (config at the compiled-in /etc/slurm/slurm.conf, squeue as status
 # command, MinJobAge >= 120 s, --slurm-no-account, a short first status check).
 # Environment: GRANWAVES_VENV (default: <repo>/.venv), SLURM_TEST_TIMEOUT (s, default 1800),
-# SLURM_TEST_KEEP=1 keeps the scratch folder.
+# SLURM_TEST_KEEP=1 keeps the scratch folder, SLURM_TEST_OVERTIME (minutes a job may run past
+# the runtime its rule requested, default 0: enforced as on a real cluster; UNLIMITED on a
+# machine so loaded that the rules' estimates cannot hold).
 set -euo pipefail
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
@@ -52,6 +54,12 @@ STARTED_PIDFILES=()
 CONF_BACKUP=""
 cleanup() {
     local rc=$?
+    # Cancel what is still queued or running on this test cluster (all of it is ours: it
+    # was started with an empty state folder), so that no job outlives the daemons.
+    if [[ -s $SCRATCH/slurmctld.pid ]] && squeue -h -o %i 2>/dev/null | grep -q .; then
+        scancel --quiet --user=root 2>/dev/null || true
+        for _ in $(seq 30); do squeue -h -o %i 2>/dev/null | grep -q . || break; sleep 0.5; done
+    fi
     # Stop only what this script started, newest first, each by its own pid file.
     for ((i = ${#STARTED_PIDFILES[@]} - 1; i >= 0; i--)); do
         local pidfile=${STARTED_PIDFILES[i]}
@@ -82,6 +90,7 @@ mkdir -p "$SCRATCH/state" "$SCRATCH/spool"
 sed -e "s|@HOST@|$HOST|g" -e "s|@SCRATCH@|$SCRATCH|g" -e "s|@CPUS@|$CPUS|g" \
     -e "s|@MEM_MB@|$MEM_MB|g" -e "s|@CTLD_PORT@|${SLURM_TEST_CTLD_PORT:-6817}|g" \
     -e "s|@SLURMD_PORT@|${SLURM_TEST_SLURMD_PORT:-6818}|g" \
+    -e "s|@OVERTIME@|${SLURM_TEST_OVERTIME:-0}|g" \
     "$HERE/slurm.conf.in" > "$SCRATCH/slurm.conf"
 mkdir -p /etc/slurm
 if [[ -e /etc/slurm/slurm.conf || -L /etc/slurm/slurm.conf ]]; then
@@ -123,7 +132,8 @@ copy_tree() {  # the checkout's tracked and unignored files, without results or 
 
 run_snakemake() {  # dir, log file, snakemake args...
     local dir=$1 logfile=$2; shift 2
-    (cd "$dir" && timeout "$TIMEOUT" snakemake "$@") >"$logfile" 2>&1 || {
+    # SIGINT (not TERM) makes Snakemake cancel its Slurm jobs before it exits.
+    (cd "$dir" && timeout -s INT -k 120 "$TIMEOUT" snakemake "$@") >"$logfile" 2>&1 || {
         tail -40 "$logfile"; die "snakemake failed in $dir (log: $logfile)"; }
 }
 
