@@ -85,3 +85,18 @@ def test_datasets_are_cf(name):
             assert {"units", "long_name"} <= set(d[v].attrs), v
         assert d.attrs["Conventions"].startswith("CF-")
         assert "history" in d.attrs and "git_commit" in d.attrs
+
+
+def test_spectrum_tries_segment_lengths_in_order():
+    from granwaves.config import RunConfig
+    from granwaves.workflow.reduce import analyse_run
+
+    cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
+    ds = syn.run_dataset(cfg, seed=0)
+    # 2-period segments resolve no peak (too few bins): refused, then the next length is used
+    out = analyse_run(ds, segment_periods=[2.0, syn.SEGMENT_PERIODS])
+    assert "segment_periods=2:" in out.attrs["spectrum_refusals"]
+    period_samples = 2 * np.pi / (syn.OMEGA0 / syn.SAMPLES_PER_STRAIN)
+    assert out.attrs["setting_welch_nperseg"] == pytest.approx(
+        syn.SEGMENT_PERIODS * period_samples, rel=0.1)
+    assert out.attrs["omega_peak_gaussian"] == pytest.approx(syn.OMEGA0, rel=OMEGA_REL_TOL)

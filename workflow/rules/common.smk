@@ -35,8 +35,10 @@ except PlanError as err:
 RUN_ROOT = "results/runs"
 ANALYSIS = {"omega_star_estimator": DEFAULT_ESTIMATOR,
             "spectrum_blocks": DEFAULT_SPECTRUM_BLOCKS, **config.get("analysis", {})}
+_SEGMENTS = ANALYSIS.get("segment_periods", [])
+_SEGMENTS = _SEGMENTS if isinstance(_SEGMENTS, list) else [_SEGMENTS]
 ANALYSIS_OPTIONS = f"--blocks {ANALYSIS['spectrum_blocks']}" + (
-    f" --segment-periods {ANALYSIS['segment_periods']}" if "segment_periods" in ANALYSIS else ""
+    " --segment-periods " + " ".join(str(v) for v in _SEGMENTS) if _SEGMENTS else ""
 )
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
 DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)

@@ -88,9 +88,11 @@ properties:
         type: integer
         minimum: 2
       segment_periods:
-        description: Welch segment length in periods of omega* (default of the analysis)
-        type: number
-        exclusiveMinimum: 0
+        description: Welch segment length(s) in periods of omega*, tried in order until the
+          peak fits succeed (default that of the analysis)
+        oneOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
   rheology:
     type: object
     additionalProperties: false

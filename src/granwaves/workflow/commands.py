@@ -28,8 +28,8 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-analyse", help="analysis file of one run")
     p.add_argument("run")
-    p.add_argument("--segment-periods", type=float, default=None,
-                   help="Welch segment length in periods of omega*")
+    p.add_argument("--segment-periods", type=float, nargs="+", default=None,
+                   help="Welch segment lengths in periods of omega*, tried in order")
     p.add_argument("--blocks", type=int, default=4, help="blocks of the spectrum errors")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_analyse)
