@@ -13,7 +13,9 @@
 # Environment: GRANWAVES_VENV (default: <repo>/.venv), SLURM_TEST_TIMEOUT (s, default 1800),
 # SLURM_TEST_KEEP=1 keeps the scratch folder, SLURM_TEST_OVERTIME (minutes a job may run past
 # the runtime its rule requested, default 0: enforced as on a real cluster; UNLIMITED on a
-# machine so loaded that the rules' estimates cannot hold).
+# machine so loaded that the rules' estimates cannot hold), SLURM_TEST_LOCAL_RESULTS (a
+# results/ folder of a local run of config/test.yaml from the same source tree, compared
+# instead of running the local run here).
 set -euo pipefail
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
@@ -164,16 +166,29 @@ else
     for f in Snakefile config/test.yaml profiles/slurm/config.yaml profiles/local/config.yaml; do
         [[ -e "$REPO/$f" ]] || die "$f is missing: the project's workflow is not there yet"
     done
+    # Two copies of the same tree; each run imports granwaves from its own copy (the venv's
+    # editable install would follow the checkout, which may change during the test).
     copy_tree "$REPO" "$SCRATCH/slurm"
     copy_tree "$REPO" "$SCRATCH/local"
     log "running config/test.yaml through the SLURM executor"
-    run_snakemake "$SCRATCH/slurm" "$SCRATCH/snakemake-slurm.log" \
-        --profile profiles/slurm --configfile config/test.yaml "${SLURM_FLAGS[@]}"
-    log "running config/test.yaml locally, for comparison ($((SECONDS - START)) s so far)"
-    run_snakemake "$SCRATCH/local" "$SCRATCH/snakemake-local.log" \
-        --profile profiles/local --configfile config/test.yaml
-    log "comparing the datasets and figures of the two runs"
-    python "$HERE/compare_results.py" "$SCRATCH/local/results" "$SCRATCH/slurm/results" \
+    PYTHONPATH="$SCRATCH/slurm/src" run_snakemake "$SCRATCH/slurm" \
+        "$SCRATCH/snakemake-slurm.log" --profile profiles/slurm --configfile config/test.yaml \
+        "${SLURM_FLAGS[@]}"
+    log "SLURM run done ($((SECONDS - START)) s so far)"
+    # Every target of the workflow exists and is up to date: a dry run has nothing to do.
+    (cd "$SCRATCH/slurm" && PYTHONPATH="$SCRATCH/slurm/src" \
+        snakemake -n --configfile config/test.yaml) > "$SCRATCH/dry-run.log" 2>&1 \
+        || die "dry run failed: $SCRATCH/dry-run.log"
+    grep -q "Nothing to be done" "$SCRATCH/dry-run.log" \
+        || die "the SLURM run left targets to make: $SCRATCH/dry-run.log"
+    LOCAL_RESULTS=${SLURM_TEST_LOCAL_RESULTS:-$SCRATCH/local/results}
+    if [[ -z ${SLURM_TEST_LOCAL_RESULTS:-} ]]; then
+        log "running config/test.yaml locally, for comparison"
+        PYTHONPATH="$SCRATCH/local/src" run_snakemake "$SCRATCH/local" \
+            "$SCRATCH/snakemake-local.log" --profile profiles/local --configfile config/test.yaml
+    fi
+    log "comparing the datasets and figures with the local run's ($LOCAL_RESULTS)"
+    python "$HERE/compare_results.py" "$LOCAL_RESULTS" "$SCRATCH/slurm/results" \
         || die "the SLURM run's outputs differ from the local run's"
     EXPECTED_JOBS=$(grep -c "with SLURM jobid" "$SCRATCH/snakemake-slurm.log" || true)
     RESULT_DIR="$SCRATCH/slurm"
