@@ -19,14 +19,14 @@ run_defaults:
 analysis:
   omega_star_estimator: gaussian_peak
   spectrum_blocks: 2
-  segment_periods: [24, 20, 32]   # tried in order: the Gaussian fit of a ragged peak refuses
-                                  # some lengths (a phi 0.77 run: 16 and 24 failed, 20 and 32 fit)
+  # Welch segment lengths tried in order: the Gaussian fit of a ragged peak refuses most
+  # lengths (a phi 0.76 run of this cell: 16, 18, 20, 22, 24, 28 failed, 26 fitted).
+  segment_periods: [24, 20, 26, 28, 22, 18, 30, 16]
 
 studies:
   spontaneous:
     base:
       record_strain: 360.0      # 2 blocks of 5 x 24 / 2 = 60 periods at omega* ~ 2.2 (phi 0.76)
-                                # (32-period segments need more: tried last)
     sweeps:
       - name: phi_scan
         axes:
