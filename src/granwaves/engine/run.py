@@ -51,10 +51,15 @@ log = logging.getLogger("granwaves.engine")
 #: Growth increments between two spatial sorts during the preparation.
 GROWTH_SORT_EVERY = 50
 
-#: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L
-#: (calibrated on sheared paper cells, phi = 0.78, H = 40 d: there the final L is within
-#: 0.3 % of this guess; the feedback corrects the rest).
+#: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L:
+#: WALL_DEPLETION at phi >= 0.78, growing by WALL_DEPLETION_SLOPE per unit of phi below.
+#: Calibrated on sheared paper cells (H = 40 d): the final L gives depths 0.72 at phi = 0.78
+#: (kn = 1e6) and 0.92 at phi = 0.76 (kn = 1e5). A good first guess matters beyond speed:
+#: the bulk phi answers an affine change of L at once and then partly relaxes back over
+#: several strains, so a feedback that has to move L far ends biased (at phi = 0.76 with a
+#: constant 0.76 d it ended 0.0027 high).
 WALL_DEPLETION = 0.76
+WALL_DEPLETION_SLOPE = 8.0
 
 
 def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
@@ -86,7 +91,8 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     """Diameters drawn from cfg.seed, first-guess cell length, grains on a lattice."""
     rng = np.random.default_rng(cfg.seed)
     diameters = draw_diameters(cfg, rng)
-    length = estimated_length(cfg, diameters, WALL_DEPLETION)
+    depletion = WALL_DEPLETION + WALL_DEPLETION_SLOPE * max(0.0, 0.78 - cfg.phi)
+    length = estimated_length(cfg, diameters, depletion)
     state = new_state(cfg, diameters, length, sched.n_samples, sched.n_sample)
     s0 = place_on_lattice(cfg, state, rng)
     sort_grains(state, _sort_cell(cfg))

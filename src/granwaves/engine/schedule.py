@@ -20,9 +20,11 @@ from granwaves.config import RunConfig
 GROWTH_INCREMENTS = 200
 #: Strain over which the bulk phi is averaged before each correction of L.
 FEEDBACK_WINDOW_STRAIN = 1.0
-#: Corrections start after this strain of the transient (the flow is still developing
-#: before, and its looser early structure would make L overshoot).
+#: Corrections start after max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION x transient)
+#: of the transient: the young flow is looser (bulk phi ~0.01 below its later value in the
+#: first strains), and a correction made on it sends L away, to come back only slowly.
 FEEDBACK_START_STRAIN = 2.0
+FEEDBACK_START_FRACTION = 0.25
 #: Fraction of the transient during which L is fed back; the rest relaxes at fixed L.
 FEEDBACK_FRACTION = 0.9
 #: Largest relative change of L per correction (keeps wall grains nearly touching).
@@ -68,7 +70,8 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     transient = int(round(cfg.transient_strain * sps / n_sample)) * n_sample
     window = max(1, int(round(FEEDBACK_WINDOW_STRAIN * sps / n_sample))) * n_sample
     feedback_end = int(FEEDBACK_FRACTION * transient // window) * window
-    feedback_start = min(feedback_end, int(round(FEEDBACK_START_STRAIN * sps / window)) * window)
+    start_strain = max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION * cfg.transient_strain)
+    feedback_start = min(feedback_end, int(round(start_strain * sps / window)) * window)
     n_samples = max(1, int(round(cfg.record_strain * cfg.samples_per_strain)))
     checkpoint = int(round(cfg.checkpoint_every_strain * sps))
     chunk = max(n_sample, int(CHUNK_PARTICLE_STEPS / cfg.n_grains))
