@@ -54,7 +54,7 @@ GROWTH_SORT_EVERY = 50
 #: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L:
 #: WALL_DEPLETION at phi >= 0.78, growing by WALL_DEPLETION_SLOPE per unit of phi below.
 #: Calibrated on sheared paper cells (H = 40 d): the final L gives depths 0.72 at phi = 0.78
-#: (kn = 1e6) and 0.92 at phi = 0.76 (kn = 1e5). A good first guess matters beyond speed:
+#: (kn = 1e6) and 0.88-0.92 at phi = 0.76 (kn = 1e5). A good first guess matters beyond speed:
 #: the bulk phi answers an affine change of L at once and then partly relaxes back over
 #: several strains, so a feedback that has to move L far ends biased (at phi = 0.76 with a
 #: constant 0.76 d it ended 0.0027 high).
