@@ -1,0 +1,28 @@
+"""The DEM engine: the paper's 2D Couette cell (SPEC §2), stepped by numba kernels.
+
+numba's on-disk cache (`cache=True`) checks only the source file of each cached function, so
+a kernel that compiles in functions from other files (the step loop calls the contact,
+neighbour and measurement kernels) would go on running stale code after those files change.
+The cache therefore lives in a folder named by a hash of every kernel source: an edit to any
+of them starts a fresh cache. The base folder is $NUMBA_CACHE_DIR, else the user cache.
+"""
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+
+def _kernel_cache_dir() -> Path:
+    package = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for folder in ("engine", "measure"):
+        for source in sorted((package / folder).glob("*.py")):
+            digest.update(source.name.encode() + source.read_bytes())
+    base = os.environ.get("NUMBA_CACHE_DIR") or Path(
+        os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granwaves" / "numba"
+    return Path(base) / digest.hexdigest()[:16]
+
+
+numba.config.CACHE_DIR = str(_kernel_cache_dir())
