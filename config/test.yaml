@@ -3,7 +3,7 @@
 # mode sin(pi z/H) is damped as 1/H^2, so a short cell (H = 15 d) shows no significant
 # oscillation (autocorrelation lobe below its noise), while this one has Q ~ 2. Records are
 # short (360 strain units, 2 blocks), but there are enough phi values for every fit
-# (5 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
+# (7 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
 # the physics: they miss the error budget of config/config.yaml by design.
 run_defaults:
   seed: 1
@@ -28,9 +28,9 @@ studies:
     base:
       record_strain: 360.0      # 2 blocks of 5 x 24 / 2 = 60 periods at omega* ~ 2.2 (phi 0.76)
     sweeps:
-      - name: phi_scan
+      - name: phi_scan          # 5 phi in 0.76..0.80 left delta_mu, a unidentified (rel. err 0.6)
         axes:
-          phi: [0.76, 0.77, 0.78, 0.79, 0.80]
+          phi: [0.74, 0.75, 0.76, 0.77, 0.78, 0.79, 0.80]
       - name: variants
         axes:
           phi: [0.78]

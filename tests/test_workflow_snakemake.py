@@ -18,6 +18,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from granwaves.workflow.resolve import plan
+
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT_S = 120
@@ -86,12 +88,13 @@ def test_complete_run_leaves_nothing_to_do(complete):
     for n in (1, 2, 3):
         assert (complete / f"results/figures/fig{n}.png").exists()
     logs = list((complete / "logs" / "simulate").rglob("*.log"))
-    assert len(logs) == 12  # one log per run job
+    runs = plan(yaml.safe_load((complete / "config" / "test.yaml").read_text()))
+    assert len(logs) == len(runs)  # one log per run job
 
 
 def test_one_new_axis_value_schedules_only_its_run_and_dependents(complete):
     cfg = variant_config(complete, "more.yaml", lambda c: c["studies"]["spontaneous"]
-                         ["sweeps"][0]["axes"]["phi"].append(0.75))
+                         ["sweeps"][0]["axes"]["phi"].append(0.765))
     jobs = scheduled(complete, cfg)
     assert jobs.get("simulate") == 1 and jobs.get("analyse") == 1
     assert jobs.get("run_config_spontaneous") == 1 and "run_config_forced" not in jobs
