@@ -155,3 +155,15 @@ def test_paper_cell_reaches_a_steady_state():
     assert 0.05 < a["inertial_number"] < 0.2
     assert 3e3 < a["kappa_n"] < 3e4
     assert a["phi_bulk"] == pytest.approx(0.78, abs=PHI_TOL)
+
+
+def test_forcing_off_during_growth_and_on_from_the_transient():
+    """The bulk forcing would shake the loose growing packing: it starts with the transient.
+    A growth with forcing differs from one without; here the grown states must coincide."""
+    from granwaves.engine.run import prepared_state
+
+    cfg = RunConfig.from_dict(SMALL)
+    forced, _ = prepared_state(cfg, "transient")
+    unforced, _ = prepared_state(cfg.replace(forcing=[]), "transient")
+    np.testing.assert_array_equal(forced.arrays["pos"], unforced.arrays["pos"])
+    np.testing.assert_array_equal(forced.arrays["tone_amp"], [0.5])

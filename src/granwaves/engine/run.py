@@ -96,6 +96,10 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     state = new_state(cfg, diameters, length, sched.n_samples, sched.n_sample)
     s0 = place_on_lattice(cfg, state, rng)
     sort_grains(state, _sort_cell(cfg))
+    # No bulk forcing while the grains grow: the loose, still-overlapping packing is not the
+    # flow being probed, and a strong multi-tone forcing blew it up. It starts with the
+    # transient (end of _run_phase's growth), so the record sees a steady forced state.
+    state.arrays["tone_amp"][:] = 0.0
     state.meta = {"phase": "grow", "phase_step": 0, "s0": s0, "feedback": [],
                   "initial_length": length, "rng_state": rng.bit_generator.state}
     return state
@@ -132,6 +136,7 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
             reporter.update(state, "grow")
         meta.update(phase="transient", phase_step=0)
         a["fst"][FS_PHI_SUM] = a["fst"][FS_PHI_COUNT] = 0.0
+        a["tone_amp"][:] = [tone.amplitude for tone in cfg.forcing]
         return
     length = sched.transient_steps if phase == "transient" else sched.record_steps
     while meta["phase_step"] < length:
