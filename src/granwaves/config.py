@@ -94,8 +94,9 @@ class RunConfig:
                               exclusive_minimum=0.0)
     neighbour_skin: float = _param(0.4, "Verlet-list skin", "d", exclusive_minimum=0.0,
                                    maximum=2.0)
-    threads: int = _param(1, "numba threads (1: serial, so that -j2 runs two jobs)",
-                          minimum=1, maximum=256)
+    threads: int = _param(1, "CPU threads of one run; the kernels are serial (so that -j2 "
+                          "runs two jobs), parallel kernels are not written yet", minimum=1,
+                          maximum=1)
     # --- protocol
     shear_rate: float = _param(1.0, "nominal shear rate V/H (walls at +-V/2)",
                                "1/time (code)", exclusive_minimum=0.0)
