@@ -160,3 +160,30 @@ def test_report_holds_the_three_figures(complete):
     html = (complete / "report.html").read_text(errors="replace")
     for name in ("fig1.png", "fig2.png", "fig3.png", "rheology_fit.csv", "runs.csv"):
         assert name in html
+
+
+BLOWING_UP_RUN = "spontaneous/phi~0.8/"
+FAKE_BLOWUP = f"""#!/usr/bin/env bash
+# Stand-in whose simulate of {BLOWING_UP_RUN} fails like a real blow-up (engine tests show
+# that `granwaves simulate` then exits 3 and writes no output); everything else succeeds.
+if [ "$1" = simulate ] && [[ "$*" == *{BLOWING_UP_RUN}* ]]; then
+  echo "granwaves simulate: simulation blew up at step 123" >&2; exit 3
+fi
+""" + FAKE.split("\n", 2)[2]
+
+
+def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
+    """SPEC §7 / issue 7 item 3: the sweep goes on; Snakemake reports the one failed job."""
+    wd = tmp_path / "wf"
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
+    (wd / "bin" / "granwaves").write_text(FAKE_BLOWUP)
+    res = smk(wd, "-j2", "--keep-going", "all")
+    assert res.returncode != 0
+    failed = re.findall(r"Error in rule (\w+):", res.stderr)
+    assert failed == ["simulate"], res.stderr[-2000:]
+    root = wd / "results" / "runs"
+    assert not (root / BLOWING_UP_RUN / "run.nc").exists()
+    for run in plan(yaml.safe_load((wd / "config" / "test.yaml").read_text())):
+        needs_failed = f"{run.study}/{run.path}/" == BLOWING_UP_RUN or (
+            run.reference is not None and f"spontaneous/{run.reference}/" == BLOWING_UP_RUN)
+        assert (root / run.study / run.path / "run.nc").exists() != needs_failed, run.path
