@@ -56,6 +56,9 @@ RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_mod
 # for preparation, measurements and I/O, used for the job's runtime request only.
 NS_PER_PARTICLE_STEP = 20.0
 RUNTIME_MARGIN = 2.0
+# A scheduler kills a job at its runtime request: short runs also pay a cold numba compile
+# (up to ~20 s) and a busy node, which a pure steps x grains estimate misses.
+RUNTIME_FLOOR_MINUTES = 10
 PREPARATION_STRAIN = 10.0
 
 
@@ -244,8 +247,8 @@ def cpu_seconds(cfg: RunConfig) -> float:
 
 
 def runtime_minutes(cfg: RunConfig) -> int:
-    """Requested wall time of a run [min]: cpu_seconds x margin, at least 1."""
-    return max(1, math.ceil(cpu_seconds(cfg) * RUNTIME_MARGIN / 60.0))
+    """Requested wall time of a run [min]: cpu_seconds x margin, at least the floor."""
+    return max(RUNTIME_FLOOR_MINUTES, math.ceil(cpu_seconds(cfg) * RUNTIME_MARGIN / 60.0))
 
 
 def mem_mb(cfg: RunConfig) -> int:
