@@ -39,3 +39,19 @@ def test_compare(tmp_path, scale, created, extra, agree):
     a = _results(tmp_path / "a")
     b = _results(tmp_path / "b", scale=scale, created=created, extra=extra)
     assert (compare_results.compare(a, b) == []) is agree
+
+
+def test_nan_attributes_and_provenance_agree(tmp_path):
+    """A NaN estimate equals itself; the commit of a copy outside git ('unknown') is
+    provenance, not a result; the CI report is not a workflow output."""
+    for name, commit in (("a", "65cc031"), ("b", "unknown")):
+        root = _results(tmp_path / name)
+        ds = xr.Dataset({"omega": ("run", [1.0])},
+                        attrs={"omega_stderr": np.nan, "git_commit": commit})
+        ds.to_netcdf(root / "datasets" / "spontaneous.nc")
+    (tmp_path / "a" / "report.html").write_text("<html/>")
+    assert compare_results.compare(tmp_path / "a", tmp_path / "b") == []
+    xr.Dataset(attrs={"omega_stderr": 1.0}).to_netcdf(tmp_path / "b" / "datasets" / "x.nc")
+    xr.Dataset(attrs={"omega_stderr": np.nan}).to_netcdf(tmp_path / "a" / "datasets" / "x.nc")
+    assert any("omega_stderr" in p for p in compare_results.compare(tmp_path / "a",
+                                                                    tmp_path / "b"))

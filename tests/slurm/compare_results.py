@@ -18,14 +18,17 @@ import numpy as np
 import xarray as xr
 
 RELATIVE_TOLERANCE = 1e-12
-# Attributes allowed to differ between two runs of the same config.
-VOLATILE_ATTRS = {"created", "history"}
+# Attributes allowed to differ between two runs of the same config: time stamps, and the
+# commit (a copy of the tree outside git records 'unknown').
+VOLATILE_ATTRS = {"created", "history", "git_commit"}
+# Files of a results folder that are not workflow outputs (`snakemake --report` in CI).
+NOT_OUTPUTS = {"report.html"}
 FIGURE_SUFFIXES = {".pdf", ".png", ".svg"}
 
 
 def _files(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")
-            if p.is_file() and not p.name.startswith(".")}
+            if p.is_file() and not p.name.startswith(".") and p.name not in NOT_OUTPUTS}
 
 
 def _attrs(obj) -> dict:
@@ -33,7 +36,9 @@ def _attrs(obj) -> dict:
 
 
 def _same_attr(a, b) -> bool:
-    return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+    a, b = np.asarray(a), np.asarray(b)
+    numeric = np.issubdtype(a.dtype, np.number) and np.issubdtype(b.dtype, np.number)
+    return bool(np.array_equal(a, b, equal_nan=numeric))
 
 
 def compare_netcdf(a: Path, b: Path) -> list[str]:
