@@ -30,6 +30,18 @@ WF_BOTTOM_X, WF_BOTTOM_Z, WF_TOP_X, WF_TOP_Z = range(4)
 OK, OVERFLOW, OVERLAP_BLOWUP, NOT_FINITE, KE_JUMP, ESCAPED = range(6)
 
 
+@njit(inline="always", cache=True)
+def minimum_image(dx, length):
+    """x separation [d] wrapped into [-L/2, L/2] (periodic x, L = length); inlined in the
+    hot loops so it costs what the open-coded comparisons did."""
+    half = 0.5 * length
+    if dx > half:
+        return dx - length
+    if dx < -half:
+        return dx + length
+    return dx
+
+
 @njit(cache=True)
 def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
                    torque, n_free,
@@ -50,7 +62,6 @@ def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
     point lies in slab_lo <= z < slab_hi). Returns OK, or OVERLAP_BLOWUP with the pair and
     overlap in info/finfo when an overlap exceeds max_overlap * the smaller diameter.
     """
-    half = 0.5 * length
     status = OK
     for i in range(n_free):
         xi_ = pos[i, 0]
@@ -66,11 +77,7 @@ def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
         ti = 0.0
         for s in range(nn[i]):
             j = nbr[i, s]
-            dx = pos[j, 0] - xi_
-            if dx > half:
-                dx -= length
-            elif dx < -half:
-                dx += length
+            dx = minimum_image(pos[j, 0] - xi_, length)
             dz = pos[j, 1] - zi
             rj = rad[j]
             rs = ri + rj

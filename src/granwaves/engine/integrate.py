@@ -37,6 +37,7 @@ from granwaves.engine.contacts import (
     WF_TOP_X,
     WF_TOP_Z,
     contact_forces,
+    minimum_image,
 )
 from granwaves.engine.neighbours import build_neighbours
 from granwaves.measure.sample import (
@@ -225,11 +226,7 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
                 s_old = sin_kz[i]
                 sin_kz[i] = s_old * cs + cos_kz[i] * sn
                 cos_kz[i] = cos_kz[i] * cs - s_old * sn
-            dx = x - pos_build[i, 0]
-            if dx > 0.5 * length:
-                dx -= length
-            elif dx < -0.5 * length:
-                dx += length
+            dx = minimum_image(x - pos_build[i, 0], length)
             dz = pos[i, 1] - pos_build[i, 1]
             d2 = dx * dx + dz * dz
             if d2 > max_d2:

@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW
+from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW, minimum_image
 
 
 @njit(cache=True)
@@ -64,7 +64,6 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, n
         nxt[k] = head[c]
         head[c] = k
     dcx_lo, dcx_hi = (-1, 2) if ncx > 1 else (0, 1)
-    half = 0.5 * length
     old_ids = np.empty(n_slots, np.int64)
     old_hist = np.empty(n_slots)
     for i in range(n_free):
@@ -85,11 +84,7 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, n
                 j = head[cz * ncx + cx]
                 while j >= 0:
                     if j > i:  # free pairs once (j > i); wall grains have ids >= n_free
-                        dx = pos[j, 0] - xi
-                        if dx > half:
-                            dx -= length
-                        elif dx < -half:
-                            dx += length
+                        dx = minimum_image(pos[j, 0] - xi, length)
                         dz = pos[j, 1] - zi
                         reach = ri + rad[j] + skin
                         if dx * dx + dz * dz < reach * reach:
