@@ -42,6 +42,8 @@ def test_forcing_tones_parsed():
     ({"diameter_min": 1.6}, "diameter_min", "diameter_min <= diameter_max"),
     ({"diameter_distribution": "gaussian"}, "diameter_distribution", "uniform_area"),
     ({"gap_height": 2.0}, "gap_height", ">= 5.0"),
+    ({"cell_length": 20.0}, "cell_length", "global area fraction below 0.9"),
+    ({"cell_length": 0.0}, "cell_length", "> 0.0"),
     ({"record_strain": 0}, "record_strain", "> 0.0"),
     ({"samples_per_strain": 0.5}, "samples_per_strain", ">= 1.0"),
     ({"seed": -3}, "seed", ">= 0"),

@@ -2,6 +2,7 @@
 stepping (issue 2, "What it must show" 4), and, marked slow, the bulk-phi targets (2) and
 a steady sheared state of the paper's cell (3)."""
 
+import json
 import time
 
 import numpy as np
@@ -109,6 +110,16 @@ def test_api_refuses_an_unvalidated_config():
     bad = dataclasses.replace(RunConfig(), phi=1.2)  # bypasses from_dict
     with pytest.raises(ValueError, match="phi: 1.2 is out of range"):
         simulate(bad, progress=None)
+
+
+def test_fixed_cell_length_is_kept():
+    """cell_length set (forced runs: the reference's final L): no feedback on L."""
+    cfg = RunConfig.from_dict({**SMALL, "cell_length": 22.6, "forcing": []})
+    ds = simulate(cfg, progress=None)
+    assert ds.attrs["cell_length"] == 22.6
+    assert json.loads(ds.attrs["length_feedback"]) == []
+    free = RunConfig.from_dict({**SMALL, "forcing": []})
+    assert json.loads(simulate(free, progress=None).attrs["length_feedback"])  # fed back
 
 
 @pytest.mark.slow

@@ -48,8 +48,9 @@ def test_plan_dedupes_and_links_forced_runs_to_their_reference():
 def test_forced_tones_from_reference():
     run = next(r for r in plan(_config()) if r.study == "forced")
     cfg = forced_run_config(run.values, run.forcing, pressure=80.0, number_density=0.9,
-                            omega_star=5.0)
+                            omega_star=5.0, cell_length=57.5)
     assert [t.angular_frequency for t in cfg.forcing] == [2.5, 7.5]
+    assert cfg.cell_length == 57.5  # the reference's cell: no feedback of its own
     # F = 0.025 P/d is a force density: per grain f = F / n.
     assert cfg.forcing[0].amplitude == pytest.approx(0.025 * 80.0 / 0.9, rel=REL_TOL)
 

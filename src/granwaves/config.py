@@ -67,6 +67,10 @@ class RunConfig:
                                "centres", "d", minimum=5.0)
     phi: float = _param(0.78, "target *bulk* area fraction (central half of the gap, sheared)",
                         exclusive_minimum=0.0, exclusive_maximum=0.9)
+    cell_length: float | None = _param(None, "fixed cell length L (None: L fed back on the "
+                                       "bulk phi during the transient); a forced run takes "
+                                       "its spontaneous reference's final L", "d",
+                                       exclusive_minimum=0.0)
     phi_tolerance: float = _param(0.002, "largest allowed |measured bulk phi - phi| before the "
                                   "run reports a miss", exclusive_minimum=0.0, maximum=0.05)
     diameter_min: float = _param(0.5, "smallest free-grain diameter", "d",
@@ -227,6 +231,13 @@ class RunConfig:
             p.append(f"n_grains: {self.n_grains!r} gives a cell length {length:.3g} d for "
                      f"gap_height={self.gap_height!r}, phi={self.phi!r}; allowed: enough grains "
                      f"for a length >= 5 * diameter_max = {5 * self.diameter_max:.3g} d")
+        if self.cell_length is not None:
+            fraction = self.n_grains * self.mean_grain_area / (self.cell_length * self.gap_height)
+            if self.cell_length < 5.0 * self.diameter_max or fraction >= 0.9:
+                p.append(f"cell_length: {self.cell_length!r} d holds the grains at a global "
+                         f"area fraction {fraction:.3g}; allowed: cell_length >= 5 * "
+                         f"diameter_max = {5 * self.diameter_max:.3g} d and a global area "
+                         "fraction below 0.9")
         if self.dt is not None and not p:
             t_c = self.contact_duration
             if self.dt > 0.1 * t_c:

@@ -391,7 +391,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     if block_len < min_block:
         raise AnalysisError(f"n_blocks: {n_blocks} blocks of {block_len} samples are shorter "
                             f"than {MIN_SEGMENTS_PER_BLOCK} Welch segments of nperseg={nperseg} "
-                            f"(segment_periods={segment_periods:g}); allowed: blocks >= "
+                            f"(segment_periods={segment_periods}); allowed: blocks >= "
                             f"{min_block} samples (fewer blocks, shorter segments or a longer "
                             "record)")
     search = (guess / 4, 4 * guess)

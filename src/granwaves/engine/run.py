@@ -88,11 +88,15 @@ def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
 
 
 def initial_state(cfg: RunConfig, sched: Schedule) -> State:
-    """Diameters drawn from cfg.seed, first-guess cell length, grains on a lattice."""
+    """Diameters drawn from cfg.seed, cell length (cfg.cell_length or the first guess of
+    the feedback), grains on a lattice."""
     rng = np.random.default_rng(cfg.seed)
     diameters = draw_diameters(cfg, rng)
-    depletion = WALL_DEPLETION + WALL_DEPLETION_SLOPE * max(0.0, 0.78 - cfg.phi)
-    length = estimated_length(cfg, diameters, depletion)
+    if cfg.cell_length is not None:
+        length = cfg.cell_length
+    else:
+        depletion = WALL_DEPLETION + WALL_DEPLETION_SLOPE * max(0.0, 0.78 - cfg.phi)
+        length = estimated_length(cfg, diameters, depletion)
     state = new_state(cfg, diameters, length, sched.n_samples, sched.n_sample)
     s0 = place_on_lattice(cfg, state, rng)
     sort_grains(state, _sort_cell(cfg))

@@ -21,10 +21,11 @@ GROWTH_INCREMENTS = 200
 #: Strain over which the bulk phi is averaged before each correction of L.
 FEEDBACK_WINDOW_STRAIN = 1.0
 #: Corrections start after max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION x transient)
-#: of the transient: the young flow is looser (bulk phi ~0.01 below its later value in the
-#: first strains), and a correction made on it sends L away, to come back only slowly.
+#: of the transient: the young flow is looser and its bulk compacts at fixed L as the wall
+#: layers form (paper cell at phi 0.74: +0.011 over ~50 strain, time constant ~15-20
+#: strain), and a correction made on it sends L away, to come back only slowly.
 FEEDBACK_START_STRAIN = 2.0
-FEEDBACK_START_FRACTION = 0.25
+FEEDBACK_START_FRACTION = 0.5
 #: Fraction of the transient during which L is fed back; the rest relaxes at fixed L.
 FEEDBACK_FRACTION = 0.9
 #: Largest relative change of L per correction (keeps wall grains nearly touching).
@@ -69,7 +70,9 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     growth_chunk = max(1, int(math.ceil(cfg.growth_strain * sps / GROWTH_INCREMENTS)))
     transient = int(round(cfg.transient_strain * sps / n_sample)) * n_sample
     window = max(1, int(round(FEEDBACK_WINDOW_STRAIN * sps / n_sample))) * n_sample
-    feedback_end = int(FEEDBACK_FRACTION * transient // window) * window
+    # a fixed cell_length: no feedback
+    feedback_end = (0 if cfg.cell_length is not None
+                    else int(FEEDBACK_FRACTION * transient // window) * window)
     start_strain = max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION * cfg.transient_strain)
     feedback_start = min(feedback_end, int(round(start_strain * sps / window)) * window)
     n_samples = max(1, int(round(cfg.record_strain * cfg.samples_per_strain)))

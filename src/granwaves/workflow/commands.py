@@ -101,6 +101,7 @@ def _config(args) -> int:
         cfg = forced_run_config(values, json.loads(args.forcing),
                                 pressure=float(ref.attrs["pressure"]),
                                 number_density=float(ref.attrs["number_density"]),
+                                cell_length=float(ref.attrs["cell_length"]),
                                 omega_star=analysis_omega_star(
                                     _open(args.reference_analysis), args.estimator))
     else:

@@ -19,7 +19,6 @@ import xarray as xr
 
 from granwaves.analysis.lockin import linearity_check
 from granwaves.analysis.series import AnalysisError
-from granwaves.analysis.spectra import SEGMENT_PERIODS
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
 from granwaves.workflow.resolve import DEFAULT_ESTIMATOR, OMEGA_STAR_ESTIMATORS
@@ -88,13 +87,15 @@ def omega_star_name(estimator: str) -> str:
 
 
 # ---------------------------------------------------------------------- one run
-def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] = SEGMENT_PERIODS,
+def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None = None,
                 n_blocks: int = 4) -> xr.Dataset:
     """The analysis file of one run: spectrum (spontaneous; Welch segments of
     segment_periods periods of omega*, n_blocks blocks for the errors) or lock-in (forced),
     with the steady-state P, tau, mu and their block errors as attributes.
 
-    segment_periods may be a list, tried in order until the peak fits succeed: the Gaussian
+    segment_periods None: SEGMENT_PERIODS, shortened where a block cannot hold enough
+    segments of it (the slow oscillation of a loose flow). It may be a list, tried in order
+    until the peak fits succeed: the Gaussian
     fit refuses a ragged peak at some segment lengths and not at others (a test-cell run at
     phi 0.77 failed at 16 and 24 periods, fitted at 20 and 32). The length used is stored
     (setting_welch_nperseg) and the refusals in `spectrum_refusals`.
@@ -104,13 +105,14 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] = SEGME
         out = forced_response(ds)
     else:
         out, refusals = None, []
-        for periods in np.atleast_1d(segment_periods):
+        tries = [None] if segment_periods is None else np.atleast_1d(segment_periods)
+        for periods in tries:
+            periods = None if periods is None else float(periods)
             try:
-                out = spontaneous_spectrum(ds, n_blocks=n_blocks,
-                                           segment_periods=float(periods))
+                out = spontaneous_spectrum(ds, n_blocks=n_blocks, segment_periods=periods)
                 break
             except AnalysisError as err:
-                refusals.append(f"segment_periods={float(periods):g}: {err}")
+                refusals.append(f"segment_periods={periods}: {err}")
         if out is None:
             raise AnalysisError("; ".join(refusals))
         out.attrs["spectrum_refusals"] = "; ".join(refusals) or "none"

@@ -212,16 +212,21 @@ def _validate(where: str, run_values: dict, forcing: dict, study: str) -> None:
 
 
 def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any], *,
-                      pressure: float, number_density: float, omega_star: float) -> RunConfig:
-    """The forced run's RunConfig: one tone per omega_ratio (SPEC §2, §4).
+                      pressure: float, number_density: float, omega_star: float,
+                      cell_length: float) -> RunConfig:
+    """The forced run's RunConfig: one tone per omega_ratio (SPEC §2, §4), in the cell of
+    its reference.
 
     pressure: P of the reference run [rho d gamma_dot^2 in code units, force per length];
     number_density: n of its free grains in the bulk [1/d^2]; omega_star: its spontaneous
-    angular frequency [rad per code time]. A force density F = forcing_amplitude * P / d is
+    angular frequency [rad per code time]; cell_length: its final L [d], kept fixed so that
+    the forced flow has the reference's volume (a feedback of its own would land its bulk
+    phi, hence P and omega*, a few 0.001 away: P changes by ~5 % per 0.001 near phi 0.78).
+    A force density F = forcing_amplitude * P / d is
     a force per grain f = F / n (the paper's F = (4 phi / pi d^2) f with the measured n).
     """
     for name, value in (("pressure", pressure), ("number_density", number_density),
-                        ("omega_star", omega_star)):
+                        ("omega_star", omega_star), ("cell_length", cell_length)):
         if not (math.isfinite(value) and value > 0):
             raise ConfigError([f"reference {name}: {value!r}; allowed: a finite number > 0 "
                                "(the spontaneous reference run must be valid)"])
@@ -230,7 +235,7 @@ def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any],
     per_grain = forcing["forcing_amplitude"] * pressure / number_density
     tones = [Tone(direction=forcing.get("forcing_direction", "z"), amplitude=per_grain,
                   angular_frequency=float(r) * omega_star) for r in ratios]
-    return RunConfig.from_dict({**run_values, "forcing": tones})
+    return RunConfig.from_dict({**run_values, "forcing": tones, "cell_length": cell_length})
 
 
 def total_strain(cfg: RunConfig) -> float:
