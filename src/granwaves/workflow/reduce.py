@@ -112,7 +112,8 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None 
                 out = spontaneous_spectrum(ds, n_blocks=n_blocks, segment_periods=periods)
                 break
             except AnalysisError as err:
-                refusals.append(f"segment_periods={periods}: {err}")
+                label = "default" if periods is None else f"{periods:g}"
+                refusals.append(f"segment_periods={label}: {err}")
         if out is None:
             raise AnalysisError("; ".join(refusals))
         out.attrs["spectrum_refusals"] = "; ".join(refusals) or "none"
