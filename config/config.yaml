@@ -7,31 +7,34 @@
 #
 # ------------------------------------------------------------------ error budget (sizing)
 # Targets: omega* with a standard error <= 5 % at every phi; forced amplitudes <= 10 %.
-# omega* from a Gaussian fit of the PSD peak of u_hat_z: with a peak of FWHM G ~ omega*/4
-# (paper) and a record of T strain units the peak spans N = G T / 2pi independent
-# frequency bins, each with ~100 % scatter, so the centre has a relative error
-#     s ~ (G/omega*) / sqrt(N) = 0.25 * sqrt(8 pi / (omega*_code T)),
-# omega*_code = omega*/gamma_dot. The smallest omega* (lowest phi = 0.74; pi c/H with
-# c = sqrt(f'), f' = 2 b^2/(phi_c-phi)^3 from the 2D values phi_c 0.817, b 0.33 of the earlier
-# study, used for sizing only; a test cell at phi 0.785 gave omega*/gd = 6.3 against pi c/H
-# = 6.5) is ~1.7, so T = 1200 there gives s ~ 2.8 %, and T = 800 gives 2.7 % at 0.76, 2 % at
-# 0.78, < 1.5 % at 0.80: within 5 % with margin for a non-ideal peak. The analysis also
-# needs 4 blocks of >= 70 periods (Welch segments of 28 periods), which sets T = 1200 at 0.74. The autocorrelation's first maximum
-# is ~4x noisier (shared/notes/statistics.md: +-20 % per 126-strain block, i.e. ~8 % from
-# 500 strain units), which is why the budget relies on the spectral-peak estimator; the
+# omega* from a Gaussian fit of the PSD peak of u_hat_z: with a peak of FWHM G and a record
+# of T strain units the peak spans N = G T / 2pi independent frequency bins, each with
+# ~100 % scatter, so the centre has a relative error
+#     s ~ (G/omega*) / sqrt(N) = sqrt(2 pi (G/omega*) / (omega*_code T)),
+# omega*_code = omega*/gamma_dot. Measured in the paper cell (first study runs, kn 1e5):
+# phi_bulk 0.763: omega*_code 2.15, G/omega* 0.66, T = 800 -> s = 3.5 % (block error);
+# phi_bulk 0.752: omega*_code 1.33, G/omega* 0.32, T = 1200 -> s = 2.8 %. The peak is
+# broader than the paper's G ~ omega*/4, so the budget is tightest at 0.76 (T = 800, ~4 %);
+# omega* grows with phi, so T = 800 holds 5 % with margin from 0.77 up. The analysis also
+# needs 4 blocks of >= 20 periods (Welch segments of up to 28 periods, shortened to fit).
+# The autocorrelation's first maximum is ~4x noisier (shared/notes/statistics.md: +-20 % per
+# 126-strain block), which is why the budget relies on the spectral-peak estimator; the
 # datasets carry the measured block errors, so the budget is checked, not assumed.
 # Forced amplitudes: the lock-in noise is sqrt(4 pi / (G T)) times the rms spontaneous
-# u_hat_z; with F = 0.025 P/d and Q ~ 4 the resonant response is ~10x that noise at
-# T = 300, the tails (omega_ratio 0.4 or 2.3) ~3x weaker: T = 300 is the least record that
-# holds ~10 % there. If forced.nc shows an error e > 10 %, scale record_strain by (e/0.1)^2.
-# Tones per run: three well separated, incommensurate tones share one record (linear
-# regime, checked by the amplitude variants), cutting the forced cost by 3.
-# kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot (the paper's protocol): kn = 1e5 for
-# phi <= 0.78 (P/(rho d^2 gd^2) ~ 18..80) and kn = 1e6 for phi 0.79, 0.80 (P ~ 150..380).
+# u_hat_z; with F = 0.025 P/d the resonant response is ~10x that noise at T = 300 and the
+# tails (omega_ratio 0.4 or 2.3) ~3x weaker: T = 300 is the least record that holds ~10 %
+# there (measured in the paper cell, phi 0.78, three tones: 1.2-1.7 % at 0.55-1.8 omega*). If forced.nc shows an
+# error e > 10 %, scale record_strain by (e/0.1)^2.
+# Tones per run: three well separated, incommensurate tones share one record, cutting the
+# forced cost by 3 (validated against one tone per run in the paper cell: README, issue 6).
+# A forced run keeps its reference's cell length (cell_length), so its bulk phi, P and
+# omega* are the reference's, not those of a feedback of its own (P moves ~5 % per 0.001).
+# kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3
+# (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
+# grains the paper allows are the cheapest).
 # Cost (`granwaves workflow-estimate config/config.yaml`, 20 ns per particle-step):
-# 3.1 CPU-hours spontaneous (10 runs) + 3.7 CPU-hours forced (32 runs) = 6.8 CPU-hours,
-# i.e. ~3.4 h wall with -j2 (plus numba compilation, ~20 s once; the engine measured
-# 13.7 ns per particle-step on an idle core, so expect less).
+# 2.6 CPU-hours spontaneous (10 runs) + 3.5 CPU-hours forced (32 runs) = 6.1 CPU-hours,
+# i.e. ~3 h wall with -j2.
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
@@ -43,26 +46,37 @@ run_defaults:                 # every run (RunConfig fields, code units rho = d 
   restitution: 0.5
   friction: 0.4
   shear_rate: 1.0
-  transient_strain: 50.0      # > 20 (shared/notes/statistics.md: not stationary at 20)
+  transient_strain: 100.0     # the bulk compacts at fixed L for ~50 strain while the wall
+                              # layers form (L is fed back from 50 to 90)
   samples_per_strain: 50.0    # Nyquist 157 rad/strain >> omega* (< 20)
   checkpoint_every_strain: 20.0
 
 studies:
   spontaneous:
     base:
-      record_strain: 800.0    # omega* error <= 3 % at every phi (budget above)
+      record_strain: 800.0    # omega* error <= 4 % at every phi (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
         axes:
-          phi: [0.76, 0.77, 0.78]
-      - name: phi_scan        # the slowest oscillation: 4 blocks of 70 periods (28-period
-        axes:                 # Welch segments) need ~1040 strain units at omega* ~ 1.7
-          phi: [0.74]
-          record_strain: [1200.0]
-      - name: phi_scan        # near jamming: stiffer grains keep kappa_n above 10^3
+          phi: [0.77, 0.78]
+      - name: phi_scan        # kappa_n ~ 2e3 (P ~ 25 at kn 1e5 gave kappa_n 4e3)
         axes:
-          phi: [0.79, 0.80]
-          kn: [1.0e+6]
+          phi: [0.76]
+          kn: [5.0e+4]
+      - name: phi_scan        # the slowest oscillation (omega* ~ 1.3): 4 blocks of 300 strain;
+        axes:                 # the bulk settles slowest here (still +0.006 at strain 200)
+          phi: [0.74]
+          kn: [3.0e+4]
+          transient_strain: [200.0]
+          record_strain: [1200.0]
+      - name: phi_scan        # near jamming: stiffer grains keep kappa_n ~ 2e3
+        axes:
+          phi: [0.79]
+          kn: [3.0e+5]
+      - name: phi_scan
+        axes:
+          phi: [0.80]
+          kn: [6.0e+5]
       - name: variants        # Fig. 1c: (kappa_n, kappa_t, e) at phi ~ 0.78
         axes:
           phi: [0.78]
@@ -79,6 +93,7 @@ studies:
   forced:
     base:
       record_strain: 300.0    # amplitudes <= 10 % (budget above)
+      transient_strain: 60.0  # the reference's L, fixed: no feedback to wait for
       forcing_amplitude: 0.025   # F_z^ref ~ 0.025 P/d (paper), per tone
       forcing_direction: z
     sweeps:
@@ -101,14 +116,15 @@ studies:
           phi: [0.78]
           forcing_amplitude: [0.0125, 0.05]   # linearity: chi must not depend on F
           omega_ratio: *tones
-      - name: g_fit           # g "for different volume fractions"
+      - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
+          kn: [5.0e+4]
           omega_ratio: *tones
       - name: g_fit
         axes:
           phi: [0.80]
-          kn: [1.0e+6]
+          kn: [6.0e+5]
           omega_ratio: *tones
 
 analysis:
