@@ -20,15 +20,21 @@
 # The autocorrelation's first maximum is ~4x noisier (shared/notes/statistics.md: +-20 % per
 # 126-strain block), which is why the budget relies on the spectral-peak estimator; the
 # datasets carry the measured block errors, so the budget is checked, not assumed.
-# Forced amplitudes: the lock-in noise is sqrt(4 pi / (G T)) times the rms spontaneous
-# u_hat_z; with F = 0.025 P/d the resonant response is ~10x that noise at T = 300 and the
-# tails (omega_ratio 0.4 or 2.3) ~3x weaker: T = 300 is the least record that holds ~10 %
-# there (measured in the paper cell, phi 0.78, three tones: 1.2-1.7 % at 0.55-1.8 omega*). If forced.nc shows an
-# error e > 10 %, scale record_strain by (e/0.1)^2.
+# Forced amplitudes: the lock-in error is sqrt(4 pi / (G T)) times the rms spontaneous
+# u_hat_z over the response. Measured in the paper cell (phi 0.78, T = 300, three tones of
+# 0.025 P/d): 1.2-1.7 % at 0.55-1.8 omega*; at 0.025/sqrt(3) per tone (below) that is
+# 2-3 %, and the tails (omega_ratio 0.4, 2.35; responses ~2x weaker) ~6 %: T = 300 holds
+# 10 % with little to spare. If forced.nc shows an error e > 10 %, scale record_strain by
+# (e/0.1)^2.
 # Tones per run: three well separated, incommensurate tones share one record, cutting the
-# forced cost by 3 (validated against one tone per run in the paper cell: README, issue 6).
-# A forced run keeps its reference's cell length (cell_length), so its bulk phi, P and
-# omega* are the reference's, not those of a feedback of its own (P moves ~5 % per 0.001).
+# forced cost by 3. Their summed forcing shifts the mean state (paper cell, phi 0.78, same
+# L: three tones of 0.025 P/d raised the bulk phi by 0.002 and P by 10 % over one tone), so
+# each tone gets 0.025/sqrt(3) P/d: the total power of the paper's single tone, at sqrt(3)
+# the relative noise (still within the 10 % budget: README, issue 6).
+# A forced run keeps its reference's cell length (cell_length): the same volume, not a
+# feedback of its own (P moves ~5 % per 0.001 of bulk phi). Its bulk phi can still differ
+# by ~0.002 (the wall layers remember their history; the forcing shifts them): forced.nc
+# records phi_bulk and P per point.
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3
 # (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
 # grains the paper allows are the cheapest).
@@ -94,7 +100,8 @@ studies:
     base:
       record_strain: 300.0    # amplitudes <= 10 % (budget above)
       transient_strain: 60.0  # the reference's L, fixed: no feedback to wait for
-      forcing_amplitude: 0.025   # F_z^ref ~ 0.025 P/d (paper), per tone
+      forcing_amplitude: 0.0144  # per tone: three tones with the power of one of the
+                                 # paper's F_z^ref ~ 0.025 P/d (0.025 / sqrt 3; README)
       forcing_direction: z
     sweeps:
       - name: variants        # Fig. 3: e, kn and forcing amplitude at phi ~ 0.78
@@ -114,7 +121,7 @@ studies:
       - name: variants
         axes:
           phi: [0.78]
-          forcing_amplitude: [0.0125, 0.05]   # linearity: chi must not depend on F
+          forcing_amplitude: [0.0072, 0.0288]   # linearity: chi must not depend on F
           omega_ratio: *tones
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:

@@ -126,9 +126,11 @@ def test_fixed_cell_length_is_kept():
 @pytest.mark.parametrize("phi", [0.76, 0.78, 0.80])
 def test_bulk_phi_hits_its_target(phi):
     """The paper's geometry (2000 grains, H = 40 d) at kappa_n ~ 1e3 (kn = 1e5) for speed;
-    the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap."""
+    the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap. The
+    default transient; a record long enough to see the bulk keep compacting after a
+    feedback made on a young flow (docs/engine.md: 0.7626 recorded for 0.76 that way)."""
     cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": 1.0e5, "phi": phi,
-                               "transient_strain": 40.0, "record_strain": 30.0,
+                               "record_strain": 80.0,
                                "checkpoint_every_strain": 0.0, "seed": 11})
     ds = simulate(cfg, progress=None)
     assert ds.attrs["phi_bulk"] == pytest.approx(phi, abs=PHI_TOL)
@@ -152,8 +154,8 @@ def test_paper_cell_reaches_a_steady_state():
     0.4: after the transient P and tau are stationary, the bulk profile is linear, the
     overlaps small and I ~ 0.1 (a shorter run than docs/engine.md's reference)."""
     cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "phi": 0.78,
-                               "restitution": 0.5, "kn": 1.0e6, "transient_strain": 25.0,
-                               "record_strain": 25.0, "checkpoint_every_strain": 0.0})
+                               "restitution": 0.5, "kn": 1.0e6, "record_strain": 25.0,
+                               "checkpoint_every_strain": 0.0})
     ds = simulate(cfg, progress=None)
     a = ds.attrs
     assert a["stationary"] == 1, (a["pressure_drift"], a["pressure_drift_error"])

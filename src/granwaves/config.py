@@ -107,7 +107,7 @@ class RunConfig:
     growth_strain: float = _param(2.0, "preparation: strain sheared while the grains grow "
                                   "from their lattice size to their diameters", "1",
                                   minimum=0.05, maximum=100.0)
-    transient_strain: float = _param(50.0, "strain sheared (after preparation) and discarded "
+    transient_strain: float = _param(100.0, "strain sheared (after preparation) and discarded "
                                      "before recording", "1", minimum=0.0)
     record_strain: float = _param(200.0, "strain recorded after the transient", "1",
                                   exclusive_minimum=0.0)
