@@ -7,19 +7,18 @@
 #
 # ------------------------------------------------------------------ error budget (sizing)
 # Targets: omega* with a standard error <= 5 % at every phi; forced amplitudes <= 10 %.
-# omega* from a Gaussian fit of the PSD peak of u_hat_z: with a peak of FWHM G and a record
-# of T strain units the peak spans N = G T / 2pi independent frequency bins, each with
-# ~100 % scatter, so the centre has a relative error
+# omega* is the paper's: the first maximum of the autocorrelation of u_hat_z; its error is
+# the block standard error (4 blocks, Student-t). From a spectral peak of FWHM G, a record of
+# T strain units spans N = G T / 2pi independent frequency bins, so a centre is known to
 #     s ~ (G/omega*) / sqrt(N) = sqrt(2 pi (G/omega*) / (omega*_code T)),
-# omega*_code = omega*/gamma_dot. Measured in the paper cell (first study runs, kn 1e5):
-# phi_bulk 0.763: omega*_code 2.15, G/omega* 0.66, T = 800 -> s = 3.5 % (block error);
-# phi_bulk 0.752: omega*_code 1.33, G/omega* 0.32, T = 1200 -> s = 2.8 %. The peak is
-# broader than the paper's G ~ omega*/4, so the budget is tightest at 0.76 (T = 800, ~4 %);
-# omega* grows with phi, so T = 800 holds 5 % with margin from 0.77 up. The analysis also
-# needs 4 blocks of >= 20 periods (Welch segments of up to 28 periods, shortened to fit).
-# The autocorrelation's first maximum is ~4x noisier (shared/notes/statistics.md: +-20 % per
-# 126-strain block), which is why the budget relies on the spectral-peak estimator; the
-# datasets carry the measured block errors, so the budget is checked, not assumed.
+# omega*_code = omega*/gamma_dot, and the ACF's first maximum does about as well. Measured in
+# the paper cell (block errors of ACF max / Gaussian PSD peak / damped-oscillator fit):
+#   phi_bulk 0.752, T = 1200: 1.8 / 2.8 / 2.0 %   (omega*_code 1.33, G/omega* 0.32)
+#   phi_bulk 0.762, T = 800:  1.7 / 1.1 / 2.6 %   (kn 5e4; 4.6 / 3.5 / 2.0 % at kn 1e5)
+#   phi_bulk 0.779, T = 800:  1.9 / 24 / 2.1 %    (e = 0.9: the block Gaussian fits scatter)
+# so T = 800 (1200 at 0.74, the slowest oscillation) holds 5 % with margin, and the Gaussian
+# peak, fragile on 200-strain blocks, only gives the FWHM. The datasets carry every
+# estimator with its block error, so the budget is checked, not assumed.
 # Forced amplitudes: the lock-in error is sqrt(4 pi / (G T)) times the rms spontaneous
 # u_hat_z over the response. Measured in the paper cell (phi 0.78, T = 300, three tones of
 # 0.025 P/d): 1.2-1.7 % at 0.55-1.8 omega*; at 0.025/sqrt(3) per tone (below) that is
@@ -28,7 +27,7 @@
 # (e/0.1)^2.
 # Tones per run: three well separated, incommensurate tones share one record, cutting the
 # forced cost by 3. Their summed forcing shifts the mean state (paper cell, phi 0.78, same
-# L: three tones of 0.025 P/d raised the bulk phi by 0.002 and P by 10 % over one tone), so
+# L: three tones of 0.025 P/d raised the bulk phi by 0.002 and P by 10-28 % over one tone), so
 # each tone gets 0.025/sqrt(3) P/d: the total power of the paper's single tone, at sqrt(3)
 # the relative noise (still within the 10 % budget: README, issue 6).
 # A forced run keeps its reference's cell length (cell_length): the same volume, not a
@@ -135,8 +134,12 @@ studies:
           omega_ratio: *tones
 
 analysis:
-  omega_star_estimator: gaussian_peak   # the PSD-peak centre (the budget relies on it)
+  omega_star_estimator: autocorrelation  # the paper's: first maximum of the ACF
   spectrum_blocks: 4          # block errors of omega*, FWHM (Student-t, 3 dof)
+  # Welch segment lengths [periods of omega*] tried in order until the Gaussian fit of the
+  # PSD peak converges (paper cell, phi 0.76: 28 did not fit the blocks, 24 did not
+  # converge, 32 fitted); lengths that do not fit 4 per block are skipped.
+  segment_periods: [28, 24, 32, 20, 36, 16, 40]
 
 rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)
