@@ -93,12 +93,12 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None 
     segment_periods periods of omega*, n_blocks blocks for the errors) or lock-in (forced),
     with the steady-state P, tau, mu and their block errors as attributes.
 
-    segment_periods None: SEGMENT_PERIODS, shortened where a block cannot hold enough
-    segments of it (the slow oscillation of a loose flow). It may be a list, tried in order
-    until the peak fits succeed: the Gaussian
-    fit refuses a ragged peak at some segment lengths and not at others (a test-cell run at
-    phi 0.77 failed at 16 and 24 periods, fitted at 20 and 32). The length used is stored
-    (setting_welch_nperseg) and the refusals in `spectrum_refusals`.
+    segment_periods None: analysis.spectra.SEGMENT_PERIODS, shortened where a block cannot
+    hold enough segments of it (the slow oscillation of a loose flow). A list is tried in
+    order until the peak fits succeed: the Gaussian fit refuses a ragged peak at some segment
+    lengths and not at others (a test-cell run at phi 0.77 failed at 16 and 24 periods,
+    fitted at 20 and 32). The length used is stored (setting_welch_nperseg) and the refusals
+    in `spectrum_refusals`.
     """
     forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
     if forced:

@@ -222,8 +222,8 @@ def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any],
     angular frequency [rad per code time]; cell_length: its final L [d], kept fixed so that
     the forced flow has the reference's volume (a feedback of its own would land its bulk
     phi, hence P and omega*, a few 0.001 away: P changes by ~5 % per 0.001 near phi 0.78).
-    A force density F = forcing_amplitude * P / d is
-    a force per grain f = F / n (the paper's F = (4 phi / pi d^2) f with the measured n).
+    A force density F = forcing_amplitude * P / d is a force per grain f = F / n (the
+    paper's F = (4 phi / pi d^2) f with the measured n).
     """
     for name, value in (("pressure", pressure), ("number_density", number_density),
                         ("omega_star", omega_star), ("cell_length", cell_length)):
