@@ -123,13 +123,14 @@ def test_fixed_cell_length_is_kept():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("phi", [0.76, 0.78, 0.80])
-def test_bulk_phi_hits_its_target(phi):
-    """The paper's geometry (2000 grains, H = 40 d) at kappa_n ~ 1e3 (kn = 1e5) for speed;
+@pytest.mark.parametrize("phi, kn", [(0.76, 1.0e5), (0.78, 1.0e5), (0.80, 6.0e5)])
+def test_bulk_phi_hits_its_target(phi, kn):
+    """The paper's geometry (2000 grains, H = 40 d) at kappa_n ~ 1e3-4e3 for speed (kn = 1e5
+    at 0.80 is kappa_n ~ 300: it blew up on an overlap of 0.1 d after 147 strain);
     the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap. The
     default transient; a record long enough to see the bulk keep compacting after a
     feedback made on a young flow (docs/engine.md: 0.7626 recorded for 0.76 that way)."""
-    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": 1.0e5, "phi": phi,
+    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": kn, "phi": phi,
                                "record_strain": 80.0,
                                "checkpoint_every_strain": 0.0, "seed": 11})
     ds = simulate(cfg, progress=None)
