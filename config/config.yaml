@@ -16,9 +16,13 @@
 #   phi_bulk 0.752, T = 1200: 1.8 / 2.8 / 2.0 %   (omega*_code 1.33, G/omega* 0.32)
 #   phi_bulk 0.762, T = 800:  1.7 / 1.1 / 2.6 %   (kn 5e4; 4.6 / 3.5 / 2.0 % at kn 1e5)
 #   phi_bulk 0.779, T = 800:  1.9 / 24 / 2.1 %    (e = 0.9: the block Gaussian fits scatter)
-# so T = 800 (1200 at 0.74, the slowest oscillation) holds 5 % with margin, and the Gaussian
-# peak, fragile on 200-strain blocks, only gives the FWHM. The datasets carry every
-# estimator with its block error, so the budget is checked, not assumed.
+#   phi_bulk 0.781, T = 800:  NaN / 4.8 / 1.0 %   (e = 0.5: one block's ACF lobe is not
+#                                                  significant, so no block error)
+# so T = 800 (1200 at 0.74, the slowest oscillation) holds 5 % where the block estimates
+# exist; the Gaussian peak, fragile on 200-strain blocks, mainly gives the FWHM, and the
+# damped-oscillator fit is the steadiest (its omega_0 sits 5-14 % below the ACF maximum).
+# The datasets carry every estimator with its block error, so the budget is checked, not
+# assumed.
 # Forced amplitudes: the lock-in error is sqrt(4 pi / (G T)) times the rms spontaneous
 # u_hat_z over the response. Measured in the paper cell (phi 0.78, T = 300, three tones of
 # 0.025 P/d): 1.2-1.7 % at 0.55-1.8 omega*; at 0.025/sqrt(3) per tone (below) that is
