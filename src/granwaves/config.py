@@ -205,6 +205,11 @@ class RunConfig:
             mean_d2 = 0.5 * (a * a + b * b)
         return math.pi * mean_d2 / 4.0
 
+    @property
+    def free_grain_area(self) -> float:
+        """Expected total area of the free grains, n_grains <pi d^2 / 4> [d^2]."""
+        return self.n_grains * self.mean_grain_area
+
     # ------------------------------------------------------------------ validation
     def validate(self) -> None:
         """Bounds of every field, then the checks that involve several fields."""
@@ -226,13 +231,13 @@ class RunConfig:
             p.append(f"gap_height: {self.gap_height!r} is too small for grains up to "
                      f"{self.diameter_max!r} d; allowed: gap_height >= 5 * diameter_max")
         # Cell length that holds n_grains at phi over the gap: must fit several big grains.
-        length = self.n_grains * self.mean_grain_area / (self.phi * self.gap_height)
+        length = self.free_grain_area / (self.phi * self.gap_height)
         if length < 5.0 * self.diameter_max:
             p.append(f"n_grains: {self.n_grains!r} gives a cell length {length:.3g} d for "
                      f"gap_height={self.gap_height!r}, phi={self.phi!r}; allowed: enough grains "
                      f"for a length >= 5 * diameter_max = {5 * self.diameter_max:.3g} d")
         if self.cell_length is not None:
-            fraction = self.n_grains * self.mean_grain_area / (self.cell_length * self.gap_height)
+            fraction = self.free_grain_area / (self.cell_length * self.gap_height)
             if self.cell_length < 5.0 * self.diameter_max or fraction >= 0.9:
                 p.append(f"cell_length: {self.cell_length!r} d holds the grains at a global "
                          f"area fraction {fraction:.3g}; allowed: cell_length >= 5 * "

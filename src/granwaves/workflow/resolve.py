@@ -246,7 +246,7 @@ def cpu_seconds(cfg: RunConfig) -> float:
     """Expected CPU time of a run [s]: steps x (free + wall grains) x cost per particle-step
     (the forcing does not change the time step, so a forced run's values suffice)."""
     steps = total_strain(cfg) / (cfg.shear_rate * cfg.time_step)
-    length = cfg.n_grains * cfg.mean_grain_area / (cfg.phi * cfg.gap_height)
+    length = cfg.free_grain_area / (cfg.phi * cfg.gap_height)
     particles = cfg.n_grains + 2.0 * length / cfg.wall_grain_diameter
     return steps * particles * NS_PER_PARTICLE_STEP * 1e-9
 
