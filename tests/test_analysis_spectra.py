@@ -190,3 +190,24 @@ def test_insignificant_autocorrelation_lobe_gives_nan_not_a_number():
     assert np.isnan(res.omega_star.value) or np.isnan(res.omega_star.stderr)
     assert "no significant oscillation" in res.settings["autocorrelation_status"]
     assert res.oscillator_omega0.value == pytest.approx(1.0, rel=0.05)
+
+
+def test_failed_peak_fits_are_nan_with_their_reason_when_not_required():
+    """A sharp peak (Q = 10) at 3-period Welch segments spans too few bins for the Gaussian:
+    by default that is an AnalysisError; with require_peak_fits=False the Gaussian estimates
+    are NaN with the reason, and the ACF's omega*, which needs no fit, is still measured."""
+    dt, n = 2 * np.pi / 50, 2**16
+    x = damped_oscillator_noise(np.random.default_rng(7), n, dt, 1.0, 10.0)
+    t = np.arange(n) * dt
+    with pytest.raises(AnalysisError, match="bins"):
+        analyse_spontaneous(t, x, n_blocks=4, segment_periods=3)
+    res = analyse_spontaneous(t, x, n_blocks=4, segment_periods=3, require_peak_fits=False)
+    assert np.isnan(res.gaussian_centre.value) and np.isnan(res.gaussian_fwhm.stderr)
+    assert "whole record" in res.settings["peak_fit_status"]
+    assert "bins" in res.settings["peak_fit_status"]
+    assert res.omega_star.value == pytest.approx(exact_acf_maximum(1.0, 10.0, "velocity"),
+                                                 rel=OMEGA_RTOL)
+    # 80-period segments: FWHM = omega0 / Q spans 8 bins
+    ok = analyse_spontaneous(t, x, n_blocks=4, segment_periods=80, require_peak_fits=False)
+    assert ok.settings["peak_fit_status"] == "ok"
+    assert ok.gaussian_centre.value == pytest.approx(1.0, rel=OMEGA_RTOL)

@@ -100,3 +100,21 @@ def test_spectrum_tries_segment_lengths_in_order():
     assert out.attrs["setting_welch_nperseg"] == pytest.approx(
         syn.SEGMENT_PERIODS * period_samples, rel=0.1)
     assert out.attrs["omega_peak_gaussian"] == pytest.approx(syn.OMEGA0, rel=OMEGA_REL_TOL)
+
+
+def test_spectrum_falls_back_to_nan_fits_when_every_length_is_refused():
+    """Every listed segment length refused: the default length is used, the failed peak
+    fits are NaN with their reasons, and omega* from the ACF is still measured."""
+    from granwaves.config import RunConfig
+    from granwaves.workflow.reduce import analyse_run
+
+    cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
+    ds = syn.run_dataset(cfg, seed=0)
+    out = analyse_run(ds, segment_periods=[2.0, 1.5])
+    refusals = out.attrs["spectrum_refusals"]
+    assert "segment_periods=2:" in refusals and "segment_periods=1.5:" in refusals
+    default = analyse_run(ds)   # the default length, which fits this synthetic peak
+    assert out.attrs["setting_welch_nperseg"] == default.attrs["setting_welch_nperseg"]
+    assert out.attrs["peak_fit_status"] == default.attrs["peak_fit_status"] == "ok"
+    assert out.attrs["omega_star_autocorrelation"] == pytest.approx(syn.OMEGA0,
+                                                                    rel=OMEGA_REL_TOL)

@@ -149,6 +149,9 @@ class GaussianPeak:
     fit_range: tuple[float, float]
 
 
+NAN_GAUSSIAN = GaussianPeak(np.nan, np.nan, np.nan, (np.nan, np.nan))
+
+
 def fit_gaussian_peak(omega, psd, search=(0.0, np.inf), level: float = GAUSSIAN_LEVEL,
                       iterations: int = 3, fit_range: tuple[float, float] | None = None):
     """Fit a Gaussian to the top of the largest PSD peak inside `search` (rad/time).
@@ -264,6 +267,11 @@ class OscillatorFit:
     fit_range: tuple[float, float]
 
 
+def nan_oscillator(line_shape: str) -> OscillatorFit:
+    """The OscillatorFit of a failed fit: every number NaN."""
+    return OscillatorFit(*(6 * [np.nan]), line_shape, (np.nan, np.nan))
+
+
 def fit_oscillator_peak(omega, psd, guess_centre: float, guess_fwhm: float,
                         line_shape: str = "velocity", fit_max: float = 3.0):
     """Fit oscillator_line to log D over 0 < omega <= fit_max * guess_centre.
@@ -358,7 +366,8 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                         segment_periods: float | None = None,
                         nperseg: int | None = None, window: str = "hann",
                         line_shape: str = "velocity", max_lag: int | None = None,
-                        unit: str = "rad per time") -> SpontaneousSpectrum:
+                        unit: str = "rad per time",
+                        require_peak_fits: bool = True) -> SpontaneousSpectrum:
     """The spontaneous-oscillation analysis of one series u(t).
 
     time: [n_time] uniform; signal: [n_time]. n_blocks: consecutive blocks for the errors.
@@ -367,6 +376,9 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     "autocorrelation_status"); segment_periods None: SEGMENT_PERIODS, shortened if needed so
     that a block holds MIN_SEGMENTS_PER_BLOCK segments (an explicit segment_periods or nperseg
     that does not fit is an error). max_lag: ACF lags in samples; None: a quarter of a block.
+    require_peak_fits False: a Gaussian or oscillator fit that fails (whole record or a block)
+    gives NaN estimates instead of an AnalysisError, with the reasons in settings
+    "peak_fit_status" (the ACF's omega* does not need them).
     """
     time, signal, dt = check_series(time, signal)
     if signal.ndim != 1:
@@ -397,11 +409,28 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     search = (guess / 4, 4 * guess)
     omega, psd = welch_psd(signal, dt, nperseg, window)
     _, block_psd = welch_psd(np.stack([signal[b] for b in blocks]), dt, nperseg, window)
-    gauss = fit_gaussian_peak(omega, psd, search)
-    block_gauss = [fit_gaussian_peak(omega, p, fit_range=gauss.fit_range) for p in block_psd]
-    osc = fit_oscillator_peak(omega, psd, gauss.centre, gauss.fwhm, line_shape)
-    block_osc = [fit_oscillator_peak(omega, p, gauss.centre, gauss.fwhm, line_shape)
-                 for p in block_psd]
+    failures: list[str] = []
+
+    def fit(what, fitter, *args, **kwargs):
+        try:
+            return fitter(*args, **kwargs)
+        except AnalysisError as err:
+            if require_peak_fits:
+                raise
+            failures.append(f"{what}: {err}")
+            return None
+
+    gauss = fit("whole record", fit_gaussian_peak, omega, psd, search) or NAN_GAUSSIAN
+    block_gauss = [fit(f"block {i}", fit_gaussian_peak, omega, p, fit_range=gauss.fit_range)
+                   if np.isfinite(gauss.centre) else None for i, p in enumerate(block_psd)]
+    block_gauss = [g or NAN_GAUSSIAN for g in block_gauss]
+    # Without a Gaussian the oscillator starts from the ACF's omega* and the paper's FWHM
+    # of about omega*/4.
+    start = (gauss.centre, gauss.fwhm) if np.isfinite(gauss.centre) else (guess, guess / 4)
+    osc = fit("whole record", fit_oscillator_peak, omega, psd, *start,
+              line_shape) or nan_oscillator(line_shape)
+    block_osc = [fit(f"block {i}", fit_oscillator_peak, omega, p, *start, line_shape)
+                 or nan_oscillator(line_shape) for i, p in enumerate(block_psd)]
 
     def est(full, blocks_, name, u=unit):
         return from_blocks(blocks_, name, u, value=full)
@@ -411,7 +440,8 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                 "welch_noverlap": nperseg // 2, "welch_segment_duration": nperseg * dt,
                 "frequency_resolution": 2 * np.pi / (nperseg * dt),
                 "gaussian_level": GAUSSIAN_LEVEL, "line_shape": line_shape,
-                "peak_search_range": search, "autocorrelation_status": acf_status}
+                "peak_search_range": search, "autocorrelation_status": acf_status,
+                "peak_fit_status": "; ".join(failures) or "ok"}
     return SpontaneousSpectrum(
         lag=np.arange(max_lag + 1) * dt, autocorrelation=corr, omega=omega, psd=psd,
         omega_star=omega_star,

@@ -91,7 +91,8 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
     estimator's name (omega_star_autocorrelation, omega_peak_gaussian, fwhm_gaussian,
     omega0_oscillator, quality_oscillator, fwhm_oscillator, each with _stderr, _ci_low,
     _ci_high, _n_blocks, _estimator, _unit, _confidence; NaN where the autocorrelation's
-    lobe is not significant, with the reason in omega_star_autocorrelation_status), the
+    lobe is not significant, with the reason in omega_star_autocorrelation_status; NaN where
+    a peak fit failed with require_peak_fits=False, with the reasons in peak_fit_status), the
     settings (setting_*), the shear rates.
     """
     if component not in COMPONENTS:
@@ -106,8 +107,10 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
                                o.line_shape)
     shear_rate = float(_attr(ds, "shear_rate_nominal"))
     settings = {f"setting_{k}": (np.asarray(v, dtype=float) if isinstance(v, tuple) else v)
-                for k, v in res.settings.items() if k != "autocorrelation_status"}
+                for k, v in res.settings.items()
+                if k not in ("autocorrelation_status", "peak_fit_status")}
     settings["omega_star_autocorrelation_status"] = res.settings["autocorrelation_status"]
+    settings["peak_fit_status"] = res.settings["peak_fit_status"]
     attrs = {"signal": name, "mode": mode, "shear_rate_nominal": shear_rate,
              "shear_rate_bulk": float(ds.attrs.get("shear_rate_bulk", np.nan)),
              "psd_convention": "one-sided, per unit angular frequency: integral_0^inf "

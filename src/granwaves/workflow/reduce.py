@@ -98,7 +98,10 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None 
     order until the peak fits succeed: the Gaussian fit refuses a ragged peak at some segment
     lengths and not at others (a test-cell run at phi 0.77 failed at 16 and 24 periods,
     fitted at 20 and 32). The length used is stored (setting_welch_nperseg) and the refusals
-    in `spectrum_refusals`.
+    in `spectrum_refusals`. Where every length is refused, the default length is used with
+    the failed peak fits as NaN (reasons in `peak_fit_status`): the ACF's omega* does not
+    need them, and one fragile fit must not stop a study (paper cell, phi 0.74: a peak of
+    4 bins at the longest segments 4 blocks of 300 strain hold).
     """
     forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
     if forced:
@@ -115,7 +118,7 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None 
                 label = "default" if periods is None else f"{periods:g}"
                 refusals.append(f"segment_periods={label}: {err}")
         if out is None:
-            raise AnalysisError("; ".join(refusals))
+            out = spontaneous_spectrum(ds, n_blocks=n_blocks, require_peak_fits=False)
         out.attrs["spectrum_refusals"] = "; ".join(refusals) or "none"
     steady = steady_state(ds)
     for key in ("pressure", "shear_stress", "mu"):
