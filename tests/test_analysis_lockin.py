@@ -134,3 +134,34 @@ def test_bad_input_nan_and_repeated_tone():
         lockin(t, np.sin(t), [1.0, 1.0])
     with pytest.raises(AnalysisError, match=">= 2 distinct amplitudes"):
         linearity_check([1.0], [1.0 + 0j], [0.1], [0.1])
+
+
+def test_phase_zero_resonance_of_a_driven_oscillator():
+    """The velocity of x'' + g x' + w0^2 x = F sin(w t) is in phase with the force at w0
+    exactly: tan(alpha) = (w0^2 - w^2) / (g w). With noisy phases the estimated resonance
+    lies within its error bars (3 sigma), and the error bar scales with the noise."""
+    from granwaves.analysis.lockin import phase_zero_resonance
+
+    w0, gamma = 1.3, 0.5
+    omega = w0 * np.array([0.4, 0.55, 0.7, 0.84, 0.97, 1.09, 1.21, 1.35, 1.61, 1.83, 2.07])
+    exact = np.arctan2(w0**2 - omega**2, gamma * omega)
+    clean = phase_zero_resonance(omega, exact, np.full(omega.size, 0.01))
+    assert clean["omega"] == pytest.approx(w0, rel=0.02)   # a line through a smooth arctan
+    z = np.random.default_rng(3).standard_normal(omega.size)
+    errs = []
+    for noise in (0.02, 0.08):
+        res = phase_zero_resonance(omega, exact + noise * z,
+                                   np.full(omega.size, noise))
+        assert res["status"] == "ok" and res["n_points"] == 4
+        assert abs(res["omega"] - w0) < 3 * res["stderr"] + 0.02 * w0
+        errs.append(res["stderr"])
+    assert errs[1] == pytest.approx(4 * errs[0], rel=0.15)  # ~ noise (the line moves too)
+
+
+def test_phase_zero_resonance_outside_the_range_is_nan_with_reason():
+    from granwaves.analysis.lockin import phase_zero_resonance
+
+    res = phase_zero_resonance([1.0, 2.0, 3.0], [0.9, 0.5, 0.2], [0.1, 0.1, 0.1])
+    assert np.isnan(res["omega"]) and "does not cross zero" in res["status"]
+    with pytest.raises(AnalysisError, match="phase_stderr"):
+        phase_zero_resonance([1.0, 2.0], [0.5, -0.5], [0.1, 0.0])

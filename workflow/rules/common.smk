@@ -42,7 +42,8 @@ ANALYSIS_OPTIONS = f"--blocks {ANALYSIS['spectrum_blocks']}" + (
 )
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
 DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
-TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv"]
+TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv",
+          "results/tables/comparison.md"]
 FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
 FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])

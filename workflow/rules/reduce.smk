@@ -105,3 +105,28 @@ rule tables:
     shell:
         "granwaves workflow-tables --rheology {input.rheology} --analyses {input.analyses}"
         " --runs-root {params.root} --fit-csv {output.fit} --runs-csv {output.runs} 2> {log}"
+
+
+rule compare:
+    input:
+        spontaneous="results/datasets/spontaneous.nc",
+        rheology="results/datasets/rheology.nc",
+        forced="results/datasets/forced.nc",
+        continuum="results/datasets/continuum.nc",
+    output:
+        report("results/tables/comparison.md", caption="../report/comparison.rst",
+               category="Tables"),
+    params:
+        rheology_group=config["rheology"]["group"],
+        variants_group=config["figures"]["fig1_group"],
+        reference=quoted_json(config["figures"]["reference"]),
+    log:
+        "logs/reduce/compare.log",
+    localrule: True
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-compare --spontaneous {input.spontaneous}"
+        " --rheology {input.rheology} --forced {input.forced} --continuum {input.continuum}"
+        " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
+        " --reference {params.reference} -o {output} 2> {log}"

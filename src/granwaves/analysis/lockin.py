@@ -158,3 +158,46 @@ def linearity_check(forcing_density, chi, chi_stderr_real, chi_stderr_imag,
     return {"chi_mean": complex(mean), "chi2": chi2, "dof": dof, "p_value": p_value,
             "max_deviation_in_stderr": float(np.max(np.hypot(z_re, z_im))),
             "linear": p_value >= significance, "significance": significance}
+
+
+def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -> dict:
+    """The resonance of a forced response: where its phase crosses zero from above.
+
+    omega [n] (any unit, distinct), phase [n] and phase_stderr [n] [rad] (u = |chi| F
+    sin(omega t + alpha): alpha > 0 below the resonance, < 0 above it, as for a driven
+    oscillator's velocity). A straight line is fitted (weighted least squares) to the
+    points_per_side points on each side of the first + to - sign change in omega order;
+    its zero and the zero's standard error (from the fit's covariance, errors taken as
+    given) are returned with the points used. NaN, with the reason, where the phase does
+    not cross zero inside the sampled range.
+    """
+    omega = check_finite("omega", omega)
+    phase = check_finite("phase", phase)
+    err = check_finite("phase_stderr", phase_stderr)
+    if not (omega.shape == phase.shape == err.shape) or omega.ndim != 1:
+        raise AnalysisError(f"omega, phase, phase_stderr: shapes {omega.shape}, {phase.shape}, "
+                            f"{err.shape}; allowed: three 1-D arrays of one length")
+    if np.any(err <= 0):
+        raise AnalysisError("phase_stderr: allowed: > 0 for every point")
+    order = np.argsort(omega)
+    w, a, s = omega[order], phase[order], err[order]
+    if np.unique(w).size != w.size:
+        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    down = np.flatnonzero((a[:-1] > 0) & (a[1:] <= 0))
+    if down.size == 0:
+        return {"omega": np.nan, "stderr": np.nan, "n_points": 0,
+                "status": f"the phase does not cross zero between omega {w[0]:.4g} and "
+                          f"{w[-1]:.4g}"}
+    i = int(down[0])
+    sel = slice(max(i + 1 - points_per_side, 0), min(i + 1 + points_per_side, w.size))
+    x, y, wt = w[sel], a[sel], 1.0 / s[sel] ** 2
+    # y = c0 + c1 (x - x0), x0 the weighted mean, so c0 and c1 are uncorrelated
+    x0 = np.sum(wt * x) / wt.sum()
+    sxx = np.sum(wt * (x - x0) ** 2)
+    c1 = np.sum(wt * (x - x0) * y) / sxx
+    c0 = np.sum(wt * y) / wt.sum()
+    zero = x0 - c0 / c1
+    # delta method: d zero / d c0 = -1/c1, d zero / d c1 = c0 / c1^2
+    var = (1.0 / wt.sum()) / c1**2 + (c0 / c1**2) ** 2 / sxx
+    return {"omega": float(zero), "stderr": float(np.sqrt(var)), "n_points": int(x.size),
+            "status": "ok"}

@@ -5,6 +5,7 @@
     workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
     workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
+    workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
     workflow-estimate  CPU time of a workflow config, per study
 """
@@ -69,6 +70,17 @@ def register(sub) -> None:
     p.add_argument("--fit-csv", required=True)
     p.add_argument("--runs-csv", required=True)
     p.set_defaults(func=_tables)
+
+    p = sub.add_parser("workflow-compare", help="the study beside the paper's claims "
+                       "(Markdown tables from the datasets)")
+    for name in ("spontaneous", "rheology", "forced", "continuum"):
+        p.add_argument(f"--{name}", required=True, help=f"{name}.nc")
+    p.add_argument("--rheology-group", required=True, help="sweep group of the phi scan")
+    p.add_argument("--variants-group", required=True, help="sweep group of Fig. 1c")
+    p.add_argument("--reference", required=True,
+                   help='JSON values of the reference run over the base, e.g. {"phi": 0.78}')
+    p.add_argument("-o", "--output", required=True, help="comparison.md")
+    p.set_defaults(func=_compare)
 
     p = sub.add_parser("workflow-check", help="the five datasets and three figures of a "
                        "finished workflow exist and hold finite numbers")
@@ -211,6 +223,15 @@ def _tables(args) -> int:
         configs.append({"run": run, **json.loads(_open(file).attrs["config_json"])})
     keys = ["run"] + sorted({k for c in configs for k in c} - {"run"})
     _write_csv([keys] + [[c.get(k, "") for k in keys] for c in configs], args.runs_csv)
+    return 0
+
+
+def _compare(args) -> int:
+    from granwaves.workflow.compare import write_comparison
+
+    write_comparison([args.spontaneous, args.rheology, args.forced, args.continuum],
+                     args.output, args.rheology_group, args.variants_group,
+                     json.loads(args.reference))
     return 0
 
 
