@@ -180,16 +180,35 @@ def test_no_oscillation_is_said():
         analyse_spontaneous(np.arange(n) * dt, x)
 
 
+def test_jackknife_error_of_omega_star_matches_its_scatter():
+    """Q = 1.3 (about the paper cell's peak), 4 blocks of ~160 periods: over 20 realisations
+    the delete-one-block jackknife errors match the actual scatter of omega* (measured:
+    mean error 0.75 x the scatter; 0.89 is the mean of an exact 3-dof standard error), and
+    the estimator's bias stays a fraction of the 5 % budget (measured -2.2 %)."""
+    dt, n, n_real = 2 * np.pi / 50, 2**15, 20
+    exact = exact_acf_maximum(1.0, 1.3, "velocity")
+    values, errors = [], []
+    for seed in range(n_real):
+        x = damped_oscillator_noise(np.random.default_rng(100 + seed), n, dt, 1.0, 1.3)
+        res = analyse_spontaneous(np.arange(n) * dt, x, n_blocks=4, segment_periods=16,
+                                  require_peak_fits=False)
+        assert res.settings["autocorrelation_status"] == "ok"
+        values.append(res.omega_star.value)
+        errors.append(res.omega_star.stderr)
+    scatter = np.std(values, ddof=1)
+    assert 0.5 < np.mean(errors) / scatter < 1.5
+    assert abs(np.mean(values) - exact) < 0.04 * exact
+
+
 def test_insignificant_autocorrelation_lobe_gives_nan_not_a_number():
-    """Q = 1 over short blocks: the lobe after the first zero (C ~ exp(-pi) ~ 0.04) is in
-    the noise of C, so omega* from the autocorrelation is NaN with its reason, while the
-    spectral fits, which use the whole peak, still measure omega0."""
-    dt, n = 2 * np.pi / 50, 2**15
+    """Q = 1 over a short record: even the whole record's lobe is in the noise of C, so
+    omega* from the autocorrelation is NaN with its reason, not a number."""
+    dt, n = 2 * np.pi / 50, 2**11
     x = damped_oscillator_noise(np.random.default_rng(4), n, dt, 1.0, 1.0)
-    res = analyse_spontaneous(np.arange(n) * dt, x, n_blocks=4, segment_periods=16)
-    assert np.isnan(res.omega_star.value) or np.isnan(res.omega_star.stderr)
+    res = analyse_spontaneous(np.arange(n) * dt, x, n_blocks=4, nperseg=128,
+                              require_peak_fits=False)
+    assert np.isnan(res.omega_star.value) and np.isnan(res.omega_star.stderr)
     assert "no significant oscillation" in res.settings["autocorrelation_status"]
-    assert res.oscillator_omega0.value == pytest.approx(1.0, rel=0.05)
 
 
 def test_failed_peak_fits_are_nan_with_their_reason_when_not_required():

@@ -21,7 +21,7 @@ import numpy as np
 from scipy import optimize
 from scipy import signal as sps
 
-from granwaves.analysis.blocks import Estimate, from_blocks
+from granwaves.analysis.blocks import Estimate, from_blocks, from_stderr
 from granwaves.analysis.series import AnalysisError, block_slices, check_series
 
 ACF = "autocorrelation_first_maximum"
@@ -329,24 +329,34 @@ class SpontaneousSpectrum:
     settings: dict = field(default_factory=dict)
 
 
-def _acf_omega_star(corr, block_corr, dt, n_samples, block_len, unit):
-    """(Estimate, status) of the autocorrelation estimator. A record or block whose first
-    lobe after zero is not significant gives NaN (and its reason in status), not a number:
-    the spectral estimators still apply."""
+def _acf_omega_star(corr, block_corr, block_var, dt, n_samples, block_len, unit):
+    """(Estimate, status) of the autocorrelation estimator, its error by the delete-one-block
+    jackknife: omega* of the record without block k, from the pooled autocovariance of the
+    other blocks, C_(k) = sum_{b != k} var_b C_b / sum_{b != k} var_b. A lone block's lobe
+    can drown in noise where three quarters of the record still hold a clear one (the
+    paper cell at phi 0.78-0.79, Q ~ 1.3, 200-strain blocks). A record, or a jackknife
+    sample, whose first lobe after zero is not significant gives NaN with its reason in
+    status, not a number: the spectral estimators still apply."""
     nan = float("nan")
+    n_blocks = len(block_corr)
     try:
         full = 2 * np.pi / first_maximum_after_zero(corr, dt, n_samples)
     except AnalysisError as err:
-        return from_blocks(np.full(len(block_corr), nan), ACF, unit, value=nan), (
-            f"whole record: {err}")
+        return from_stderr(nan, nan, n_blocks, ACF, unit), f"whole record: {err}"
     values, problems = [], []
-    for i, c in enumerate(block_corr):
+    weighted = block_corr * block_var[:, None]
+    for k in range(n_blocks):
+        rest = np.arange(n_blocks) != k
+        pooled = weighted[rest].sum(axis=0) / block_var[rest].sum()
         try:
-            values.append(2 * np.pi / first_maximum_after_zero(c, dt, block_len))
+            values.append(2 * np.pi / first_maximum_after_zero(pooled, dt,
+                                                                 (n_blocks - 1) * block_len))
         except AnalysisError as err:
             values.append(nan)
-            problems.append(f"block {i}: {err}")
-    return from_blocks(values, ACF, unit, value=full), "; ".join(problems) or "ok"
+            problems.append(f"record without block {k}: {err}")
+    values = np.asarray(values)
+    stderr = np.sqrt((n_blocks - 1) / n_blocks * np.sum((values - values.mean()) ** 2))
+    return from_stderr(full, stderr, n_blocks, ACF, unit), "; ".join(problems) or "ok"
 
 
 def _psd_peak_guess(signal, dt, block_len) -> float:
@@ -387,8 +397,10 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     block_len = blocks[0].stop
     max_lag = block_len // 4 if max_lag is None else int(max_lag)
     corr = autocorrelation(signal, max_lag)
-    block_corr = autocorrelation(np.stack([signal[b] for b in blocks]), max_lag)
-    omega_star, acf_status = _acf_omega_star(corr, block_corr, dt, signal.size, block_len,
+    block_signal = np.stack([signal[b] for b in blocks])
+    block_corr = autocorrelation(block_signal, max_lag)
+    omega_star, acf_status = _acf_omega_star(corr, block_corr, block_signal.var(axis=1), dt,
+                                             signal.size, block_len,
                                              unit)
     guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(
         signal, dt, block_len)
