@@ -26,7 +26,7 @@ test: install lint
 	$(BIN)/pytest -q
 
 test-slow: install
-	$(BIN)/pytest -q -m slow
+	$(BIN)/pytest -q -m slow -n 2
 
 bench: install
 	$(BIN)/python benchmarks/engine.py

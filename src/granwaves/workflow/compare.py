@@ -186,7 +186,8 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
     ]
     lines = ["# granwaves study against the paper's claims", "",
              f"From {spontaneous.attrs.get('git_commit', '?')[:7]} datasets "
-             "(results/datasets). Errors: one standard error (block spread).", ""]
+             "(results/datasets). Errors: one standard error (block spread; the ACF's "
+             "omega*: delete-one-block jackknife).", ""]
     for title, what, other, rows in sections:
         lines += [f"## {title}", "", f"| {what} | granwaves | {other} |", "|---|---|---|"]
         lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
