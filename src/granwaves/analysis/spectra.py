@@ -420,7 +420,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                             "record)")
     search = (guess / 4, 4 * guess)
     omega, psd = welch_psd(signal, dt, nperseg, window)
-    _, block_psd = welch_psd(np.stack([signal[b] for b in blocks]), dt, nperseg, window)
+    _, block_psd = welch_psd(block_signal, dt, nperseg, window)
     failures: list[str] = []
 
     def fit(what, fitter, *args, **kwargs):
