@@ -229,8 +229,9 @@ def _tables(args) -> int:
 def _compare(args) -> int:
     from granwaves.workflow.compare import write_comparison
 
-    write_comparison([args.spontaneous, args.rheology, args.forced, args.continuum],
-                     args.output, args.rheology_group, args.variants_group,
+    datasets = [_open(f) for f in (args.spontaneous, args.rheology, args.forced,
+                                   args.continuum)]
+    write_comparison(datasets, args.output, args.rheology_group, args.variants_group,
                      json.loads(args.reference))
     return 0
 

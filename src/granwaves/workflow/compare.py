@@ -15,7 +15,7 @@ from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.continuum.forced import standing_wave_frequency
 from granwaves.workflow.derived import rheology_of
 from granwaves.workflow.reduce import in_group
-from granwaves.workflow.sweep import parse_path
+from granwaves.workflow.sweep import parse_path, path_without
 
 #: The paper's statements (its text and Fig. 2-3 captions), for the comparison column.
 PAPER = {
@@ -83,6 +83,7 @@ def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -
         rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot", _pm(omega, err),
                      f"pi c/H = {one:.3g}, 2 pi c/H = {2 * one:.3g}; "
                      f"omega*/(pi c/H) = {omega / one:.2f}"))
+    rows.append(("the paper's claim", "", PAPER["prediction"]))
     return rows
 
 
@@ -110,8 +111,7 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference: dict) -> list[t
 
 def _series_names(forced: xr.Dataset) -> np.ndarray:
     """Each forced point's series: its run path without the omega_ratio part [point]."""
-    return np.array(["/".join(q for q in str(p).split("/") if not q.startswith("omega_ratio"))
-                     for p in forced["run"].values])
+    return np.array([path_without(str(p), "omega_ratio") for p in forced["run"].values])
 
 
 def resonance_rows(forced: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
@@ -195,15 +195,11 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
     return "\n".join(lines)
 
 
-def write_comparison(paths: Sequence[str], output: str, rheology_group: str,
+def write_comparison(datasets: Sequence[xr.Dataset], output: str, rheology_group: str,
                      variants_group: str, reference: dict) -> None:
-    """paths: spontaneous.nc, rheology.nc, forced.nc, continuum.nc; output: a .md file."""
+    """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically."""
     from granwaves.io import atomic_path
 
-    datasets = []
-    for path in paths:
-        with xr.open_dataset(path) as ds:
-            datasets.append(ds.load())
     text = comparison_markdown(*datasets, rheology_group, variants_group, reference)
     with atomic_path(output) as tmp:
         tmp.write_text(text)

@@ -22,7 +22,7 @@ from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
 from granwaves.workflow.resolve import DEFAULT_ESTIMATOR, OMEGA_STAR_ESTIMATORS
-from granwaves.workflow.sweep import parse_path
+from granwaves.workflow.sweep import parse_path, path_without
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
@@ -354,8 +354,8 @@ def _linearity(paths: Sequence[str], col: Mapping[str, np.ndarray]) -> xr.Datase
     amplitudes (runs whose paths differ only by forcing_amplitude), the chi-square test of
     analysis.lockin.linearity_check on the complex chi = A / F (dim `linearity_test`)."""
     def key(i):
-        rest = "/".join(p for p in paths[i].split("/") if not p.startswith("forcing_amplitude~"))
-        return rest, round(float(col["omega_ratio"][i]), 9)
+        return (path_without(paths[i], "forcing_amplitude"),
+                round(float(col["omega_ratio"][i]), 9))
 
     sets: dict = {}
     for i in range(len(paths)):

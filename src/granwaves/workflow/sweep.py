@@ -101,6 +101,11 @@ def parse_path(path: str) -> dict[str, Any]:
     return point
 
 
+def path_without(path: str, key: str) -> str:
+    """`path` with its `key~value` segment dropped: the series a swept key runs along."""
+    return "/".join(p for p in path.split("/") if p.partition(PAIR_SEP)[0] != key)
+
+
 def reduce_point(values: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]:
     """The normalised values that differ from the (normalised) base."""
     out = {}
