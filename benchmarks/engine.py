@@ -53,7 +53,8 @@ def time_case(n_grains: int, kn: float, particle_steps: float) -> dict:
     return {"n": n_grains, "steps": n_steps, "cpu_ns": 1e9 * cpu / (n_steps * n_grains),
             "wall_ns": 1e9 * wall / (n_steps * n_grains),
             "contacts_per_grain": contacts / n_grains,
-            "slots": state.nbr.shape[1], "length": state.length}
+            "slots": state.nbr.shape[1], "pairs": state.nn.sum() / n_grains,
+            "length": state.length}
 
 
 def compile_times() -> tuple[float, float]:
@@ -80,23 +81,29 @@ def compile_times() -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="paper cell only")
+    parser.add_argument("--sizes", type=int, nargs="+", metavar="N",
+                        help="grain numbers to time (default 500 2000 8000 32000)")
+    parser.add_argument("--no-compile", action="store_true",
+                        help="skip the compile-time measurement")
     parser.add_argument("--particle-steps", type=float, default=2e8,
                         help="particle-steps timed per case (default 2e8)")
     args = parser.parse_args()
     load = os.getloadavg()[0]
     print(f"load average (1 min) at start: {load:.2f}" + ("  (> 1.5: machine busy, numbers "
                                                            "pessimistic)" if load > 1.5 else ""))
-    cold, cached = compile_times()
-    print(f"compile + first tiny run: cold cache {cold:.1f} s, warm cache {cached:.1f} s")
-    cases = [2000] if args.quick else [500, 2000, 8000, 32000]
+    if not args.no_compile:
+        cold, cached = compile_times()
+        print(f"compile + first tiny run: cold cache {cold:.1f} s, warm cache {cached:.1f} s")
+    cases = [2000] if args.quick else args.sizes or [500, 2000, 8000, 32000]
     print(f"{'N':>6} {'steps':>8} {'cpu ns/p-step':>14} {'wall ns/p-step':>15} "
-          f"{'contacts/grain':>15} {'slots':>6} {'L [d]':>8}")
+          f"{'contacts/grain':>15} {'pairs/grain':>12} {'slots':>6} {'L [d]':>8}")
     rows = []
     for n in cases:
         r = time_case(n, PAPER["kn"], args.particle_steps)
         rows.append(r)
         print(f"{r['n']:>6} {r['steps']:>8} {r['cpu_ns']:>14.1f} {r['wall_ns']:>15.1f} "
-              f"{r['contacts_per_grain']:>15.2f} {r['slots']:>6} {r['length']:>8.1f}",
+              f"{r['contacts_per_grain']:>15.2f} {r['pairs']:>12.2f} {r['slots']:>6} "
+              f"{r['length']:>8.1f}",
               flush=True)
     if len(rows) > 1:
         cpu = [r["cpu_ns"] for r in rows]

@@ -159,7 +159,7 @@ def build_datasets(root):
             ana = xr.open_dataset(root / "spontaneous" / run.reference / "analysis.nc").load()
             cfg = forced_run_config(run.values, run.forcing, pressure=ref.attrs["pressure"],
                                     number_density=ref.attrs["number_density"],
-                                    omega_star=reduce.analysis_omega_star(ana),
+                                    omega_star=reduce.analysis_omega_star(ana)[0],
                                     cell_length=ref.attrs["cell_length"])
         write_run(cfg, folder / "run.nc", seed=i)
         with xr.open_dataset(folder / "run.nc") as ds:

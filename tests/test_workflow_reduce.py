@@ -118,3 +118,40 @@ def test_spectrum_falls_back_to_nan_fits_when_every_length_is_refused():
     assert out.attrs["peak_fit_status"] == default.attrs["peak_fit_status"] == "ok"
     assert out.attrs["omega_star_autocorrelation"] == pytest.approx(syn.OMEGA0,
                                                                     rel=OMEGA_REL_TOL)
+
+
+def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path):
+    """A run whose chosen omega* is undefined (an overdamped peak: no ACF lobe) gets the
+    next estimator's value, named, and the omega* power law is fitted without it."""
+    from pathlib import Path
+
+    import xarray as xr
+
+    from granwaves.workflow import derived, reduce
+    from granwaves.workflow.resolve import plan
+
+    _, root = syn.cached_datasets()
+    runs = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"]
+    k = next(i for i, r in enumerate(runs) if "phi_scan" in r.groups)
+    files = []
+    for i, r in enumerate(runs):
+        with xr.open_dataset(Path(root) / "spontaneous" / r.path / "analysis.nc") as a:
+            a = a.load()
+        if i == k:
+            value, err, used = reduce.analysis_omega_star(a, "gaussian_peak")
+            assert used == "gaussian_peak" and np.isfinite(value)
+            for key in ("omega_peak_gaussian", "omega_peak_gaussian_stderr"):
+                a.attrs[key] = np.nan
+            value, err, used = reduce.analysis_omega_star(a, "gaussian_peak")
+            assert used == "autocorrelation"
+            assert (value, err) == (a.attrs["omega_star_autocorrelation"],
+                                    a.attrs["omega_star_autocorrelation_stderr"])
+        files.append(tmp_path / f"{i}.nc")
+        a.to_netcdf(files[-1])
+    manifest = [{"path": r.path, "groups": list(r.groups)} for r in runs]
+    sp = reduce.reduce_spontaneous(files, manifest, estimator="gaussian_peak")
+    used = sp["omega_star_estimator"].values
+    assert used[k] == "autocorrelation" and np.all(np.delete(used, k) == "gaussian_peak")
+    assert np.isfinite(sp["omega_star"].values).all()
+    rh = derived.reduce_rheology(sp, "phi_scan")
+    assert rh.attrs["omega_fit_left_out"] == f"{runs[k].path} (autocorrelation)"

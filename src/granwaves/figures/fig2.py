@@ -19,8 +19,14 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
     x = phi_c - runs["phi_bulk"].values
     y, yerr = runs["omega_star"].values, runs["omega_star_stderr"].values
     fig, (ax, bx) = subplots(1, 2, figsize=(11, 4.5))
-    ax.errorbar(x, y, yerr=yerr, fmt="o", color="k", ms=5, capsize=2,
-                label=rf"DEM $\omega^*$ ({sp['omega_star'].attrs.get('estimator', '')})")
+    chosen = sp["omega_star"].attrs.get("estimator", "")
+    used = runs["omega_star_estimator"].values
+    for name in dict.fromkeys(used):  # the chosen estimator filled, stand-ins open
+        k = used == name
+        ax.errorbar(x[k], y[k], yerr=yerr[k], fmt="o", color="k", ms=5, capsize=2,
+                    mfc="k" if name == chosen else "none",
+                    label=rf"DEM $\omega^*$ ({name})" if name == chosen else
+                    rf"DEM, {name} ({chosen} undefined: overdamped peak)")
     ax.plot(co["phi_c_minus_phi"].values, co["omega_resonance"].values, "-", color="C0",
             label="model resonance (forced, phase zero; no free parameter)")
     ax.plot(co["phi_c_minus_phi"].values, co["omega_1"].values, "--", color="C0", lw=0.8,

@@ -110,12 +110,16 @@ def _config(args) -> int:
         from granwaves.workflow.reduce import analysis_omega_star
 
         ref = _open(args.reference)
+        omega_star, _, used = analysis_omega_star(_open(args.reference_analysis),
+                                                  args.estimator)
+        if used != args.estimator:
+            print(f"{args.output}: the reference's omega* by {used} ({args.estimator} is "
+                  "undefined for it: see its analysis file)", file=sys.stderr)
         cfg = forced_run_config(values, json.loads(args.forcing),
                                 pressure=float(ref.attrs["pressure"]),
                                 number_density=float(ref.attrs["number_density"]),
                                 cell_length=float(ref.attrs["cell_length"]),
-                                omega_star=analysis_omega_star(
-                                    _open(args.reference_analysis), args.estimator))
+                                omega_star=omega_star)
     else:
         from granwaves.config import RunConfig
 

@@ -53,8 +53,11 @@ def rheology_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -> 
     """(quantity, granwaves, paper) rows of the fits (Eqs. 2-3, the omega* power law)."""
     rows = [(name, _pm(*_scalar(rheology, name)), PAPER[name])
             for name in ("phi_c", "b", "a", "mu_c", "delta_mu")]
+    left_out = rheology.attrs.get("omega_fit_left_out", "none")
     rows.append(("omega*/gamma_dot ~ (phi_c - phi)^x: x",
-                 _pm(*_scalar(rheology, "omega_star_exponent")), PAPER["omega_star_exponent"]))
+                 _pm(*_scalar(rheology, "omega_star_exponent"))
+                 + ("" if left_out == "none" else f" (left out: {left_out})"),
+                 PAPER["omega_star_exponent"]))
     sel = spontaneous.isel(run=in_group(spontaneous, group))
     ratio = sel["fwhm_over_omega_star"].values
     ok = np.isfinite(ratio)
@@ -76,11 +79,16 @@ def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -
         run = sel.isel(run=i)
         phi, gap = float(run["phi_bulk"]), float(run["gap_height"])
         omega, err = float(run["omega_star"]), float(run["omega_star_stderr"])
+        by = str(run["omega_star_estimator"].values)
+        if by != spontaneous.attrs["omega_star_estimator"]:
+            err_note = f" [{by}: {spontaneous.attrs['omega_star_estimator']} undefined]"
+        else:
+            err_note = ""
         if phi >= law.phi_c:
             rows.append((f"phi_bulk {phi:.4f}", _pm(omega, err), "above the fitted phi_c"))
             continue
         one = standing_wave_frequency(law, phi, gap)
-        rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot", _pm(omega, err),
+        rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot{err_note}", _pm(omega, err),
                      f"pi c/H = {one:.3g}, 2 pi c/H = {2 * one:.3g}; "
                      f"omega*/(pi c/H) = {omega / one:.2f}"))
     rows.append(("the paper's claim", "", PAPER["prediction"]))

@@ -58,13 +58,19 @@ def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
     pf = fit_pressure(phi, sel["reduced_pressure"].values,
                       sel["reduced_pressure_stderr"].values)
     mf = fit_friction(phi, sel["mu"].values, pf, sel["mu_stderr"].values)
-    of = fit_omega_exponent(phi, sel["omega_star"].values, sel["omega_star_stderr"].values, pf)
+    # the exponent from one estimator only: runs whose omega* another estimator stood in
+    # for (the chosen one undefined there) are left out, and named
+    chosen = spontaneous.attrs["omega_star_estimator"]
+    same = sel["omega_star_estimator"].values == chosen
+    of = fit_omega_exponent(phi[same], sel["omega_star"].values[same],
+                            sel["omega_star_stderr"].values[same], pf)
     data = {**_fit_vars(pf, {"phi_c": "1", "b": "1"}),
             **_fit_vars(mf, {"mu_c": "1", "delta_mu": "1", "a": "1"}),
             **_fit_vars(of, {"prefactor": "1", "exponent": "1"}, "omega_star_")}
-    ratio = sel["fwhm_over_omega_star"].values
+    ratio = sel["fwhm_over_omega_star"].values[same]
     data["fwhm_over_omega_star_mean"] = var((), float(np.mean(ratio)), "1",
-                                            "mean FWHM / omega* over the fitted runs")
+                                            "mean FWHM / omega* over the runs of the omega* "
+                                            "fit")
     data["fwhm_over_omega_star_stderr"] = var((), float(np.std(ratio, ddof=1)
                                                         / np.sqrt(ratio.size)), "1",
                                               "standard error of that mean")
@@ -79,7 +85,11 @@ def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
                             "fitted f(phi) = b^2 / (phi_c - phi)^2")
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce rheology",
                   fitted_group=group, pressure_fit=pf.message, friction_fit=mf.message,
-                  omega_fit=of.message)
+                  omega_fit=of.message, omega_fit_estimator=chosen,
+                  omega_fit_left_out=", ".join(
+                      f"{r} ({e})" for r, e in zip(sel["run"].values[~same],
+                                                  sel["omega_star_estimator"].values[~same],
+                                                  strict=True)) or "none")
 
 
 def rheology_of(rheology: xr.Dataset, g: float = 0.0) -> Rheology:

@@ -11,6 +11,7 @@ sqrt(P/rho) per P/d). Code units: rho = d = 1.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -21,7 +22,11 @@ from granwaves.analysis.lockin import linearity_check
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
-from granwaves.workflow.resolve import DEFAULT_ESTIMATOR, OMEGA_STAR_ESTIMATORS
+from granwaves.workflow.resolve import (
+    DEFAULT_ESTIMATOR,
+    OMEGA_STAR_ESTIMATORS,
+    OMEGA_STAR_FALLBACK,
+)
 from granwaves.workflow.sweep import parse_path, path_without
 
 # Common axes of the stacked spectra and autocorrelations.
@@ -129,9 +134,16 @@ def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None 
     return out
 
 
-def analysis_omega_star(analysis: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR) -> float:
-    """omega* [rad per code time] of a spontaneous run's analysis file."""
-    return float(analysis.attrs[omega_star_name(estimator)])
+def analysis_omega_star(analysis: xr.Dataset,
+                        estimator: str = DEFAULT_ESTIMATOR) -> tuple[float, float, str]:
+    """(omega*, its standard error) [rad per code time] of a spontaneous run's analysis
+    file, and the estimator that gave them: `estimator`, or where it is undefined (NaN) the
+    first defined one of OMEGA_STAR_FALLBACK (NaN and `estimator` if none is)."""
+    for name in (estimator, *(e for e in OMEGA_STAR_FALLBACK if e != estimator)):
+        value = float(analysis.attrs[omega_star_name(name)])
+        if np.isfinite(value):
+            return value, float(analysis.attrs[f"{omega_star_name(name)}_stderr"]), name
+    return math.nan, math.nan, estimator
 
 
 # ---------------------------------------------------------------------- helpers
@@ -186,11 +198,15 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
     paths = [p for p, _ in entries]
     analyses = [_open(f) for f in files]
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
-    chosen = omega_star_name(estimator)
+    omega_star_name(estimator)  # refuses an unknown estimator
     data: dict = {}
 
     def scalar(name):
         return np.array([float(a.attrs[name]) for a in analyses])
+
+    omega, omega_err, used = zip(*(analysis_omega_star(a, estimator) for a in analyses),
+                                 strict=True)
+    omega, omega_err = np.array(omega), np.array(omega_err)
 
     rate = scalar("shear_rate_bulk")
     nominal = scalar("shear_rate_nominal")
@@ -203,12 +219,15 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
         data[prefix] = var("run", scalar(prefix), "rad per code time", long)
         data[f"{prefix}_stderr"] = var("run", scalar(f"{prefix}_stderr"), "rad per code time",
                                        f"standard error (blocks) of {prefix}")
-    data["omega_star"] = var("run", scalar(chosen) / rate, "1",
+    data["omega_star"] = var("run", omega / rate, "1",
                              "spontaneous angular frequency omega* / gamma_dot (bulk)",
                              estimator=estimator)
-    data["omega_star_stderr"] = var("run", scalar(f"{chosen}_stderr") / rate, "1",
+    data["omega_star_stderr"] = var("run", omega_err / rate, "1",
                                     "standard error of omega* / gamma_dot (blocks)")
-    data["fwhm_over_omega_star"] = var("run", scalar("fwhm_gaussian") / scalar(chosen), "1",
+    data["omega_star_estimator"] = var("run", np.array(used), "1",
+                                       f"estimator of the run's omega* ({estimator} unless it "
+                                       "is undefined for the run)")
+    data["fwhm_over_omega_star"] = var("run", scalar("fwhm_gaussian") / omega, "1",
                                        "FWHM of the PSD peak / omega*")
     data["pressure"] = var("run", pressure, "rho d gamma_dot^2 (code)",
                            "P: mean normal stress on the walls")
