@@ -42,8 +42,9 @@
 # (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
 # grains the paper allows are the cheapest).
 # Cost (`granwaves workflow-estimate config/config.yaml`, 20 ns per particle-step):
-# 2.6 CPU-hours spontaneous (10 runs) + 3.5 CPU-hours forced (32 runs) = 6.1 CPU-hours,
-# i.e. ~3 h wall with -j2.
+# 2.6 CPU-hours spontaneous (10 runs) + 3.5 CPU-hours forced (32 runs) = 6.1 CPU-hours;
+# two jobs side by side each run at 28-34 ns on the 2-core machine (BENCHMARKS.md), so
+# -j2 takes ~4.6 h, not 3.
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
