@@ -81,14 +81,14 @@ def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -
         omega, err = float(run["omega_star"]), float(run["omega_star_stderr"])
         by = str(run["omega_star_estimator"].values)
         if by != spontaneous.attrs["omega_star_estimator"]:
-            err_note = f" [{by}: {spontaneous.attrs['omega_star_estimator']} undefined]"
+            estimator_note = f" [{by}: {spontaneous.attrs['omega_star_estimator']} undefined]"
         else:
-            err_note = ""
+            estimator_note = ""
         if phi >= law.phi_c:
             rows.append((f"phi_bulk {phi:.4f}", _pm(omega, err), "above the fitted phi_c"))
             continue
         one = standing_wave_frequency(law, phi, gap)
-        rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot{err_note}", _pm(omega, err),
+        rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot{estimator_note}", _pm(omega, err),
                      f"pi c/H = {one:.3g}, 2 pi c/H = {2 * one:.3g}; "
                      f"omega*/(pi c/H) = {omega / one:.2f}"))
     rows.append(("the paper's claim", "", PAPER["prediction"]))

@@ -37,7 +37,7 @@ DEFAULT_ESTIMATOR = "gaussian_peak"
 # stands in, and the datasets say so (omega_star_estimator): near jamming the peak is
 # overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,
 # so no first maximum; the Gaussian PSD peak sits closest to the ACF's maximum where both
-# exist (0-8 % below it in the paper study, the oscillator's omega_0 5-16 %).
+# exist (0-8 % below it in the paper study, the oscillator's omega_0 4-16 %).
 OMEGA_STAR_FALLBACK = ("autocorrelation", "gaussian_peak", "damped_oscillator")
 DEFAULT_SPECTRUM_BLOCKS = 4
 
