@@ -74,16 +74,14 @@ def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -
     phi (c from the fitted f(phi), no free parameter)."""
     law = rheology_of(rheology)
     sel = spontaneous.isel(run=in_group(spontaneous, group))
+    chosen = spontaneous.attrs["omega_star_estimator"]
     rows = []
     for i in np.argsort(sel["phi_bulk"].values):
         run = sel.isel(run=i)
         phi, gap = float(run["phi_bulk"]), float(run["gap_height"])
         omega, err = float(run["omega_star"]), float(run["omega_star_stderr"])
         by = str(run["omega_star_estimator"].values)
-        if by != spontaneous.attrs["omega_star_estimator"]:
-            estimator_note = f" [{by}: {spontaneous.attrs['omega_star_estimator']} undefined]"
-        else:
-            estimator_note = ""
+        estimator_note = f" [{by}: {chosen} undefined]" if by != chosen else ""
         if phi >= law.phi_c:
             rows.append((f"phi_bulk {phi:.4f}", _pm(omega, err), "above the fitted phi_c"))
             continue

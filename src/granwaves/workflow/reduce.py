@@ -198,7 +198,6 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
     paths = [p for p, _ in entries]
     analyses = [_open(f) for f in files]
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
-    omega_star_name(estimator)  # refuses an unknown estimator
     data: dict = {}
 
     def scalar(name):
