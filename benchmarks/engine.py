@@ -53,7 +53,8 @@ def time_case(n_grains: int, kn: float, particle_steps: float) -> dict:
     return {"n": n_grains, "steps": n_steps, "cpu_ns": 1e9 * cpu / (n_steps * n_grains),
             "wall_ns": 1e9 * wall / (n_steps * n_grains),
             "contacts_per_grain": contacts / n_grains,
-            "slots": state.nbr.shape[1], "pairs": state.nn.sum() / n_grains,
+            "capacity": state.nbr.size / n_grains,
+            "pairs": state.nbr_start[n_grains] / n_grains,
             "length": state.length}
 
 
@@ -96,13 +97,13 @@ def main() -> None:
         print(f"compile + first tiny run: cold cache {cold:.1f} s, warm cache {cached:.1f} s")
     cases = [2000] if args.quick else args.sizes or [500, 2000, 8000, 32000]
     print(f"{'N':>6} {'steps':>8} {'cpu ns/p-step':>14} {'wall ns/p-step':>15} "
-          f"{'contacts/grain':>15} {'pairs/grain':>12} {'slots':>6} {'L [d]':>8}")
+          f"{'contacts/grain':>15} {'pairs/grain':>12} {'capacity':>9} {'L [d]':>8}")
     rows = []
     for n in cases:
         r = time_case(n, PAPER["kn"], args.particle_steps)
         rows.append(r)
         print(f"{r['n']:>6} {r['steps']:>8} {r['cpu_ns']:>14.1f} {r['wall_ns']:>15.1f} "
-              f"{r['contacts_per_grain']:>15.2f} {r['pairs']:>12.2f} {r['slots']:>6} "
+              f"{r['contacts_per_grain']:>15.2f} {r['pairs']:>12.2f} {r['capacity']:>9.0f} "
               f"{r['length']:>8.1f}",
               flush=True)
     if len(rows) > 1:

@@ -3,11 +3,32 @@ away unless the test puts a grain next to them."""
 
 from __future__ import annotations
 
+import copy
+import functools
+
 import numpy as np
 
 from granwaves.config import RunConfig
 from granwaves.engine.integrate import IS_REBUILD
+from granwaves.engine.run import prepared_state
 from granwaves.engine.state import State, new_state
+
+#: A small sheared cell: 200 grains, H = 15 d, one strain of growth and one of transient.
+SHEARED = {"n_grains": 200, "gap_height": 15.0, "kn": 1e5, "growth_strain": 1.0,
+           "transient_strain": 1.0, "record_strain": 1.0, "checkpoint_every_strain": 0.0}
+
+
+@functools.cache
+def _sheared() -> tuple[RunConfig, State]:
+    cfg = RunConfig.from_dict(SHEARED)
+    return cfg, prepared_state(cfg, "record")[0]
+
+
+def sheared_state() -> tuple[RunConfig, State]:
+    """(config, a copy of the SHEARED cell's state at the start of its record), prepared
+    once per test process."""
+    cfg, state = _sheared()
+    return cfg, copy.deepcopy(state)
 
 
 def hand_made(cfg: RunConfig, x, z, d, vx=None, vz=None, length: float = 20.0) -> State:

@@ -5,14 +5,24 @@ import math
 
 import numpy as np
 import pytest
-from engine_states import hand_made
+from engine_states import hand_made, sheared_state
 
 from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
 from granwaves.engine.contact_law import contact_duration
-from granwaves.engine.contacts import N_STATS, WF_BOTTOM_X, contact_forces
+from granwaves.engine.contacts import (
+    N_STATS,
+    ST_MAX_OVERLAP,
+    ST_N_CONTACTS,
+    ST_SUM_OVERLAP,
+    ST_VIR_ZZ,
+    WF_BOTTOM_X,
+    WF_TOP_Z,
+    contact_forces,
+    contact_stats,
+)
 from granwaves.engine.integrate import FP_DAMPING_SCALE
-from granwaves.engine.neighbours import build_neighbours
+from granwaves.engine.neighbours import build_neighbours, listed_pairs
 
 E_REL_TOL = 0.01  # restitution within 1 % (issue 2), mean over contact-start phases
 TC_REL_TOL = 0.02  # contact duration within 2 % (issue 2), mean over start phases
@@ -87,8 +97,8 @@ def _pressed_on_wall(mu: float, kt_ratio: float = 0.5, delta: float = 0.01):
     st = hand_made(cfg, [0.0], [1.0 - delta], [1.0])
     a = st.arrays
     status = build_neighbours(a["pos"], a["rad"], a["mass"], 1, st.length, 40.0, 0.4,
-                              a["fpar"][FP_DAMPING_SCALE], a["nbr"], a["nn"], a["hist"],
-                              a["gam"], a["pos_build"], a["info"])
+                              a["fpar"][FP_DAMPING_SCALE], a["pair_i"], a["nbr"],
+                              a["nbr_start"], a["hist"], a["gam"], a["pos_build"], a["info"])
     assert status == 0
     return cfg, st
 
@@ -98,10 +108,10 @@ def _force_step(cfg, st, wall_speed):
     a["force"][:] = 0.0
     a["torque"][:] = 0.0
     wall_force = np.zeros(4)
-    contact_forces(a["pos"], a["vel"], a["spin"], a["vel"], a["rad"], a["nbr"], a["nn"], a["hist"],
-                   a["gam"], a["force"], a["torque"], 1, 1 + st.ipar[1], st.length,
-                   cfg.time_step, cfg.kn, cfg.kt, cfg.friction, wall_speed, 0.5, False, 0.0,
-                   1.0, np.zeros(N_STATS), wall_force, a["info"], a["finfo"])
+    contact_forces(a["pos"], a["vel"], a["spin"], a["vel"], a["rad"], a["pair_i"], a["nbr"],
+                   a["nbr_start"][1], a["hist"], a["gam"], a["force"], a["torque"], 1,
+                   1 + st.ipar[1], st.length, cfg.time_step, cfg.kn, cfg.kt, cfg.friction,
+                   wall_speed, 0.5, wall_force, a["info"], a["finfo"])
     return a["force"][0].copy(), a["torque"][0], wall_force
 
 
@@ -146,3 +156,39 @@ def test_moment_of_inertia_is_m_d2_over_8():
     mass = np.pi * d**2 / 4
     assert st.mass == pytest.approx(mass, rel=1e-15)
     assert st.inertia == pytest.approx(mass * d**2 / 8, rel=1e-15)
+
+
+def test_contact_stats_agree_with_the_forces_of_the_step():
+    """On a sheared state, the measuring pass (contact_stats) counts the overlapping pairs,
+    their overlaps, and gives the zz contact virial that the step's forces imply:
+    sum_c F_z,on i (z_j - z_i) = -sum_i F_z,i z_i - H F_z,top wall (bottom wall at z = 0),
+    a sum over grains that uses the force loop's output only."""
+    cfg, st = sheared_state()
+    a = st.arrays
+    n = st.n_free
+    n_pairs = int(a["nbr_start"][n])
+    a["force"][:] = 0.0
+    a["torque"][:] = 0.0
+    wall_force = np.zeros(4)
+    n_wall_bottom_end = n + int(st.ipar[1])
+    half_v = 0.5 * cfg.wall_velocity
+    contact_forces(a["pos"], a["vel"], a["spin"], a["vel_pred"], a["rad"], a["pair_i"],
+                   a["nbr"], n_pairs, a["hist"], a["gam"], a["force"], a["torque"], n,
+                   n_wall_bottom_end, st.length, cfg.time_step, cfg.kn, cfg.kt, cfg.friction,
+                   half_v, 0.5, wall_force, a["info"], a["finfo"])
+    stats = np.zeros(N_STATS)
+    contact_stats(a["pos"], a["vel_pred"], a["rad"], a["pair_i"], a["nbr"], n_pairs, a["hist"],
+                  a["gam"], n, n_wall_bottom_end, st.length, cfg.kn, cfg.kt, half_v, -np.inf,
+                  np.inf, stats)
+    rows, js = listed_pairs(a["pair_i"], a["nbr"], a["nbr_start"], n)
+    dx = a["pos"][js, 0] - a["pos"][rows, 0]
+    dx -= st.length * np.round(dx / st.length)
+    dz = a["pos"][js, 1] - a["pos"][rows, 1]
+    overlap = a["rad"][rows] + a["rad"][js] - np.hypot(dx, dz)
+    touching = overlap > 0
+    assert touching.sum() > 30
+    assert stats[ST_N_CONTACTS] == touching.sum()
+    assert stats[ST_SUM_OVERLAP] == pytest.approx(overlap[touching].sum(), rel=1e-12)
+    assert stats[ST_MAX_OVERLAP] == pytest.approx(overlap.max(), rel=1e-12)
+    virial_zz = -np.sum(a["force"][:n, 1] * a["pos"][:n, 1]) - cfg.gap_height * wall_force[WF_TOP_Z]
+    assert stats[ST_VIR_ZZ] == pytest.approx(virial_zz, rel=1e-9)

@@ -30,7 +30,7 @@ def test_total_momentum_conserved_in_periodic_box():
     p1 = (st.mass[:, None] * st.vel).sum(axis=0)
     assert np.all(st.wall_force == 0.0)
     assert np.abs(p1 - p0).max() < MOMENTUM_REL_TOL * scale
-    assert np.abs(st.vel).max() > 0.1 and st.nn.sum() > 0
+    assert np.abs(st.vel).max() > 0.1 and st.nbr_start[st.n_free] > 0
 
 
 def test_free_flight_is_exact_and_periodic():

@@ -4,24 +4,20 @@ import copy
 
 import numpy as np
 import pytest
+from engine_states import sheared_state
 
-from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
 from granwaves.engine.integrate import IS_REBUILD
-from granwaves.engine.run import prepared_state
+from granwaves.engine.neighbours import listed_pairs
 
 HISTORY_ABS_TOL = 1e-9  # [d]; forced rebuilds only reorder sums (round-off, ~1e-15)
 LOST_HISTORY_MIN_DIFF = 1e-4  # [d]; what dropping the history at a rebuild does
 
 
 def _pair_history(state):
-    n = state.n_free
-    out = {}
-    for i in range(n):
-        for s in range(state.nn[i]):
-            if state.hist[i, s] != 0.0:
-                out[(i, int(state.nbr[i, s]))] = state.hist[i, s]
-    return out
+    rows, js = listed_pairs(state.pair_i, state.nbr, state.nbr_start, state.n_free)
+    return {(int(i), int(j)): h for i, j, h in zip(rows, js, state.hist[:rows.size], strict=True)
+            if h != 0.0}
 
 
 def _max_history_difference(a, b):
@@ -32,11 +28,7 @@ def _max_history_difference(a, b):
 
 @pytest.fixture(scope="module")
 def sheared():
-    cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 15.0, "kn": 1e5,
-                               "growth_strain": 1.0, "transient_strain": 1.0,
-                               "record_strain": 1.0, "checkpoint_every_strain": 0.0})
-    state, _ = prepared_state(cfg, "record")
-    return cfg, state
+    return sheared_state()
 
 
 def _run(cfg, state, rebuild_every=None, drop_history=False, n_steps=300):

@@ -6,6 +6,7 @@ import numpy as np
 
 from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
+from granwaves.engine.neighbours import listed_pairs
 from granwaves.engine.ordering import sort_grains
 from granwaves.engine.run import prepared_state
 
@@ -14,13 +15,10 @@ SAME_ABS_TOL = 1e-9  # [d]: sums reordered only (round-off)
 
 def _pairs(state, ids):
     """{(original i, original j): xi} of the contacts with a tangential history."""
-    out = {}
-    for i in range(state.n_free):
-        for s in range(state.nn[i]):
-            j = int(state.nbr[i, s])
-            if state.hist[i, s] != 0.0 and j < state.n_free:
-                out[tuple(sorted((ids[i], ids[j])))] = state.hist[i, s]
-    return out
+    rows, js = listed_pairs(state.pair_i, state.nbr, state.nbr_start, state.n_free)
+    hist = state.hist[:rows.size]
+    return {tuple(sorted((ids[i], ids[j]))): h for i, j, h in zip(rows, js, hist, strict=True)
+            if h != 0.0 and j < state.n_free}
 
 
 def test_sort_renumbers_without_changing_the_trajectory():
@@ -41,6 +39,8 @@ def test_sort_renumbers_without_changing_the_trajectory():
     assert len(a) > 50 and set(a) == set(b)
     assert max(abs(a[k] - b[k]) for k in a) < SAME_ABS_TOL
     # every free pair sits in the row of its smaller index (the row a rebuild searches)
-    for i in range(moved.n_free):
-        js = moved.nbr[i, :moved.nn[i]]
-        assert np.all(js > i)
+    rows, js = listed_pairs(moved.pair_i, moved.nbr, moved.nbr_start, moved.n_free)
+    assert np.all(js > rows)
+    assert np.all(np.diff(rows) >= 0)  # grouped by rows, as nbr_start says
+    np.testing.assert_array_equal(np.bincount(rows, minlength=moved.n_free),
+                                  np.diff(moved.nbr_start))

@@ -153,3 +153,22 @@ def test_same_seed_same_file_other_seed_differs(tmp_path, reference):
         assert not np.array_equal(ds["pressure"].values, reference["pressure"].values)
         assert not np.array_equal(ds["grain_diameter"].values,
                                   reference["grain_diameter"].values)
+
+
+def test_checkpoint_of_another_state_layout_is_not_resumed(tmp_path, monkeypatch, caplog):
+    """A checkpoint written by an engine whose arrays meant something else (an older layout,
+    e.g. per-grain neighbour slots) is ignored with a warning: the run starts over instead of
+    reading its arrays with the wrong meaning."""
+    from engine_states import hand_made
+
+    from granwaves.engine import checkpoint
+
+    cfg = RunConfig.from_dict(SMALL)
+    state = hand_made(cfg, [2.0], [6.0], [1.0])
+    path = tmp_path / "run.ckpt.npz"
+    checkpoint.save_checkpoint(state, cfg.to_json(), path)
+    assert load_checkpoint(path, cfg.to_json()) is not None
+    monkeypatch.setattr(checkpoint, "STATE_LAYOUT", checkpoint.STATE_LAYOUT + 1)
+    with caplog.at_level("WARNING", logger="granwaves.engine"):
+        assert load_checkpoint(path, cfg.to_json()) is None
+    assert "state layout" in caplog.text

@@ -1,8 +1,8 @@
 """Advance a State by n steps: the one Python entry to the numba step loop.
 
-Grows the neighbour slots when a grain needs more (the loop stops before the step starts,
-so the retry is exact), and turns the loop's blow-up codes into a BlowUpError that names
-the step, the strain, the grains and the likely cause (SPEC §7, issue 7).
+Grows the pair list's capacity when a rebuild needs more (the loop stops before the step
+starts, so the retry is exact), and turns the loop's blow-up codes into a BlowUpError that
+names the step, the strain, the grains and the likely cause (SPEC §7, issue 7).
 """
 
 from __future__ import annotations
@@ -15,14 +15,14 @@ from granwaves.engine.integrate import (
     KE_JUMP_FACTOR,
     run_chunk,
 )
-from granwaves.engine.state import State, grow_slots
+from granwaves.engine.state import State, grow_pairs
 
 #: The arrays of run_chunk's signature, in order.
 LOOP_ARRAYS = ("pos", "vel", "spin", "rad", "mass", "inv_mass", "inertia", "inv_inertia",
-               "wall_base", "nbr", "nn", "hist", "gam", "pos_build", "force", "torque",
-               "vel_pred", "sin_kz", "cos_kz", "fpar", "ipar", "fst", "ist", "tone_dir",
-               "tone_amp", "tone_omega", "wall_force", "stats", "gs", "series", "u_hat",
-               "prof", "info", "finfo")
+               "wall_base", "pair_i", "nbr", "nbr_start", "hist", "gam", "pos_build", "force",
+               "torque", "vel_pred", "sin_kz", "cos_kz", "fpar", "ipar", "fst", "ist",
+               "tone_dir", "tone_amp", "tone_omega", "wall_force", "stats", "gs", "series",
+               "u_hat", "prof", "info", "finfo")
 
 
 class BlowUpError(RuntimeError):
@@ -42,7 +42,7 @@ def advance(state: State, n_steps: int, shear_rate: float, t_c: float) -> None:
         if status == OK:
             continue
         if status == OVERFLOW:
-            grow_slots(state)
+            grow_pairs(state)
             continue
         raise BlowUpError(_diagnostic(state, int(status), shear_rate, t_c))
 

@@ -43,10 +43,9 @@ def minimum_image(dx, length):
 
 
 @njit(cache=True)
-def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
-                   torque, n_free,
-                   n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed, max_overlap,
-                   measure, slab_lo, slab_hi, stats, wall_force, info, finfo):
+def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, force,
+                   torque, n_free, n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed,
+                   max_overlap, wall_force, info, finfo):
     """Accumulate contact forces [N, 2] and torques [N] of all listed pairs.
 
     pos [N + N_wall, 2], rad [N + N_wall] (radii); vel [N, 2], spin [N]: half-step
@@ -55,99 +54,133 @@ def contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
     the damping rate d(delta)/dt at t (second order in dt, so that a clamped collision
     returns e to well under 1 % at dt = t_c / 50; with the half-step velocity it is off by
     5 % at e = 0.1);
-    nbr/hist/gam [N, S]: neighbour ids, tangential displacement xi, gamma_n per slot;
-    nn [N]: used slots. Wall grains have ids >= n_free; ids < n_wall_bottom_end are the
-    bottom wall (velocity -wall_speed), the others the top wall (+wall_speed).
-    measure: also fill `stats` (contacts, overlaps, contact virial of the pairs whose contact
-    point lies in slab_lo <= z < slab_hi). Returns OK, or OVERLAP_BLOWUP with the pair and
-    overlap in info/finfo when an overlap exceeds max_overlap * the smaller diameter.
+    pair_i/nbr/hist/gam [capacity], first n_pairs used: free grain i, neighbour id j,
+    tangential displacement xi and gamma_n of each pair (neighbours.py). Wall grains have
+    ids >= n_free; ids < n_wall_bottom_end are the bottom wall (velocity -wall_speed), the
+    others the top wall (+wall_speed).
+    Returns OK, or OVERLAP_BLOWUP with the pair and overlap in info/finfo when an overlap
+    exceeds max_overlap * the smaller diameter. The measurements of the contacts are
+    contact_stats' (a separate pass on sampling steps: a measuring branch in this loop,
+    never taken between samples, cost ~1.5 ns per grain).
+
+    One loop over the pairs, not a loop over grains with a loop over each grain's pairs:
+    the inner loop's exit, at a trip count that varies from grain to grain (0 to ~8), is a
+    branch the CPU mispredicts about once per grain unless it has learnt the whole sweep,
+    which it can for ~2000 grains and not for 8000 (contact loop 12 -> 22 ns per grain at
+    the same memory footprint; BENCHMARKS.md). The flat loop costs the same at 2000 and
+    stays flat beyond.
     """
     status = OK
-    for i in range(n_free):
-        xi_ = pos[i, 0]
-        zi = pos[i, 1]
+    for p in range(n_pairs):
+        i = pair_i[p]
+        j = nbr[p]
+        dx = minimum_image(pos[j, 0] - pos[i, 0], length)
+        dz = pos[j, 1] - pos[i, 1]
         ri = rad[i]
-        vxi = vel[i, 0]
-        vzi = vel[i, 1]
+        rj = rad[j]
+        rs = ri + rj
+        d2 = dx * dx + dz * dz
+        if d2 >= rs * rs:
+            hist[p] = 0.0
+            continue
+        r = math.sqrt(d2)
+        nx = dx / r
+        nz = dz / r
+        delta = rs - r
         wi = spin[i]
-        pxi = vel_pred[i, 0]
-        pzi = vel_pred[i, 1]
-        fxi = 0.0
-        fzi = 0.0
-        ti = 0.0
-        for s in range(nn[i]):
-            j = nbr[i, s]
-            dx = minimum_image(pos[j, 0] - xi_, length)
-            dz = pos[j, 1] - zi
-            rj = rad[j]
-            rs = ri + rj
-            d2 = dx * dx + dz * dz
-            if d2 >= rs * rs:
-                hist[i, s] = 0.0
-                continue
-            r = math.sqrt(d2)
-            nx = dx / r
-            nz = dz / r
-            delta = rs - r
-            if j < n_free:
-                vxj = vel[j, 0]
-                vzj = vel[j, 1]
-                rot = ri * wi + rj * spin[j]
-                # normal rate from the predicted velocities (rotation does not enter it)
-                vn = (pxi - vel_pred[j, 0]) * nx + (pzi - vel_pred[j, 1]) * nz
-            else:
-                vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
-                vzj = 0.0
-                rot = ri * wi
-                vn = (pxi - vxj) * nx + pzi * nz
-            vrx = vxi - vxj - rot * nz
-            vrz = vzi - vzj + rot * nx
-            vt = vrz * nx - vrx * nz
-            fn = kn * delta + gam[i, s] * vn
-            if fn < 0.0:
-                fn = 0.0
-            xi = hist[i, s] + vt * dt
-            ft = -kt * xi
-            fmax = mu * fn
-            if ft > fmax:
-                ft = fmax
-                xi = -fmax / kt
-            elif ft < -fmax:
-                ft = -fmax
-                xi = fmax / kt
-            hist[i, s] = xi
-            fx = -fn * nx - ft * nz
-            fz = -fn * nz + ft * nx
-            fxi += fx
-            fzi += fz
-            ti += ri * ft
-            if j < n_free:
-                force[j, 0] -= fx
-                force[j, 1] -= fz
-                torque[j] += rj * ft
-            elif j < n_wall_bottom_end:
-                wall_force[WF_BOTTOM_X] -= fx
-                wall_force[WF_BOTTOM_Z] -= fz
-            else:
-                wall_force[WF_TOP_X] -= fx
-                wall_force[WF_TOP_Z] -= fz
-            if delta > 2.0 * max_overlap * min(ri, rj) and status == OK:
-                status = OVERLAP_BLOWUP
-                info[1] = i
-                info[2] = j
-                finfo[0] = delta / (2.0 * min(ri, rj))
-            if measure:
-                stats[ST_N_CONTACTS] += 1.0
-                stats[ST_SUM_OVERLAP] += delta
-                if delta > stats[ST_MAX_OVERLAP]:
-                    stats[ST_MAX_OVERLAP] = delta
-                zc = zi + (ri - 0.5 * delta) * nz
-                if slab_lo <= zc < slab_hi:
-                    # sigma = (1/A) sum_c F_on_i (x) (x_j - x_i): compression < 0
-                    stats[ST_VIR_XX] += fx * dx
-                    stats[ST_VIR_ZZ] += fz * dz
-                    stats[ST_VIR_XZ] += 0.5 * (fx * dz + fz * dx)
-        force[i, 0] += fxi
-        force[i, 1] += fzi
-        torque[i] += ti
+        if j < n_free:
+            vxj = vel[j, 0]
+            vzj = vel[j, 1]
+            rot = ri * wi + rj * spin[j]
+            # normal rate from the predicted velocities (rotation does not enter it)
+            vn = ((vel_pred[i, 0] - vel_pred[j, 0]) * nx
+                  + (vel_pred[i, 1] - vel_pred[j, 1]) * nz)
+        else:
+            vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
+            vzj = 0.0
+            rot = ri * wi
+            vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
+        vrx = vel[i, 0] - vxj - rot * nz
+        vrz = vel[i, 1] - vzj + rot * nx
+        vt = vrz * nx - vrx * nz
+        fn = kn * delta + gam[p] * vn
+        if fn < 0.0:
+            fn = 0.0
+        xi = hist[p] + vt * dt
+        ft = -kt * xi
+        fmax = mu * fn
+        if ft > fmax:
+            ft = fmax
+            xi = -fmax / kt
+        elif ft < -fmax:
+            ft = -fmax
+            xi = fmax / kt
+        hist[p] = xi
+        fx = -fn * nx - ft * nz
+        fz = -fn * nz + ft * nx
+        force[i, 0] += fx
+        force[i, 1] += fz
+        torque[i] += ri * ft
+        if j < n_free:
+            force[j, 0] -= fx
+            force[j, 1] -= fz
+            torque[j] += rj * ft
+        elif j < n_wall_bottom_end:
+            wall_force[WF_BOTTOM_X] -= fx
+            wall_force[WF_BOTTOM_Z] -= fz
+        else:
+            wall_force[WF_TOP_X] -= fx
+            wall_force[WF_TOP_Z] -= fz
+        if delta > 2.0 * max_overlap * min(ri, rj) and status == OK:
+            status = OVERLAP_BLOWUP
+            info[1] = i
+            info[2] = j
+            finfo[0] = delta / (2.0 * min(ri, rj))
     return status
+
+
+@njit(cache=True)
+def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
+                  n_wall_bottom_end, length, kn, kt, wall_speed, slab_lo, slab_hi, stats):
+    """Add to `stats` the contacts of the listed pairs at the current positions: their
+    number, summed and largest overlap [d], and the contact virial of those whose contact
+    point lies in slab_lo <= z < slab_hi [force x d].
+
+    Called right after contact_forces on a sampling step: the forces are recomputed from
+    the same positions and predicted velocities, the tangential force from the updated
+    history (F_t = -kt xi; on the Coulomb cap xi = -F_t / kt, so the same to round-off).
+    """
+    for p in range(n_pairs):
+        i = pair_i[p]
+        j = nbr[p]
+        dx = minimum_image(pos[j, 0] - pos[i, 0], length)
+        dz = pos[j, 1] - pos[i, 1]
+        ri = rad[i]
+        rs = ri + rad[j]
+        d2 = dx * dx + dz * dz
+        if d2 >= rs * rs:
+            continue
+        r = math.sqrt(d2)
+        nx = dx / r
+        nz = dz / r
+        delta = rs - r
+        if j < n_free:
+            vn = ((vel_pred[i, 0] - vel_pred[j, 0]) * nx
+                  + (vel_pred[i, 1] - vel_pred[j, 1]) * nz)
+        else:
+            vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
+            vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
+        fn = max(kn * delta + gam[p] * vn, 0.0)
+        ft = -kt * hist[p]
+        fx = -fn * nx - ft * nz
+        fz = -fn * nz + ft * nx
+        stats[ST_N_CONTACTS] += 1.0
+        stats[ST_SUM_OVERLAP] += delta
+        if delta > stats[ST_MAX_OVERLAP]:
+            stats[ST_MAX_OVERLAP] = delta
+        zc = pos[i, 1] + (ri - 0.5 * delta) * nz
+        if slab_lo <= zc < slab_hi:
+            # sigma = (1/A) sum_c F_on_i (x) (x_j - x_i): compression < 0
+            stats[ST_VIR_XX] += fx * dx
+            stats[ST_VIR_ZZ] += fz * dz
+            stats[ST_VIR_XZ] += 0.5 * (fx * dz + fz * dx)

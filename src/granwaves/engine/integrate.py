@@ -37,6 +37,7 @@ from granwaves.engine.contacts import (
     WF_TOP_X,
     WF_TOP_Z,
     contact_forces,
+    contact_stats,
     minimum_image,
 )
 from granwaves.engine.neighbours import build_neighbours
@@ -75,12 +76,12 @@ KE_JUMP_FACTOR = 10.0
 
 @njit(cache=True)
 def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia, wall_base,
-              nbr, nn, hist, gam, pos_build, force, torque, vel_pred, sin_kz, cos_kz, fpar,
-              ipar, fst, ist, tone_dir, tone_amp, tone_omega, wall_force, stats, gs, series,
-              u_hat, prof, info, finfo):
+              pair_i, nbr, nbr_start, hist, gam, pos_build, force, torque, vel_pred, sin_kz,
+              cos_kz, fpar, ipar, fst, ist, tone_dir, tone_amp, tone_omega, wall_force, stats,
+              gs, series, u_hat, prof, info, finfo):
     """Advance n_steps steps in place. Returns OK or a blow-up/overflow code (contacts.py),
     with info = [code, grain, other grain, step] and finfo = [value]; on OVERFLOW the step
-    has not started and can be re-run after growing the neighbour slots.
+    has not started and can be re-run after growing the pair list's capacity.
 
     pos [N + N_wall, 2] (x in [0, L), z), vel [N, 2], spin [N], rad/mass/... [N(+N_wall)],
     wall_base [N_wall]: wall-grain x at zero wall shift; series [N_SERIES, n_samples],
@@ -114,8 +115,8 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             pos[n_free + k, 0] = x
         if ist[IS_REBUILD] != 0:
             status = build_neighbours(pos, rad, mass, n_free, length, gap, skin,
-                                      fpar[FP_DAMPING_SCALE], nbr, nn, hist, gam,
-                                      pos_build, info)
+                                      fpar[FP_DAMPING_SCALE], pair_i, nbr, nbr_start,
+                                      hist, gam, pos_build, info)
             if status != OK:
                 info[0] = status
                 info[3] = step
@@ -140,13 +141,17 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             force[i, 0] = 0.0
             force[i, 1] = 0.0
             torque[i] = 0.0
+        n_pairs = nbr_start[n_free]
+        status = contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam,
+                                force, torque, n_free, n_free + n_wall_bottom, length, dt,
+                                fpar[FP_KN], fpar[FP_KT], fpar[FP_MU], half_v,
+                                fpar[FP_MAX_OVERLAP], wall_force, info, finfo)
         if sampling:
             for q in range(N_STATS):
                 stats[q] = 0.0
-        status = contact_forces(pos, vel, spin, vel_pred, rad, nbr, nn, hist, gam, force,
-                                torque, n_free, n_free + n_wall_bottom, length, dt, fpar[FP_KN],
-                                fpar[FP_KT], fpar[FP_MU], half_v, fpar[FP_MAX_OVERLAP],
-                                sampling, slab_lo, slab_hi, stats, wall_force, info, finfo)
+            contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
+                          n_free + n_wall_bottom, length, fpar[FP_KN], fpar[FP_KT], half_v,
+                          slab_lo, slab_hi, stats)
         if status != OK:
             info[0] = status
             info[3] = step

@@ -1,12 +1,14 @@
 """Verlet neighbour list with a skin, built through a cell list (numba).
 
-Each free grain i owns S fixed slots: the ids of its neighbours j (free grains j > i, and
-every wall grain within reach), the tangential displacement xi of that pair and its normal
-damping gamma_n. A rebuild keeps the history of every pair that survives by looking the
-neighbour id up in the old slots, so contacts do not notice a rebuild (issue 2 test). The
-list stays valid while no relative displacement exceeds the skin: integrate.py rebuilds
-when 2 * (largest free-grain displacement) or (largest free-grain displacement + wall
-displacement) exceeds it.
+The list is flat, one entry per pair, grouped by rows: the pairs of free grain i are the
+entries nbr_start[i] <= p < nbr_start[i + 1] of pair_i (= i), nbr (the neighbour id j: free
+grains j > i, and every wall grain within reach), hist (the tangential displacement xi of
+the pair) and gam (its normal damping gamma_n). The force loop runs over the pairs in one
+loop (contacts.py); the row offsets serve the rebuild and the sort. A rebuild keeps the
+history of every pair that survives by looking the neighbour id up in the old row, so
+contacts do not notice a rebuild (issue 2 test). The list stays valid while no relative
+displacement exceeds the skin: integrate.py rebuilds when 2 * (largest free-grain
+displacement) or (largest free-grain displacement + wall displacement) exceeds it.
 """
 
 from __future__ import annotations
@@ -20,17 +22,18 @@ from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW, minimum_image
 
 
 @njit(cache=True)
-def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, nbr, nn, hist,
-                     gam, pos_build, info):
-    """Rebuild the neighbour slots from positions pos [N + N_wall, 2] and radii rad.
+def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, pair_i, nbr,
+                     nbr_start, hist, gam, pos_build, info):
+    """Rebuild the pair list from positions pos [N + N_wall, 2] and radii rad.
 
-    damping_scale: 2 zeta sqrt(kn), so that gamma_n = damping_scale * sqrt(m*) with
-    m* = m_i m_j / (m_i + m_j), or m_i against a wall grain (infinite mass).
-    Returns OK, OVERFLOW (a grain has more than S neighbours: the caller grows S and calls
-    again) or ESCAPED (a grain left the gap, or a position is not finite); info[1] = grain.
+    pair_i, nbr, hist, gam [capacity]; nbr_start [N + 1]. damping_scale: 2 zeta sqrt(kn), so
+    that gamma_n = damping_scale * sqrt(m*) with m* = m_i m_j / (m_i + m_j), or m_i against a
+    wall grain (infinite mass). Returns OK, OVERFLOW (more pairs than the capacity: the old
+    list is restored, the caller grows the capacity and calls again) or ESCAPED (a grain
+    left the gap, or a position is not finite); info[1] = grain.
     """
     n_total = pos.shape[0]
-    n_slots = nbr.shape[1]
+    capacity = nbr.shape[0]
     rmax = 0.0
     for k in range(n_total):
         if rad[k] > rmax:
@@ -64,14 +67,15 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, n
         nxt[k] = head[c]
         head[c] = k
     dcx_lo, dcx_hi = (-1, 2) if ncx > 1 else (0, 1)
-    old_ids = np.empty(n_slots, np.int64)
-    old_hist = np.empty(n_slots)
+    old_start = nbr_start.copy()
+    n_old = old_start[n_free]
+    old_rows = pair_i[:n_old].copy()
+    old_ids = nbr[:n_old].copy()
+    old_hist = hist[:n_old].copy()
+    old_gam = gam[:n_old].copy()
+    count = 0
     for i in range(n_free):
-        n_old = nn[i]
-        for s in range(n_old):
-            old_ids[s] = nbr[i, s]
-            old_hist[s] = hist[i, s]
-        count = 0
+        nbr_start[i] = count
         xi = pos[i, 0]
         zi = pos[i, 1]
         ri = rad[i]
@@ -88,15 +92,16 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, n
                         dz = pos[j, 1] - zi
                         reach = ri + rad[j] + skin
                         if dx * dx + dz * dz < reach * reach:
-                            if count == n_slots:
+                            if count == capacity:  # restore the old list for a retry
                                 info[1] = i
-                                nn[i] = n_old  # keep the old row consistent for a retry
-                                for s in range(n_old):
-                                    nbr[i, s] = old_ids[s]
-                                    hist[i, s] = old_hist[s]
+                                nbr_start[:] = old_start
+                                pair_i[:n_old] = old_rows
+                                nbr[:n_old] = old_ids
+                                hist[:n_old] = old_hist
+                                gam[:n_old] = old_gam
                                 return OVERFLOW
                             h = 0.0
-                            for s in range(n_old):
+                            for s in range(old_start[i], old_start[i + 1]):
                                 if old_ids[s] == j:
                                     h = old_hist[s]
                                     break
@@ -104,12 +109,19 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, n
                                 m_red = mass[i] * mass[j] / (mass[i] + mass[j])
                             else:
                                 m_red = mass[i]
-                            nbr[i, count] = j
-                            hist[i, count] = h
-                            gam[i, count] = damping_scale * math.sqrt(m_red)
+                            pair_i[count] = i
+                            nbr[count] = j
+                            hist[count] = h
+                            gam[count] = damping_scale * math.sqrt(m_red)
                             count += 1
                     j = nxt[j]
-        nn[i] = count
         pos_build[i, 0] = xi
         pos_build[i, 1] = zi
+    nbr_start[n_free] = count
     return OK
+
+
+def listed_pairs(pair_i, nbr, nbr_start, n_free):
+    """(i [P], j [P]) of the P listed pairs, in list order (i: the row, a free grain)."""
+    n_pairs = int(nbr_start[n_free])
+    return pair_i[:n_pairs].astype(np.int64), nbr[:n_pairs].astype(np.int64)

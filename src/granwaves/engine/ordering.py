@@ -15,15 +15,13 @@ lost. It happens at step counts fixed by the schedule, so runs stay reproducible
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from granwaves.engine.contacts import OK, OVERFLOW
-from granwaves.engine.state import State, grow_slots
+from granwaves.engine.neighbours import listed_pairs
+from granwaves.engine.state import State
 
 #: Arrays whose first axis is the free grain (pos and rad: their first N rows).
-PER_GRAIN = ("vel", "spin", "diameter", "mass", "inv_mass", "inertia", "inv_inertia", "nbr",
-             "nn", "hist", "gam", "pos_build", "force", "torque", "vel_pred", "sin_kz",
-             "cos_kz")
+PER_GRAIN = ("vel", "spin", "diameter", "mass", "inv_mass", "inertia", "inv_inertia",
+             "pos_build", "force", "torque", "vel_pred", "sin_kz", "cos_kz")
 
 
 def sort_grains(state: State, cell: float) -> np.ndarray:
@@ -43,45 +41,25 @@ def sort_grains(state: State, cell: float) -> np.ndarray:
     a["rad"][:n] = a["rad"][perm]
     for name in PER_GRAIN:
         a[name] = a[name][perm].copy()
-    _map_ids(a["nbr"], a["nn"], new_id, n)
-    while _move_pairs(a["nbr"], a["nn"], a["hist"], a["gam"], n) != OK:
-        grow_slots(state)  # a row was full: more slots, then finish moving the pairs
+    _renumber_pairs(a, new_id, n)
     return new_id
 
 
-@njit(cache=True)
-def _map_ids(nbr, nn, new_id, n_free):
-    """Neighbour ids of free grains through new_id (wall ids are unchanged)."""
-    for i in range(n_free):
-        for s in range(nn[i]):
-            j = nbr[i, s]
-            if j < n_free:
-                nbr[i, s] = new_id[j]
-
-
-@njit(cache=True)
-def _move_pairs(nbr, nn, hist, gam, n_free):
-    """Move each free pair (i, j) with j < i to row j (xi and gamma_n are symmetric in the
-    pair: the tangent and the relative velocity both change sign). Returns OK, or OVERFLOW
-    when a row is full (call again after growing the slots: it resumes)."""
-    n_slots = nbr.shape[1]
-    for i in range(n_free):
-        s = 0
-        while s < nn[i]:
-            j = nbr[i, s]
-            if j < i:
-                if nn[j] == n_slots:
-                    return OVERFLOW
-                t = nn[j]
-                nbr[j, t] = i
-                hist[j, t] = hist[i, s]
-                gam[j, t] = gam[i, s]
-                nn[j] = t + 1
-                last = nn[i] - 1  # fill the hole with the row's last entry
-                nbr[i, s] = nbr[i, last]
-                hist[i, s] = hist[i, last]
-                gam[i, s] = gam[i, last]
-                nn[i] = last
-            else:
-                s += 1
-    return OK
+def _renumber_pairs(a: dict, new_id: np.ndarray, n_free: int) -> None:
+    """The pair list in the new numbering, each free pair in the row of its smaller index
+    (xi and gamma_n are symmetric in the pair: the tangent and the relative velocity both
+    change sign); the pairs of a row keep their relative order."""
+    rows, js = listed_pairs(a["pair_i"], a["nbr"], a["nbr_start"], n_free)
+    i_new = new_id[rows]
+    free = js < n_free
+    j_new = np.where(free, new_id[np.where(free, js, 0)], js)
+    row = np.where(free, np.minimum(i_new, j_new), i_new)
+    other = np.where(free, np.maximum(i_new, j_new), j_new)
+    order = np.argsort(row, kind="stable")
+    n_pairs = rows.size
+    a["pair_i"][:n_pairs] = row[order]
+    a["nbr"][:n_pairs] = other[order]
+    a["hist"][:n_pairs] = a["hist"][:n_pairs][order]
+    a["gam"][:n_pairs] = a["gam"][:n_pairs][order]
+    a["nbr_start"][0] = 0
+    np.cumsum(np.bincount(row, minlength=n_free), out=a["nbr_start"][1:])

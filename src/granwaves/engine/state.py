@@ -39,9 +39,14 @@ from granwaves.engine.integrate import (
 )
 from granwaves.measure.sample import N_GS, N_PROF
 
-#: Initial neighbour slots per grain (doubled automatically when a grain needs more; the
-#: paper cell uses ~3 on average and up to ~9 in the half list).
-INITIAL_SLOTS = 16
+#: Version of what the state arrays mean, stored in checkpoints (checkpoint.py). Bump it when
+#: an array's meaning changes. 2: a flat pair list (pair_i, nbr, hist, gam, row offsets
+#: nbr_start) instead of fixed slots per grain (1).
+STATE_LAYOUT = 2
+
+#: Initial capacity of the pair list per free grain (doubled automatically when a rebuild
+#: needs more; the paper cell lists ~3 pairs per grain in the half list).
+INITIAL_PAIRS_PER_GRAIN = 8
 
 
 @dataclass
@@ -128,10 +133,12 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         pos=pos, vel=np.zeros((n, 2)), spin=np.zeros(n), rad=rad, diameter=diameters.copy(),
         mass=mass, inv_mass=1.0 / mass, inertia=inertia, inv_inertia=1.0 / inertia,
         wall_base=wall_base,
-        # slots: int32 ids and float32 damping keep the streamed slot arrays small (16 bytes
-        # per slot): past ~4000 grains they leave the 2 MB L2 cache and bandwidth counts
-        nbr=np.zeros((n, INITIAL_SLOTS), np.int32), nn=np.zeros(n, np.int64),
-        hist=np.zeros((n, INITIAL_SLOTS)), gam=np.zeros((n, INITIAL_SLOTS), np.float32),
+        # the pair list (neighbours.py): int32 ids and float32 damping keep the streamed
+        # pairs small (20 bytes each)
+        pair_i=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.int32),
+        nbr=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.int32), nbr_start=np.zeros(n + 1, np.int64),
+        hist=np.zeros(n * INITIAL_PAIRS_PER_GRAIN),
+        gam=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.float32),
         pos_build=np.zeros((n, 2)), force=np.zeros((n, 2)), torque=np.zeros(n),
         vel_pred=np.zeros((n, 2)), sin_kz=np.zeros(n), cos_kz=np.zeros(n),
         fpar=fpar, ipar=ipar, fst=np.zeros(N_FST), ist=ist,
@@ -146,13 +153,12 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
     return State(arrays=arrays)
 
 
-def grow_slots(state: State) -> None:
-    """Double the neighbour slots per grain, keeping every listed pair and its history."""
+def grow_pairs(state: State) -> None:
+    """Double the capacity of the pair list, keeping every listed pair and its history."""
     a = state.arrays
-    n, s = a["nbr"].shape
-    for name, dtype in (("nbr", np.int32), ("hist", float), ("gam", np.float32)):
-        bigger = np.zeros((n, 2 * s), dtype)
-        bigger[:, :s] = a[name]
+    for name in ("pair_i", "nbr", "hist", "gam"):
+        bigger = np.zeros(2 * a[name].size, a[name].dtype)
+        bigger[:a[name].size] = a[name]
         a[name] = bigger
 
 
