@@ -96,7 +96,7 @@ class RunConfig:
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
                               "above 0.1 t_c of the lightest pair", "1/gamma_dot",
                               exclusive_minimum=0.0)
-    # 0.2: fewer listed pairs (2.0 instead of 2.8 per grain) for twice the rebuilds; -6 % per
+    # 0.2: fewer listed pairs (2.3 instead of 2.8 per grain) for twice the rebuilds; -6 % per
     # particle-step on the paper cell against 0.4 (BENCHMARKS.md). Exact at any value.
     neighbour_skin: float = _param(0.2, "Verlet-list skin", "d", exclusive_minimum=0.0,
                                    maximum=2.0)

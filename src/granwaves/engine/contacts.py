@@ -66,9 +66,8 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
     One loop over the pairs, not a loop over grains with a loop over each grain's pairs:
     the inner loop's exit, at a trip count that varies from grain to grain (0 to ~8), is a
     branch the CPU mispredicts about once per grain unless it has learnt the whole sweep,
-    which it can for ~2000 grains and not for 8000 (contact loop 12 -> 22 ns per grain at
-    the same memory footprint; BENCHMARKS.md). The flat loop costs the same at 2000 and
-    stays flat beyond.
+    which it can for ~2000 grains and not for 8000 (the contact loop alone: 11-12 ns per
+    grain at 2000, 19-22 at 8000 as a row loop, 15 as this flat loop; BENCHMARKS.md).
     """
     status = OK
     for p in range(n_pairs):

@@ -45,7 +45,7 @@ from granwaves.measure.sample import N_GS, N_PROF
 STATE_LAYOUT = 2
 
 #: Initial capacity of the pair list per free grain (doubled automatically when a rebuild
-#: needs more; the paper cell lists ~3 pairs per grain in the half list).
+#: needs more; the paper cell lists 2-3 pairs per grain in the half list).
 INITIAL_PAIRS_PER_GRAIN = 8
 
 
