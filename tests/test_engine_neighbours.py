@@ -1,4 +1,5 @@
-"""Verlet list: contact history survives rebuilds (issue 2, "What it must show" 1)."""
+"""Verlet list: contact history survives rebuilds (issue 2, "What it must show" 1), and the
+rebuild test never lets the list go stale."""
 
 import copy
 
@@ -7,7 +8,14 @@ import pytest
 from engine_states import sheared_state
 
 from granwaves.engine.advance import advance
-from granwaves.engine.integrate import IS_REBUILD
+from granwaves.engine.integrate import (
+    FP_SKIN,
+    FS_SHIFT_BOTTOM,
+    FS_SHIFT_TOP,
+    IP_N_WALL_BOTTOM,
+    IS_N_REBUILDS,
+    IS_REBUILD,
+)
 from granwaves.engine.neighbours import listed_pairs
 
 HISTORY_ABS_TOL = 1e-9  # [d]; forced rebuilds only reorder sums (round-off, ~1e-15)
@@ -54,3 +62,53 @@ def test_history_same_with_and_without_forced_rebuilds(sheared):
     # the same comparison sees it when a rebuild forgets the history
     forgetful = _run(cfg, state, rebuild_every=10, drop_history=True)
     assert _max_history_difference(plain, forgetful)[0] > LOST_HISTORY_MIN_DIFF
+
+
+def _touching_pairs(state) -> set:
+    """Every touching pair (free i, then free j > i or a wall grain), by brute force, with
+    the walls where the next step puts them (their shifts are already advanced)."""
+    n = state.n_free
+    pos = state.pos.copy()
+    shift = np.where(np.arange(pos.shape[0] - n) < state.ipar[IP_N_WALL_BOTTOM],
+                     state.fst[FS_SHIFT_BOTTOM], state.fst[FS_SHIFT_TOP])
+    pos[n:, 0] = (state.wall_base + shift) % state.length
+    dx = pos[None, :, 0] - pos[:n, None, 0]
+    dx -= state.length * np.round(dx / state.length)
+    dz = pos[None, :, 1] - pos[:n, None, 1]
+    touching = np.hypot(dx, dz) < state.rad[:n, None] + state.rad[None, :]
+    i, j = np.nonzero(np.triu(touching, k=1))
+    return set(zip(i.tolist(), j.tolist(), strict=True))
+
+
+def test_rebuild_test_never_lets_the_list_miss_a_contact(sheared):
+    """With a thin skin (0.03 d, so that the rebuild test fires often), every touching pair
+    is listed after each of 1500 steps, and the run follows the one that rebuilds at every
+    step (the exact contact set) to round-off; a list never rebuilt after its first build
+    misses contacts within the same steps."""
+    cfg, state = sheared
+    n_steps = 1500
+
+    def thin_skin_run(every_step: bool, never_after_first: bool = False):
+        st = copy.deepcopy(state)
+        st.fpar[FP_SKIN] = 0.03
+        st.ist[IS_REBUILD] = 1
+        missed = 0
+        for k in range(n_steps):
+            if every_step:
+                st.ist[IS_REBUILD] = 1
+            advance(st, 1, cfg.shear_rate, cfg.contact_duration)
+            if k == 0 and never_after_first:
+                st.fpar[FP_SKIN] = 1e3  # the test never fires; the list keeps its reach
+            rows, js = listed_pairs(st.pair_i, st.nbr, st.nbr_start, st.n_free)
+            missed += len(_touching_pairs(st) - set(zip(rows.tolist(), js.tolist(),
+                                                        strict=True)))
+        return st, missed
+
+    exact, _ = thin_skin_run(every_step=True)
+    tested, missed = thin_skin_run(every_step=False)
+    assert tested.ist[IS_N_REBUILDS] - state.ist[IS_N_REBUILDS] >= 10
+    assert missed == 0
+    assert np.max(np.abs(tested.pos - exact.pos)) < HISTORY_ABS_TOL
+    stale, missed_stale = thin_skin_run(every_step=False, never_after_first=True)
+    assert missed_stale > 0
+    assert np.max(np.abs(stale.pos - exact.pos)) > 1e3 * HISTORY_ABS_TOL

@@ -96,9 +96,10 @@ class RunConfig:
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
                               "above 0.1 t_c of the lightest pair", "1/gamma_dot",
                               exclusive_minimum=0.0)
-    # 0.2: fewer listed pairs (2.3 instead of 2.8 per grain) for twice the rebuilds; -6 % per
-    # particle-step on the paper cell against 0.4 (BENCHMARKS.md). Exact at any value.
-    neighbour_skin: float = _param(0.2, "Verlet-list skin", "d", exclusive_minimum=0.0,
+    # 0.1: ~1.9 listed pairs per grain (2.8 at 0.4) for a rebuild every ~470 steps on the
+    # paper cell (the rebuild test discounts the walls' shear flow); -11 % per particle-step
+    # against 0.4 (BENCHMARKS.md). Exact at any value.
+    neighbour_skin: float = _param(0.1, "Verlet-list skin", "d", exclusive_minimum=0.0,
                                    maximum=2.0)
     threads: int = _param(1, "CPU threads of one run; the kernels are serial (so that -j2 "
                           "runs two jobs), parallel kernels are not written yet", minimum=1,

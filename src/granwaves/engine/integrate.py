@@ -10,7 +10,8 @@ between steps):
      LAMMPS, is first order and returns e = 0.095 instead of 0.1 at dt = t_c / 50);
   3. v(t) = v(t - dt/2) + (dt/2) F/m; on a sampling step the measurements see x(t), v(t);
   4. v(t + dt/2) = v(t) + (dt/2) F/m, x(t + dt) = x(t) + dt v(t + dt/2), periodic wrap in x,
-     and the rebuild test on the displacement since the last build (walls included).
+     and the rebuild test on the displacements since the last build, less the shear flow the
+     walls drive (walls included: they follow that flow exactly).
 Rotation the same way with the torque and m d^2 / 8.
 Wall forces are summed over every step of a sampling interval and averaged at the sample.
 """
@@ -103,6 +104,14 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
     slab_hi = 0.75 * gap
     k_force = math.pi / gap
     n_tones = tone_amp.shape[0]
+    # rebuild test: the largest relative displacement of two grains that can meet is
+    # 2 max_i |a_i| + (V / H) (2 r_max + skin) t, a_i a grain's displacement since the build
+    # less u(z) t, u(z) = (V/2)(2 z / H - 1) the flow the walls drive (which the wall grains
+    # follow exactly: a = 0); (2 r_max + skin) bounds the z distance of such two grains
+    r_max = 0.0
+    for k in range(n_total):
+        r_max = max(r_max, rad[k])
+    shear_reach = (2.0 * half_v / gap) * (2.0 * r_max + skin)
     for _ in range(n_steps):
         step = ist[IS_STEP]
         t = step * dt
@@ -202,6 +211,7 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
         # 4. v(t + dt/2), x(t + dt), rebuild test (off sampling steps both half kicks here,
         # in the same order of operations, so sampling does not change the trajectory)
         max_d2 = 0.0
+        since_build = (step + 1) * dt - fst[FS_T_BUILD]
         for i in range(n_free):
             ax = force[i, 0] * inv_mass[i]
             az = force[i, 1] * inv_mass[i]
@@ -231,7 +241,9 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
                 s_old = sin_kz[i]
                 sin_kz[i] = s_old * cs + cos_kz[i] * sn
                 cos_kz[i] = cos_kz[i] * cs - s_old * sn
-            dx = minimum_image(x - pos_build[i, 0], length)
+            # displacement since the build less the wall-driven shear flow's
+            u_build = half_v * (2.0 * pos_build[i, 1] / gap - 1.0)
+            dx = minimum_image(x - pos_build[i, 0] - u_build * since_build, length)
             dz = pos[i, 1] - pos_build[i, 1]
             d2 = dx * dx + dz * dz
             if d2 > max_d2:
@@ -239,8 +251,7 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
         fst[FS_SHIFT_BOTTOM] = (sb - half_v * dt) % length
         fst[FS_SHIFT_TOP] = (st + half_v * dt) % length
         ist[IS_STEP] = step + 1
-        wall_disp = half_v * ((step + 1) * dt - fst[FS_T_BUILD])
-        if 4.0 * max_d2 > skin * skin or math.sqrt(max_d2) + wall_disp > skin:
+        if 2.0 * math.sqrt(max_d2) + shear_reach * since_build > skin:
             ist[IS_REBUILD] = 1
     return OK
 

@@ -6,9 +6,11 @@ grains j > i, and every wall grain within reach), hist (the tangential displacem
 the pair) and gam (its normal damping gamma_n). The force loop runs over the pairs in one
 loop (contacts.py); the row offsets serve the rebuild and the sort. A rebuild keeps the
 history of every pair that survives by looking the neighbour id up in the old row, so
-contacts do not notice a rebuild (issue 2 test). The list stays valid while no relative
-displacement exceeds the skin: integrate.py rebuilds when 2 * (largest free-grain
-displacement) or (largest free-grain displacement + wall displacement) exceeds it.
+contacts do not notice a rebuild (issue 2 test). The list stays valid while no two grains
+that can meet have moved by more than the skin relative to each other: integrate.py
+rebuilds when 2 * (largest displacement less the walls' shear flow u(z) t) + (V / H)
+(2 r_max + skin) t exceeds it, the second term bounding how far u(z) moves two grains apart
+whose heights differ by what a contact allows.
 """
 
 from __future__ import annotations
