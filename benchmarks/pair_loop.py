@@ -36,6 +36,7 @@ from granwaves.engine.contacts import (
     WF_TOP_Z,
     contact_forces,
     minimum_image,
+    spring_dashpot,
 )
 from granwaves.engine.integrate import FP_LENGTH, FP_MAX_OVERLAP, IP_N_FREE, IP_N_WALL_BOTTOM
 from granwaves.engine.ordering import PER_GRAIN
@@ -84,17 +85,7 @@ def row_loop_forces(pos, vel, spin, vel_pred, rad, nbr, nbr_start, hist, gam, fo
                 rot = ri * wi
                 vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
             vt = (vel[i, 1] - vzj + rot * nx) * nx - (vel[i, 0] - vxj - rot * nz) * nz
-            fn = max(kn * (rs - r) + gam[p] * vn, 0.0)
-            xi = hist[p] + vt * dt
-            ft = -kt * xi
-            fmax = mu * fn
-            if ft > fmax:
-                ft = fmax
-                xi = -fmax / kt
-            elif ft < -fmax:
-                ft = -fmax
-                xi = fmax / kt
-            hist[p] = xi
+            fn, ft, hist[p] = spring_dashpot(rs - r, vn, vt, hist[p], gam[p], kn, kt, mu, dt)
             fx = -fn * nx - ft * nz
             fz = -fn * nz + ft * nx
             fxi += fx

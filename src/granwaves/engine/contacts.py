@@ -42,6 +42,30 @@ def minimum_image(dx, length):
     return dx
 
 
+@njit(inline="always", cache=True)
+def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
+    """The contact law of one touching pair: (F_n, F_t, xi after the step).
+
+    delta: overlap [d]; vn = d(delta)/dt and vt: normal and tangential relative velocity
+    [d gamma_dot]; xi: tangential displacement before the step [d]; gamma_n: normal damping.
+    F_n = max(0, kn delta + gamma_n vn); xi += vt dt, F_t = -kt xi, capped at |F_t| = mu F_n
+    with xi set back to the cap (sliding). Scalars only, inlined: no call cost in the loop.
+    """
+    fn = kn * delta + gamma_n * vn
+    if fn < 0.0:
+        fn = 0.0
+    xi = xi + vt * dt
+    ft = -kt * xi
+    fmax = mu * fn
+    if ft > fmax:
+        ft = fmax
+        xi = -fmax / kt
+    elif ft < -fmax:
+        ft = -fmax
+        xi = fmax / kt
+    return fn, ft, xi
+
+
 @njit(cache=True)
 def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, force,
                    torque, n_free, n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed,
@@ -102,19 +126,7 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
         vrx = vel[i, 0] - vxj - rot * nz
         vrz = vel[i, 1] - vzj + rot * nx
         vt = vrz * nx - vrx * nz
-        fn = kn * delta + gam[p] * vn
-        if fn < 0.0:
-            fn = 0.0
-        xi = hist[p] + vt * dt
-        ft = -kt * xi
-        fmax = mu * fn
-        if ft > fmax:
-            ft = fmax
-            xi = -fmax / kt
-        elif ft < -fmax:
-            ft = -fmax
-            xi = fmax / kt
-        hist[p] = xi
+        fn, ft, hist[p] = spring_dashpot(delta, vn, vt, hist[p], gam[p], kn, kt, mu, dt)
         fx = -fn * nx - ft * nz
         fz = -fn * nz + ft * nx
         force[i, 0] += fx
