@@ -39,6 +39,10 @@ def _param(default, doc: str, unit: str = "1", *, minimum=None, maximum=None,
 
 
 TONE_DIRECTIONS = ("x", "z")
+# The largest time step, as a fraction of the lightest pair's contact duration: velocity
+# Verlet on the damped spring stays stable well beyond (about 0.6 t_c); 0.25 still resolves
+# the lightest collision in four steps.
+MAX_DT_FRACTION = 0.25
 
 
 @dataclass(frozen=True)
@@ -92,9 +96,11 @@ class RunConfig:
                              "grain-wall)", minimum=0.0, maximum=10.0)
     # --- integration
     dt_fraction: float = _param(0.02, "time step as a fraction of the contact duration t_c of "
-                                "the lightest pair", exclusive_minimum=0.0, maximum=0.1)
+                                "the lightest pair (0.25 at most: ~4 steps per lightest collision; docs/engine.md "
+                                "gives the measured convergence)", exclusive_minimum=0.0,
+                                maximum=MAX_DT_FRACTION)
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
-                              "above 0.1 t_c of the lightest pair", "1/gamma_dot",
+                              "above 0.25 t_c of the lightest pair", "1/gamma_dot",
                               exclusive_minimum=0.0)
     # 0.1: ~1.9 listed pairs per grain (2.8 at 0.4) for a rebuild every ~470 steps on the
     # paper cell (the rebuild test discounts the walls' shear flow); -11 % per particle-step
@@ -248,10 +254,10 @@ class RunConfig:
                          "fraction below 0.9")
         if self.dt is not None and not p:
             t_c = self.contact_duration
-            if self.dt > 0.1 * t_c:
+            if self.dt > MAX_DT_FRACTION * t_c:
                 p.append(f"dt: {self.dt!r} is unstable or inaccurate for kn={self.kn!r} "
                          f"(contact duration of the lightest pair t_c={t_c:.4g}); allowed: "
-                         f"dt <= 0.1 t_c = {0.1 * t_c:.4g}")
+                         f"dt <= {MAX_DT_FRACTION} t_c = {MAX_DT_FRACTION * t_c:.4g}")
         for i, tone in enumerate(self.forcing):
             if tone.angular_frequency <= 0.0 or not math.isfinite(tone.angular_frequency):
                 p.append(f"forcing[{i}].angular_frequency: {tone.angular_frequency!r}; "
