@@ -1,4 +1,5 @@
-"""granwaves against LAMMPS on the same 2D Couette cell, in one invocation (issue 6).
+"""granwaves against LAMMPS on the same 2D Couette cell, in one invocation (docs/engine.md,
+"Acceptance targets").
 
     .venv-bench/bin/python benchmarks/vs_lammps.py [--set key=value ...] [--ranks 1 2]
 
@@ -68,7 +69,8 @@ LAMMPS_INPUTS = Path(__file__).resolve().parent / "lammps"
 #: Wall-grain density relative to the free grains': the reduced mass of a grain-wall
 #: contact is then the grain's mass to a relative 1e-12, as for an infinitely heavy wall.
 WALL_DENSITY = 1.0e12
-#: The benchmark's cell: the paper's (SPEC §2) as benchmarks/engine.py times it (kn = 1e6,
+#: The benchmark's cell: the paper's (docs/model.md, "The DEM model") as benchmarks/engine.py times
+#: it (kn = 1e6,
 #: kappa_n ~ 1e4), with a transient and record long enough for a steady P and mu; any
 #: RunConfig field can be changed with --set.
 BENCH_CONFIG = {"kn": 1.0e6, "transient_strain": 20.0, "record_strain": 20.0,

@@ -8,21 +8,27 @@
 # ------------------------------------------------------------------ error budget (sizing)
 # Targets: omega* with a standard error <= 5 % at every phi; forced amplitudes <= 10 %.
 # omega* is the paper's: the first maximum of the autocorrelation of u_hat_z; its error is
-# the block standard error (4 blocks, Student-t). From a spectral peak of FWHM G, a record of
+# the delete-one-block jackknife over 4 blocks: omega* of the record without block k, from
+# the pooled autocovariance of the other three, k = 1..4 (docs/model.md, "Block errors and
+# jackknife"); the spectral estimators' errors are the spread of the 4 block values
+# (Student-t, 3 dof). From a spectral peak of FWHM G, a record of
 # T strain units spans N = G T / 2pi independent frequency bins, so a centre is known to
 #     s ~ (G/omega*) / sqrt(N) = sqrt(2 pi (G/omega*) / (omega*_code T)),
 # omega*_code = omega*/gamma_dot, and the ACF's first maximum does about as well. Measured in
-# the paper cell (block errors of ACF max / Gaussian PSD peak / damped-oscillator fit):
+# the paper cell before the jackknife (block standard errors of ACF max / Gaussian PSD peak
+# / damped-oscillator fit):
 #   phi_bulk 0.752, T = 1200: 1.8 / 2.8 / 2.0 %   (omega*_code 1.33, G/omega* 0.32)
 #   phi_bulk 0.762, T = 800:  1.7 / 1.1 / 2.6 %   (kn 5e4; 4.6 / 3.5 / 2.0 % at kn 1e5)
 #   phi_bulk 0.779, T = 800:  1.9 / 24 / 2.1 %    (e = 0.9: the block Gaussian fits scatter)
 #   phi_bulk 0.781, T = 800:  NaN / 4.8 / 1.0 %   (e = 0.5: one block's ACF lobe is not
-#                                                  significant, so no block error)
+#                                                  significant, so no block error: hence
+#                                                  the jackknife, whose pooled blocks hold
+#                                                  a clear lobe)
 # so T = 800 (1200 at 0.74, the slowest oscillation) holds 5 % where the block estimates
 # exist; the Gaussian peak, fragile on 200-strain blocks, mainly gives the FWHM, and the
 # damped-oscillator fit is the steadiest (its omega_0 sits 5-14 % below the ACF maximum).
-# The datasets carry every estimator with its block error, so the budget is checked, not
-# assumed.
+# The datasets carry every estimator with its standard error, so the budget is checked,
+# not assumed.
 # Forced amplitudes: the lock-in error is sqrt(4 pi / (G T)) times the rms spontaneous
 # u_hat_z over the response. Measured in the paper cell (phi 0.78, T = 300, three tones of
 # 0.025 P/d): 1.2-1.7 % at 0.55-1.8 omega*; at 0.025/sqrt(3) per tone (below) that is
@@ -33,7 +39,8 @@
 # forced cost by 3. Their summed forcing shifts the mean state (paper cell, phi 0.78, same
 # L: three tones of 0.025 P/d raised the bulk phi by 0.002 and P by 10-28 % over one tone), so
 # each tone gets 0.025/sqrt(3) P/d: the total power of the paper's single tone, at sqrt(3)
-# the relative noise (still within the 10 % budget: README, issue 6).
+# the relative noise (still within the 10 % budget; the one-tone and three-tone responses
+# agree: tests/test_engine_multitone.py).
 # A forced run keeps its reference's cell length (cell_length): the same volume, not a
 # feedback of its own (P moves ~5 % per 0.001 of bulk phi). Its bulk phi can still differ
 # by ~0.002 (the wall layers remember their history; the forcing shifts them): forced.nc
@@ -140,7 +147,8 @@ studies:
 
 analysis:
   omega_star_estimator: autocorrelation  # the paper's: first maximum of the ACF
-  spectrum_blocks: 4          # block errors of omega*, FWHM (Student-t, 3 dof)
+  spectrum_blocks: 4          # blocks of the errors: jackknife for the ACF's omega*, block
+                              # spread for the spectral estimators (Student-t, 3 dof)
   # Welch segment lengths [periods of omega*] tried in order until the Gaussian fit of the
   # PSD peak converges (paper cell, phi 0.76: 28 did not fit the blocks, 24 did not
   # converge, 32 fitted); lengths that do not fit 4 per block are skipped.
