@@ -1,5 +1,5 @@
 # Config validation, the run plan and path helpers. Everything here runs when the DAG is
-# built, so a bad config stops the workflow before any job (SPEC §7).
+# built, so a bad config stops the workflow before any job (docs/workflow.md).
 import json
 import shlex
 import shutil

@@ -1,4 +1,4 @@
-# Runs -> datasets (SPEC §1): each reduce reads run files and their analyses and writes one
+# Runs -> datasets (docs/workflow.md): each reduce reads run files and their analyses and writes one
 # CF-style netCDF under results/datasets/. Figures read only these.
 
 

@@ -1,4 +1,4 @@
-# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (SPEC §1).
+# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (docs/workflow.md).
 # A forced run's config is written only once its spontaneous reference is analysed: P turns
 # forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
 
