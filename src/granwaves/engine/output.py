@@ -14,7 +14,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from granwaves.config import RunConfig
+from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.engine.integrate import (
     FS_SHIFT_BOTTOM,
     IP_N_WALL_BOTTOM,
@@ -39,6 +39,7 @@ from granwaves.engine.schedule import Schedule
 from granwaves.engine.state import State
 from granwaves.io import provenance_attrs
 from granwaves.measure.sample import PR_AREA, PR_MASS, PR_MUX, PR_MUX2, PR_MUZ, PR_MUZ2
+from granwaves.runfile import run_dataset
 
 log = logging.getLogger("granwaves.engine")
 
@@ -48,28 +49,17 @@ STATIONARITY_BLOCKS = 5
 #: combined standard errors (block averages).
 STATIONARITY_SIGMAS = 3.0
 
-_SERIES = {  # name: (row, units, long_name)
-    "pressure_bottom": (SR_P_BOTTOM, "code force/length",
-                        "normal force per unit length on the bottom wall, compressive > 0"),
-    "pressure_top": (SR_P_TOP, "code force/length",
-                     "normal force per unit length on the top wall, compressive > 0"),
-    "shear_stress_bottom": (SR_TAU_BOTTOM, "code force/length",
-                            "tangential force per unit length on the bottom wall"),
-    "shear_stress_top": (SR_TAU_TOP, "code force/length",
-                         "tangential force per unit length on the top wall"),
-    "bulk_stress_xx": (SR_SXX, "code force/length", "bulk stress xx, central half, tension > 0"),
-    "bulk_stress_zz": (SR_SZZ, "code force/length", "bulk stress zz, central half, tension > 0"),
-    "bulk_stress_xz": (SR_SXZ, "code force/length", "bulk stress xz, central half, tension > 0"),
-    "kinetic_energy": (SR_KE, "code energy", "kinetic energy of the free grains (trans + rot)"),
-    "max_overlap": (SR_MAX_OV, "d", "largest contact overlap"),
-    "mean_overlap": (SR_MEAN_OV, "d", "mean contact overlap"),
-    "n_contacts": (SR_N_CONTACTS, "1", "grain-grain plus grain-wall contacts"),
-    "phi_bulk_series": (SR_PHI_BULK, "1", "area fraction of the central half of the gap"),
-}
+#: Run-file time series (units and long names: granwaves.runfile) -> row of `series`.
+_SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
+           "shear_stress_bottom": SR_TAU_BOTTOM, "shear_stress_top": SR_TAU_TOP,
+           "bulk_stress_xx": SR_SXX, "bulk_stress_zz": SR_SZZ, "bulk_stress_xz": SR_SXZ,
+           "kinetic_energy": SR_KE, "max_overlap": SR_MAX_OV, "mean_overlap": SR_MEAN_OV,
+           "n_contacts": SR_N_CONTACTS, "phi_bulk_series": SR_PHI_BULK}
 
 
 def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
-    """The run file's Dataset (docs/run-file.md) from the state at the end of the record."""
+    """The run file's Dataset (docs/run-file.md) from the state at the end of the record;
+    names, dims, units and long names from granwaves.runfile."""
     a = state.arrays
     n = state.n_free
     dt = cfg.time_step
@@ -79,72 +69,44 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     k = np.arange(sched.n_samples)
     time = ((k + 1) * sched.n_sample - 1) * dt
     series = a["series"]
-    ds = xr.Dataset(coords={
-        "time": ("time", time, {"units": "code time", "long_name": "time since the start "
-                                "of the record"}),
-        "strain": ("time", cfg.shear_rate * time, {"units": "1", "long_name":
-                                                   "nominal strain since the record start"}),
-        "mode": ("mode", np.arange(1, cfg.n_modes + 1),
-                 {"units": "1", "long_name": "n of the projection on sin(n pi z / H)"}),
-    })
-    for comp, row in (("x", 0), ("z", 1)):
-        ds[f"u_hat_{comp}"] = (("mode", "time"), a["u_hat"][row].copy(), {
-            "units": "d gamma_dot (code velocity)",
-            "long_name": f"projection of v_{comp} on sin(n pi z/H), 2 sum m v sin / sum m"})
-    for name, (row, units, long_name) in _SERIES.items():
-        ds[name] = ("time", series[row].copy(), {"units": units, "long_name": long_name})
-    ds["pressure"] = ("time", 0.5 * (series[SR_P_BOTTOM] + series[SR_P_TOP]),
-                      {"units": ds["pressure_top"].attrs["units"],
-                       "long_name": "mean wall normal stress P(t)"})
-    ds["shear_stress"] = ("time", 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
-                          {"units": ds["pressure_top"].attrs["units"],
-                           "long_name": "mean wall shear stress tau(t)"})
-    _add_profiles(ds, cfg, a["prof"], sched.n_samples, length)
-    _add_forcing(ds, cfg)
-    wall_x, wall_z = a["pos"][n:, 0].copy(), a["pos"][n:, 1].copy()
-    ds["grain_x"] = ("grain", a["pos"][:n, 0].copy(), {"units": "d", "long_name": "final x"})
-    ds["grain_z"] = ("grain", a["pos"][:n, 1].copy(), {"units": "d", "long_name": "final z"})
-    ds["grain_diameter"] = ("grain", a["diameter"].copy(), {"units": "d",
-                                                            "long_name": "grain diameter"})
-    ds["wall_x"] = ("wall_grain", wall_x, {"units": "d", "long_name": "final wall-grain x"})
-    ds["wall_z"] = ("wall_grain", wall_z, {"units": "d", "long_name": "wall-grain z"})
-    ds["wall_diameter"] = ("wall_grain", 2.0 * a["rad"][n:], {"units": "d",
-                                                               "long_name": "wall-grain diameter"})
-    ds.attrs.update(_config_attrs(cfg))
-    ds.attrs.update(_measured_attrs(cfg, ds, state, sched, length, gap, rec_start))
-    ds.attrs.update(provenance_attrs())
-    return ds
+    values = {"time": time, "strain": cfg.shear_rate * time,
+              "mode": np.arange(1, cfg.n_modes + 1),
+              "u_hat_x": a["u_hat"][0].copy(), "u_hat_z": a["u_hat"][1].copy(),
+              **{name: series[row].copy() for name, row in _SERIES.items()},
+              "pressure": 0.5 * (series[SR_P_BOTTOM] + series[SR_P_TOP]),
+              "shear_stress": 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
+              **_profiles(cfg, a["prof"], sched.n_samples, length),
+              **_forcing(cfg),
+              "grain_x": a["pos"][:n, 0].copy(), "grain_z": a["pos"][:n, 1].copy(),
+              "grain_diameter": a["diameter"].copy(),
+              "wall_x": a["pos"][n:, 0].copy(), "wall_z": a["pos"][n:, 1].copy(),
+              "wall_diameter": 2.0 * a["rad"][n:]}
+    attrs = _config_attrs(cfg)
+    attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
+    attrs.update(provenance_attrs())
+    return run_dataset(values, attrs)
 
 
-def _add_profiles(ds, cfg, prof, n_samples, length) -> None:
+def _profiles(cfg, prof, n_samples, length) -> dict:
     n_bins = prof.shape[1]
     bw = cfg.gap_height / n_bins
-    z = (np.arange(n_bins) + 0.5) * bw
     m = np.where(prof[PR_MASS] > 0, prof[PR_MASS], np.nan)
     ux = prof[PR_MUX] / m
     uz = prof[PR_MUZ] / m
-    ds.coords["z"] = ("z", z, {"units": "d", "long_name": "bin centre above the bottom wall"})
-    ds["phi_profile"] = ("z", prof[PR_AREA] / (n_samples * length * bw),
-                         {"units": "1", "long_name": "area fraction of free grains"})
-    ds["u_x_profile"] = ("z", ux, {"units": "d gamma_dot", "long_name": "mean u_x (mass)"})
-    ds["u_x_rms"] = ("z", np.sqrt(np.maximum(prof[PR_MUX2] / m - ux * ux, 0.0)),
-                     {"units": "d gamma_dot", "long_name": "rms of u_x about the bin mean"})
-    ds["u_z_rms"] = ("z", np.sqrt(np.maximum(prof[PR_MUZ2] / m - uz * uz, 0.0)),
-                     {"units": "d gamma_dot", "long_name": "rms of u_z about the bin mean"})
+    return {"z": (np.arange(n_bins) + 0.5) * bw,
+            "phi_profile": prof[PR_AREA] / (n_samples * length * bw),
+            "u_x_profile": ux,
+            "u_x_rms": np.sqrt(np.maximum(prof[PR_MUX2] / m - ux * ux, 0.0)),
+            "u_z_rms": np.sqrt(np.maximum(prof[PR_MUZ2] / m - uz * uz, 0.0))}
 
 
-def _add_forcing(ds, cfg) -> None:
+def _forcing(cfg) -> dict:
     tones = cfg.forcing
-    ds["forcing_direction"] = ("tone", np.array([0 if t.direction == "x" else 1
-                                                 for t in tones], np.int32),
-                               {"units": "1", "long_name": "forcing direction",
-                                "flag_values": np.array([0, 1], np.int32),
-                                "flag_meanings": "x z"})
-    ds["forcing_amplitude"] = ("tone", np.array([t.amplitude for t in tones], float),
-                               {"units": "code force", "long_name": "force per grain f"})
-    ds["forcing_angular_frequency"] = ("tone", np.array([t.angular_frequency for t in tones],
-                                                        float),
-                                       {"units": "rad / code time", "long_name": "omega"})
+    return {"forcing_direction": np.array([TONE_DIRECTIONS.index(t.direction) for t in tones],
+                                          np.int32),
+            "forcing_amplitude": np.array([t.amplitude for t in tones], float),
+            "forcing_angular_frequency": np.array([t.angular_frequency for t in tones],
+                                                  float)}
 
 
 def _config_attrs(cfg: RunConfig) -> dict:
@@ -181,13 +143,14 @@ def halves_agree(x: np.ndarray) -> tuple[bool, float, float]:
     return bool(abs(diff) <= STATIONARITY_SIGMAS * err), float(diff), float(err)
 
 
-def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
+def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
+    """The measured attributes from the run file's `values` {name: array}."""
     a = state.arrays
     n = state.n_free
-    p = float(ds["pressure"].mean())
-    tau = float(ds["shear_stress"].mean())
-    phi_bulk = float(ds["phi_bulk_series"].mean())
-    gdot = bulk_shear_rate(ds["z"].values, ds["u_x_profile"].values, gap)
+    p = float(values["pressure"].mean())
+    tau = float(values["shear_stress"].mean())
+    phi_bulk = float(values["phi_bulk_series"].mean())
+    gdot = bulk_shear_rate(values["z"], values["u_x_profile"], gap)
     n_density = float(a["series"][SR_N_BULK].mean()) / (length * 0.5 * gap)
     grain_area = float(np.sum(np.pi * a["diameter"] ** 2 / 4.0))
     missed = abs(phi_bulk - cfg.phi) > cfg.phi_tolerance
@@ -195,16 +158,16 @@ def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
         log.warning("PHI TARGET MISSED: measured bulk phi %.5f, target %.5f, tolerance %.4g "
                     "(run seed %d); the run is kept and marked phi_target_missed = 1",
                     phi_bulk, cfg.phi, cfg.phi_tolerance, cfg.seed)
-    stat_p, drift_p, err_p = (halves_agree(ds["pressure"].values) if sched.n_samples >= 20
+    stat_p, drift_p, err_p = (halves_agree(values["pressure"]) if sched.n_samples >= 20
                               else (False, math.nan, math.nan))
-    stat_t, drift_t, err_t = (halves_agree(ds["shear_stress"].values)
+    stat_t, drift_t, err_t = (halves_agree(values["shear_stress"])
                               if sched.n_samples >= 20 else (False, math.nan, math.nan))
     forcing = [n_density * t.amplitude / p for t in cfg.forcing] if p > 0 else []
     n_wall = int(a["ipar"][IP_N_WALL_BOTTOM])
     return {
         "pressure": p, "shear_stress": tau, "mu": tau / p if p > 0 else math.nan,
         "phi_bulk": phi_bulk,
-        "phi_bulk_std": float(ds["phi_bulk_series"].std()),
+        "phi_bulk_std": float(values["phi_bulk_series"].std()),
         "phi_global": grain_area / (length * gap),
         "shear_rate_bulk": gdot, "shear_rate_nominal": cfg.shear_rate,
         "inertial_number": gdot / math.sqrt(p) if p > 0 else math.nan,
@@ -224,7 +187,7 @@ def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
         "stationary": int(stat_p and stat_t),
         "pressure_drift": drift_p, "pressure_drift_error": err_p,
         "shear_stress_drift": drift_t, "shear_stress_drift_error": err_t,
-        "mean_overlap_record": float(ds["mean_overlap"].mean()),
+        "mean_overlap_record": float(values["mean_overlap"].mean()),
         "phi_target_missed": int(missed),
         "n_free_grains": n,
     }
