@@ -8,8 +8,9 @@
 # ------------------------------------------------------------------ error budget (sizing)
 # Targets: omega* with a standard error <= 5 % at every phi; forced amplitudes <= 10 %.
 # omega* is the paper's: the first maximum of the autocorrelation of u_hat_z; its error is
-# the block standard error (4 blocks, Student-t). From a spectral peak of FWHM G, a record of
-# T strain units spans N = G T / 2pi independent frequency bins, so a centre is known to
+# the delete-one-block jackknife over 4 blocks (Student-t; docs/analysis.md). From a
+# spectral peak of FWHM G, a record of T strain units spans N = G T / 2pi independent
+# frequency bins, so a centre is known to
 #     s ~ (G/omega*) / sqrt(N) = sqrt(2 pi (G/omega*) / (omega*_code T)),
 # omega*_code = omega*/gamma_dot, and the ACF's first maximum does about as well. Measured in
 # the paper cell (block errors of ACF max / Gaussian PSD peak / damped-oscillator fit):

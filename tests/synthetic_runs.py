@@ -1,4 +1,5 @@
-"""Run files (docs/run-file.md) built from known signals, for the workflow and figure tests.
+"""Run files (docs/run-file.md) built from known signals, for the workflow and figure tests,
+through granwaves.runfile.run_dataset: every name of the contract, no other.
 
 A spontaneous run's u_hat_z is a noise-driven damped oscillator of known omega0 and Q; a
 forced run's u_hat is a known |chi| F sin(omega (t + t0) + alpha) per tone plus weak noise.
@@ -15,8 +16,9 @@ import tempfile
 import numpy as np
 import xarray as xr
 
-from granwaves.config import RunConfig
-from granwaves.io import write_netcdf
+from granwaves import runfile
+from granwaves.config import TONE_DIRECTIONS, RunConfig
+from granwaves.io import provenance_attrs, write_netcdf
 
 PHI_C, B = 0.82, 0.33          # the synthetic pressure law
 MU_C, DELTA_MU, A = 0.28, 0.5, 0.4
@@ -78,42 +80,53 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
     wz = np.repeat([0.0, cfg.gap_height], wx.size // 2)
     pressure_t = p * (1 + 0.05 * rng.standard_normal(n))
     tau_t = mu_of(cfg.phi) * p * (1 + 0.05 * rng.standard_normal(n))
-
-    def v(dims, values, units, long_name):
-        return (dims, values, {"units": units, "long_name": long_name})
-
-    data = {
-        "u_hat_x": v(("mode", "time"), u[0], "d/time", "u_hat_x"),
-        "u_hat_z": v(("mode", "time"), u[1], "d/time", "u_hat_z"),
-        "pressure": v("time", pressure_t, "code", "P"),
-        "shear_stress": v("time", tau_t, "code", "tau"),
-        "grain_x": v("grain", gx, "d", "x"), "grain_z": v("grain", gz, "d", "z"),
-        "grain_diameter": v("grain", rng.uniform(cfg.diameter_min, cfg.diameter_max,
-                                                 cfg.n_grains), "d", "d_i"),
-        "wall_x": v("wall_grain", wx, "d", "x"), "wall_z": v("wall_grain", wz, "d", "z"),
-        "wall_diameter": v("wall_grain", np.ones(wx.size), "d", "d"),
-        "forcing_direction": v("tone", np.array([1 if t.direction == "z" else 0
-                                                 for t in cfg.forcing], dtype=int), "1", "dir"),
-        "forcing_amplitude": v("tone", np.array([t.amplitude for t in cfg.forcing]), "code",
-                               "f"),
-        "forcing_angular_frequency": v("tone", np.array([t.angular_frequency
-                                                         for t in cfg.forcing]), "1/time",
-                                       "omega"),
+    diameters = rng.uniform(cfg.diameter_min, cfg.diameter_max, cfg.n_grains)
+    # Everything below is deterministic: the signals above are the known answers, the rest
+    # of the contract is filled with values consistent with them (a mean shear flow at the
+    # nominal rate, stresses equal on both walls, P / kn overlaps).
+    n_bins = max(1, round(cfg.gap_height / cfg.profile_bin_width))
+    z = (np.arange(n_bins) + 0.5) * cfg.gap_height / n_bins
+    mass = cfg.phi * length * cfg.gap_height
+    steady = np.ones(n)
+    values = {
+        "time": time, "strain": time * cfg.shear_rate, "mode": np.arange(1, cfg.n_modes + 1),
+        "z": z, "u_hat_x": u[0], "u_hat_z": u[1],
+        "pressure_bottom": pressure_t, "pressure_top": pressure_t,
+        "shear_stress_bottom": tau_t, "shear_stress_top": tau_t,
+        "bulk_stress_xx": -pressure_t, "bulk_stress_zz": -pressure_t, "bulk_stress_xz": -tau_t,
+        "kinetic_energy": mass * (cfg.shear_rate * cfg.gap_height) ** 2 / 24 * steady,
+        "max_overlap": 5 * p / cfg.kn * steady, "mean_overlap": p / cfg.kn * steady,
+        "n_contacts": 2.0 * cfg.n_grains * steady, "phi_bulk_series": cfg.phi * steady,
+        "pressure": pressure_t, "shear_stress": tau_t,
+        "phi_profile": np.full(n_bins, cfg.phi),
+        "u_x_profile": cfg.shear_rate * (z - 0.5 * cfg.gap_height),
+        "u_x_rms": np.full(n_bins, 0.1), "u_z_rms": np.full(n_bins, 0.1),
+        "forcing_direction": np.array([TONE_DIRECTIONS.index(t.direction) for t in cfg.forcing],
+                                      dtype=int),
+        "forcing_amplitude": np.array([t.amplitude for t in cfg.forcing]),
+        "forcing_angular_frequency": np.array([t.angular_frequency for t in cfg.forcing]),
+        "grain_x": gx, "grain_z": gz, "grain_diameter": diameters,
+        "wall_x": wx, "wall_z": wz, "wall_diameter": np.ones(wx.size),
     }
-    coords = {"time": v("time", time, "time", "t"),
-              "strain": v("time", time * cfg.shear_rate, "1", "strain"),
-              "mode": v("mode", np.arange(1, cfg.n_modes + 1), "1", "n")}
-    attrs = {"config_json": cfg.to_json(), "pressure": p, "shear_stress": mu_of(cfg.phi) * p,
+    attrs = {**runfile.config_attrs(cfg), "pressure": p, "shear_stress": mu_of(cfg.phi) * p,
              "mu": mu_of(cfg.phi), "phi_bulk": cfg.phi, "phi_global": cfg.phi - 0.03,
              "shear_rate_bulk": cfg.shear_rate, "shear_rate_nominal": cfg.shear_rate,
              "inertial_number": 1 / np.sqrt(p), "kappa_n": cfg.kn / p,
              "kappa_t": cfg.kt / p, "number_density": n_density,
              "forcing_in_P_per_d": json.dumps([n_density * t.amplitude / p
                                                for t in cfg.forcing]),
-             "cell_length": length, "gap_height": cfg.gap_height,
-             "record_start_time": RECORD_START, "transient_strain": cfg.transient_strain,
-             "stationary": 1, "phi_target_missed": 0}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+             "time_step": cfg.time_step, "contact_duration": cfg.contact_duration,
+             "cell_length": length, "record_start_time": RECORD_START,
+             "stationary": 1, "phi_target_missed": 0,
+             "phi_bulk_std": 0.0, "preparation_strain": cfg.growth_strain,
+             "steps_per_sample": max(1, round(dt / cfg.time_step)), "n_steps": 0,
+             "neighbour_rebuilds": 0, "wall_grains_per_wall": wx.size // 2,
+             "wall_grain_spacing": length / (wx.size // 2), "wall_shift_bottom": 0.0,
+             "length_feedback": "[]", "pressure_drift": 0.0, "pressure_drift_error": 0.0,
+             "shear_stress_drift": 0.0, "shear_stress_drift_error": 0.0,
+             "mean_overlap_record": p / cfg.kn, "n_free_grains": cfg.n_grains,
+             **provenance_attrs()}
+    return runfile.run_dataset(values, attrs)
 
 
 def write_run(cfg: RunConfig, path, seed: int = 0) -> None:

@@ -13,6 +13,7 @@ from granwaves.cli import main as cli_main
 from granwaves.config import RunConfig
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
+from granwaves.runfile import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 
 SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
          "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 25.0,
@@ -24,19 +25,8 @@ PHI_TOL = 0.002  # issue 2: measured bulk phi within 0.002 of its target
 PROFILE_LINEAR_TOL = 0.10  # issue 2: bulk profile linear within 10 %
 MEAN_OVERLAP_MAX = 0.01  # issue 2: mean overlap below 1 % of d
 
-VARIABLES = ["u_hat_x", "u_hat_z", "pressure_bottom", "pressure_top", "shear_stress_bottom",
-             "shear_stress_top", "pressure", "shear_stress", "bulk_stress_xx",
-             "bulk_stress_zz", "bulk_stress_xz", "kinetic_energy", "max_overlap",
-             "mean_overlap", "n_contacts", "phi_bulk_series", "phi_profile", "u_x_profile",
-             "u_x_rms", "u_z_rms", "forcing_direction", "forcing_amplitude",
-             "forcing_angular_frequency", "grain_x", "grain_z", "grain_diameter", "wall_x",
-             "wall_z", "wall_diameter"]
-ATTRIBUTES = ["config_json", "granwaves_version", "git_commit", "created", "pressure",
-              "shear_stress", "mu", "phi_bulk", "phi_global", "shear_rate_bulk",
-              "shear_rate_nominal", "inertial_number", "kappa_n", "kappa_t",
-              "number_density", "forcing_in_P_per_d", "time_step", "contact_duration",
-              "cell_length", "record_start_time", "transient_strain", "stationary",
-              "phi_target_missed"]
+VARIABLES = [n for n in RUN_VARIABLES if n not in RUN_COORDS]
+ATTRIBUTES = list(RUN_ATTRIBUTES)
 
 
 @pytest.fixture(scope="module")

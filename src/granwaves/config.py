@@ -38,6 +38,8 @@ def _param(default, doc: str, unit: str = "1", *, minimum=None, maximum=None,
     return field(default=default, metadata=meta)
 
 
+# The forcing directions; a direction's index here is its integer code (the engine's tone
+# codes, the run file's forcing_direction flag).
 TONE_DIRECTIONS = ("x", "z")
 # The largest time step, as a fraction of the lightest pair's contact duration: velocity
 # Verlet on the damped spring stays stable well beyond (about 0.6 t_c); 0.25 still resolves
@@ -96,8 +98,9 @@ class RunConfig:
                              "grain-wall)", minimum=0.0, maximum=10.0)
     # --- integration
     dt_fraction: float = _param(0.02, "time step as a fraction of the contact duration t_c of "
-                                "the lightest pair (0.25 at most: ~4 steps per lightest collision; docs/engine.md "
-                                "gives the measured convergence)", exclusive_minimum=0.0,
+                                "the lightest pair (0.25 at most: ~4 steps per lightest "
+                                "collision; docs/engine.md gives the measured convergence)",
+                                exclusive_minimum=0.0,
                                 maximum=MAX_DT_FRACTION)
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
                               "above 0.25 t_c of the lightest pair", "1/gamma_dot",

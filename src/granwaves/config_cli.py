@@ -1,8 +1,10 @@
-"""`granwaves schema` (JSON schema of a run) and `granwaves check CONFIG` (validate one)."""
+"""`granwaves schema` (JSON schema of a run), `granwaves check CONFIG` (validate one) and
+`granwaves contract --markdown` (docs/run-file.md, rendered from granwaves.runfile)."""
 
 from __future__ import annotations
 
 import json
+import sys
 
 
 def register(sub) -> None:
@@ -12,6 +14,12 @@ def register(sub) -> None:
     p.add_argument("config", help="YAML run configuration")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.set_defaults(func=_check)
+    p = sub.add_parser("contract", help="print the run file's and the datasets' contract "
+                       "(granwaves.runfile) as docs/run-file.md")
+    p.add_argument("--markdown", action="store_true",
+                   help="as Markdown (the default): granwaves contract --markdown > "
+                        "docs/run-file.md")
+    p.set_defaults(func=_contract)
 
 
 def _schema(args) -> int:
@@ -27,4 +35,11 @@ def _check(args) -> int:
     cfg = load_yaml(args.config, args.set)
     print(json.dumps(cfg.to_dict(), indent=2, sort_keys=True))
     print(f"# time step {cfg.time_step:.6g} (t_c of the lightest pair {cfg.contact_duration:.6g})")
+    return 0
+
+
+def _contract(args) -> int:
+    from granwaves.runfile import render_markdown
+
+    sys.stdout.write(render_markdown())
     return 0

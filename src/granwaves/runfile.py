@@ -14,6 +14,7 @@ Pure Python: importing this module imports neither numba nor xarray.
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -296,7 +297,7 @@ _RUN_MEASURED = Section("Measured scalars of the record", (
           "the forcing phase origin of the record"),
     _attr("stationary", "1", "1 if the first and second halves of the record agree",
           "P and tau: the halves' means differ by less than 3 combined block standard "
-          "errors (5 blocks per half)"),
+          "errors (5 blocks per half); 0 for a record of fewer than 20 samples"),
     _attr("phi_target_missed", "1", "1 if the measured bulk phi missed its target",
           "|phi_bulk - phi| > phi_tolerance (the run is kept)"),
 ))
@@ -441,8 +442,8 @@ _SPONTANEOUS = FileSpec(
          _e("omega_star_stderr", "run", "1", _OMEGA_STAR_STDERR, "over the bulk shear rate"),
          _e("omega_star_estimator", "run", "1",
             "estimator of the run's omega* (<chosen> unless it is undefined for the run)",
-            "the chosen estimator, or where it is undefined the first defined one of "
-            "autocorrelation, gaussian_peak, damped_oscillator"),
+            "the chosen estimator, or where it is undefined for the run its stand-in "
+            "(docs/workflow.md)"),
          _e("fwhm_over_omega_star", "run", "1", "FWHM of the PSD peak / omega*",
             "fwhm_gaussian / omega*"),
          _e("pressure", "run", _DATASET_PRESSURE, "P: mean normal stress on the walls",
@@ -526,9 +527,7 @@ _FORCED = FileSpec(
          _e("linearity_max_deviation", "linearity_test", "1",
             "largest deviation from the mean [standard errors]", "over the amplitudes"),
      ))),
-    (Section("Attributes", (*_DATASET_ATTRS,
-                            _attr("linearity_significance", "1", "significance of the tests",
-                                  "p below it: not linear"))),),
+    (Section("Attributes", _DATASET_ATTRS),),
 )
 
 
@@ -706,6 +705,20 @@ def run_dataset(variables: Mapping[str, Any], attrs: Mapping[str, Any]):
         coords={n: triple(n) for n in RUN_COORDS}, attrs=dict(attrs))
 
 
+def config_attrs(cfg: RunConfig) -> dict[str, Any]:
+    """The run-parameter attributes of a run file: every RunConfig field under its own name
+    (the tones as JSON, None as "none") and config_json."""
+    out = {}
+    for key, value in cfg.to_dict().items():
+        if key == "forcing":
+            value = json.dumps(value)
+        elif value is None:
+            value = "none"
+        out[key] = value
+    out["config_json"] = cfg.to_json()
+    return out
+
+
 def _same_names(what: str, given: Mapping, declared: Mapping) -> None:
     missing = [n for n in declared if n not in given]
     extra = [n for n in given if n not in declared]
@@ -775,13 +788,12 @@ def _table(section: Section, level: str, with_dims: bool) -> list[str]:
             if e.family in seen:
                 continue
             seen.add(e.family)
-            name, units, long_name = e.family, "as the key", e.long_name
-            key = e.name[len(e.family.partition("<")[0]):]
-            long_name = long_name.replace(key, "<key>")
+            name = e.family
+            units, long_name = _family_columns([m for m in section.entries
+                                                if m.family == e.family])
         else:
             name, units, long_name = e.name, e.units, e.long_name
-        meaning = e.meaning + (" (optional)" if e.optional and "present" not in e.meaning
-                               and not e.family else "")
+        meaning = "" if e.meaning == e.long_name else e.meaning
         extras = [f"`{k}` = {v}" for k, v in e.fixed_attrs.items()]
         extras += [f"`{k}`: {v}" for k, v in e.extra_attrs.items()]
         if extras:
@@ -792,6 +804,16 @@ def _table(section: Section, level: str, with_dims: bool) -> list[str]:
     if section.note:
         lines += ["", section.note]
     return lines + [""]
+
+
+def _family_columns(members: list[Entry]) -> tuple[str, str]:
+    """(units, long_name) of a family's row: the members' own where they share them (with
+    the key as <key>), else a pointer to the key."""
+    prefix = members[0].family.partition("<")[0]
+    units = {m.units for m in members}
+    long_names = {m.long_name.replace(m.name[len(prefix):], "<key>") for m in members}
+    return (units.pop() if len(units) == 1 else "that of <key>",
+            long_names.pop() if len(long_names) == 1 else "that of <key>")
 
 
 def _file(spec: FileSpec, level: str) -> list[str]:

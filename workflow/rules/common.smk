@@ -15,8 +15,8 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
+from granwaves.runfile import DEFAULT_ESTIMATOR  # noqa: E402
 from granwaves.workflow.resolve import (  # noqa: E402
-    DEFAULT_ESTIMATOR,
     DEFAULT_SPECTRUM_BLOCKS,
     PlanError,
     mem_mb,

@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import sys
 
+from granwaves.runfile import SPECTRUM_ESTIMATES
+
 
 def register(sub) -> None:
     p = sub.add_parser("analyse", help="print the steady-state summary of a run file")
@@ -62,8 +64,7 @@ def format_summary(s: dict) -> str:
         rate = sp["shear_rate_nominal"]
         lines.append(f"spectrum of {sp['signal']} (mode {sp['mode']}), rad per code time; "
                      f"/gamma_dot uses the nominal {rate:.4g}")
-        for prefix in ("omega_star_autocorrelation", "omega_peak_gaussian", "fwhm_gaussian",
-                       "omega0_oscillator", "quality_oscillator", "fwhm_oscillator"):
+        for prefix in (q.name for q in SPECTRUM_ESTIMATES):
             est = {k: sp[f"{prefix}_{k}"] for k in ("stderr", "ci_high", "confidence",
                                                      "n_blocks")}
             est["value"] = sp[prefix]

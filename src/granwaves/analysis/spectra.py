@@ -7,7 +7,8 @@ Three estimators of the spontaneous angular frequency, each named where it is re
                                    (and its FWHM, the paper's coherence measure);
   "damped_oscillator_fit"          omega_0 and Q of a damped-harmonic-oscillator line shape
                                    fitted to the whole peak (uses the record more efficiently).
-Uncertainties come from the spread of the same estimator over consecutive blocks.
+Uncertainties come from consecutive blocks: the spread of the peak fits over the blocks;
+for the autocorrelation, the delete-one-block jackknife (docs/analysis.md).
 
 Units: time and angular frequency in the caller's units (code time, rad per code time).
 D(omega) is one-sided per unit angular frequency: integral_0^inf D domega = variance.
@@ -23,10 +24,10 @@ from scipy import signal as sps
 
 from granwaves.analysis.blocks import Estimate, from_blocks, from_stderr
 from granwaves.analysis.series import AnalysisError, block_slices, check_series
+from granwaves.runfile import ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
 
-ACF = "autocorrelation_first_maximum"
-GAUSSIAN = "gaussian_peak"
-DHO = "damped_oscillator_fit"
+# The estimators' labels (the `estimator` of their Estimates), declared in granwaves.runfile.
+ACF, GAUSSIAN, DHO = ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
 LINE_SHAPES = ("velocity", "position")
 # The top of the autocorrelation lobe fitted by the refining cubic: C >= this fraction of max.
 REFINE_LEVEL = 0.8

@@ -20,13 +20,9 @@ from granwaves.analysis.blocks import Estimate, from_blocks
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
+from granwaves.runfile import DIRECTION_FLAGS, RUN_SCALARS, SPECTRUM_ESTIMATES
 
 COMPONENTS = ("x", "z")
-# Flags of the run file's forcing_direction (docs/run-file.md: "x"/"z" as 0/1).
-DIRECTION_FLAGS = {0: "x", 1: "z"}
-RUN_SCALARS = ("phi_bulk", "phi_global", "inertial_number", "kappa_n", "kappa_t",
-               "shear_rate_nominal", "shear_rate_bulk", "number_density", "stationary",
-               "phi_target_missed", "transient_strain")
 
 
 def _attr(ds: xr.Dataset, name: str):
@@ -116,12 +112,8 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
              "psd_convention": "one-sided, per unit angular frequency: integral_0^inf "
                                "psd domega = variance of the signal",
              **settings,
-             **_estimate_attrs({"omega_star_autocorrelation": res.omega_star,
-                                "omega_peak_gaussian": res.gaussian_centre,
-                                "fwhm_gaussian": res.gaussian_fwhm,
-                                "omega0_oscillator": res.oscillator_omega0,
-                                "quality_oscillator": res.oscillator_quality,
-                                "fwhm_oscillator": res.oscillator_fwhm})}
+             **_estimate_attrs({q.name: getattr(res, q.result_field)
+                                for q in SPECTRUM_ESTIMATES})}
     return xr.Dataset(
         data_vars={
             "autocorrelation": ("lag", res.autocorrelation,

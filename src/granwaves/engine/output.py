@@ -39,7 +39,7 @@ from granwaves.engine.schedule import Schedule
 from granwaves.engine.state import State
 from granwaves.io import provenance_attrs
 from granwaves.measure.sample import PR_AREA, PR_MASS, PR_MUX, PR_MUX2, PR_MUZ, PR_MUZ2
-from granwaves.runfile import run_dataset
+from granwaves.runfile import config_attrs, run_dataset
 
 log = logging.getLogger("granwaves.engine")
 
@@ -81,7 +81,7 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
               "grain_diameter": a["diameter"].copy(),
               "wall_x": a["pos"][n:, 0].copy(), "wall_z": a["pos"][n:, 1].copy(),
               "wall_diameter": 2.0 * a["rad"][n:]}
-    attrs = _config_attrs(cfg)
+    attrs = config_attrs(cfg)
     attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
     attrs.update(provenance_attrs())
     return run_dataset(values, attrs)
@@ -107,18 +107,6 @@ def _forcing(cfg) -> dict:
             "forcing_amplitude": np.array([t.amplitude for t in tones], float),
             "forcing_angular_frequency": np.array([t.angular_frequency for t in tones],
                                                   float)}
-
-
-def _config_attrs(cfg: RunConfig) -> dict:
-    out = {}
-    for key, value in cfg.to_dict().items():
-        if key == "forcing":
-            value = json.dumps(value)
-        elif value is None:
-            value = "none"
-        out[key] = value
-    out["config_json"] = cfg.to_json()
-    return out
 
 
 def bulk_shear_rate(z: np.ndarray, u_x: np.ndarray, gap: float) -> float:

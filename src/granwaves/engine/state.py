@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from granwaves.config import RunConfig
+from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.engine.contact_law import damping_ratio
 from granwaves.engine.contacts import N_STATS
 from granwaves.engine.integrate import (
@@ -142,7 +142,7 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         pos_build=np.zeros((n, 2)), force=np.zeros((n, 2)), torque=np.zeros(n),
         vel_pred=np.zeros((n, 2)), sin_kz=np.zeros(n), cos_kz=np.zeros(n),
         fpar=fpar, ipar=ipar, fst=np.zeros(N_FST), ist=ist,
-        tone_dir=np.array([0 if t.direction == "x" else 1 for t in tones], np.int64),
+        tone_dir=np.array([TONE_DIRECTIONS.index(t.direction) for t in tones], np.int64),
         tone_amp=np.array([t.amplitude for t in tones], float),
         tone_omega=np.array([t.angular_frequency for t in tones], float),
         wall_force=np.zeros(4), stats=np.zeros(N_STATS), gs=np.zeros(N_GS),

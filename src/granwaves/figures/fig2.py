@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from granwaves.figures.common import metadata_of, save, subplots
+from granwaves.runfile import ESTIMATOR_BY_NAME
 from granwaves.workflow.reduce import in_group
 
 
@@ -23,10 +24,12 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
     used = runs["omega_star_estimator"].values
     for name in dict.fromkeys(used):  # the chosen estimator filled, stand-ins open
         k = used == name
+        label = ESTIMATOR_BY_NAME[name].label
         ax.errorbar(x[k], y[k], yerr=yerr[k], fmt="o", color="k", ms=5, capsize=2,
                     mfc="k" if name == chosen else "none",
-                    label=rf"DEM $\omega^*$ ({name})" if name == chosen else
-                    rf"DEM, {name} ({chosen} undefined: overdamped peak)")
+                    label=rf"DEM $\omega^*$ ({label})" if name == chosen else
+                    rf"DEM, {label} ({ESTIMATOR_BY_NAME[chosen].label} undefined: "
+                    "overdamped peak)")
     ax.plot(co["phi_c_minus_phi"].values, co["omega_resonance"].values, "-", color="C0",
             label="model resonance (forced, phase zero; no free parameter)")
     ax.plot(co["phi_c_minus_phi"].values, co["omega_1"].values, "--", color="C0", lw=0.8,

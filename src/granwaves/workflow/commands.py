@@ -15,6 +15,8 @@ from __future__ import annotations
 import json
 import sys
 
+from granwaves.runfile import DEFAULT_ESTIMATOR
+
 
 def register(sub) -> None:
     p = sub.add_parser("workflow-config", help="write the resolved config of one run")
@@ -22,7 +24,7 @@ def register(sub) -> None:
     p.add_argument("--forcing", help="forcing axes as JSON (forced runs)")
     p.add_argument("--reference", help="spontaneous reference run file (forced runs)")
     p.add_argument("--reference-analysis", help="its analysis file (forced runs)")
-    p.add_argument("--estimator", default="gaussian_peak",
+    p.add_argument("--estimator", default=DEFAULT_ESTIMATOR,
                    help="omega* estimator that scales omega_ratio")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_config)
@@ -40,7 +42,7 @@ def register(sub) -> None:
                                     "continuum"])
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced)")
     p.add_argument("--manifest", help="JSON list of {path, groups} (spontaneous, forced)")
-    p.add_argument("--estimator", default="gaussian_peak",
+    p.add_argument("--estimator", default=DEFAULT_ESTIMATOR,
                    help="omega* estimator the datasets call omega_star")
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")

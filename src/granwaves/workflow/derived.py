@@ -20,6 +20,7 @@ from granwaves.continuum.forced import (
     standing_wave_frequency,
 )
 from granwaves.continuum.rheology_law import Rheology
+from granwaves.runfile import SIGNAL_LABEL_KEYS as LABEL_KEYS
 from granwaves.workflow.reduce import TRACE_STRAIN, ReduceError, finish, in_group, var
 
 # DEM points used by the g fit: omega within this factor of the model's resonance.
@@ -29,8 +30,6 @@ N_PHI_GRID = 200
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
 N_PREDICTION = 25
 PHI_MARGIN = 0.005
-# What labels a Fig. 1c curve.
-LABEL_KEYS = ("kappa_n", "kappa_t", "restitution", "phi_bulk")
 
 
 def _fit_vars(fit, units: dict, prefix: str = "") -> dict:

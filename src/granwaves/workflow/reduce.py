@@ -22,35 +22,21 @@ from granwaves.analysis.lockin import linearity_check
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
-from granwaves.workflow.resolve import (
+from granwaves.runfile import (
+    CONFIG_KEYS,
     DEFAULT_ESTIMATOR,
-    OMEGA_STAR_ESTIMATORS,
-    OMEGA_STAR_FALLBACK,
+    PARAMETER_UNITS,
+    RUN_ATTRS,
+    SPECTRUM_ESTIMATE_BY_NAME,
+    SPONTANEOUS_ESTIMATES,
 )
+from granwaves.workflow.resolve import OMEGA_STAR_ESTIMATORS, OMEGA_STAR_FALLBACK
 from granwaves.workflow.sweep import parse_path, path_without
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
 # Strain shown by Fig. 1b.
 TRACE_STRAIN = 60.0
-RUN_ATTRS = {  # run-file attribute -> (units, long_name)
-    "phi_bulk": ("1", "measured bulk area fraction (central half of the gap)"),
-    "phi_global": ("1", "global area fraction"),
-    "inertial_number": ("1", "inertial number I (bulk shear rate)"),
-    "kappa_n": ("1", "kappa_n = kn / P"),
-    "kappa_t": ("1", "kappa_t = kt / P"),
-    "shear_rate_bulk": ("1/time (code)", "bulk shear rate (central half of the gap)"),
-    "shear_rate_nominal": ("1/time (code)", "nominal shear rate V/H"),
-    "number_density": ("1/d^2", "number density of free grains in the bulk"),
-    "stationary": ("1", "1 if the first and second halves of the record agree"),
-    "phi_target_missed": ("1", "1 if the measured bulk phi missed its target"),
-}
-CONFIG_KEYS = {"restitution": "restitution coefficient e", "kn": "normal stiffness kn",
-               "kt_ratio": "kt / kn", "gap_height": "H between the wall lines",
-               "n_grains": "number of free grains"}
-PARAMETER_UNITS = {"n_grains": "1", "phi": "1", "kn": "rho d^2 gamma_dot^2", "kt_ratio": "1",
-                   "restitution": "1", "friction": "1", "gap_height": "d",
-                   "forcing_amplitude": "P/d", "omega_ratio": "1"}
 
 
 # A p-value below this says the response depends on the forcing amplitude (not linear).
@@ -173,7 +159,7 @@ def _parameter_coords(paths: Sequence[str], dim: str, configs: Sequence[dict]) -
         else:
             values = np.asarray([str(v) for v in values])
         coords[f"param_{key}"] = (dim, values, {
-            "units": PARAMETER_UNITS.get(key, "see RunConfig"),
+            "units": PARAMETER_UNITS[key],
             "long_name": f"run parameter {key} (target, as configured)"})
     return coords
 
@@ -210,19 +196,18 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
     rate = scalar("shear_rate_bulk")
     nominal = scalar("shear_rate_nominal")
     pressure, pressure_err = scalar("pressure"), scalar("pressure_stderr")
-    for prefix, long in (("omega_star_autocorrelation", "omega* from the first maximum of "
-                          "the autocorrelation"),
-                         ("omega_peak_gaussian", "centre of a Gaussian fit of the PSD peak"),
-                         ("omega0_oscillator", "omega_0 of a damped-oscillator fit of the PSD"),
-                         ("fwhm_gaussian", "FWHM of the Gaussian fit of the PSD peak")):
-        data[prefix] = var("run", scalar(prefix), "rad per code time", long)
-        data[f"{prefix}_stderr"] = var("run", scalar(f"{prefix}_stderr"), "rad per code time",
-                                       f"standard error (blocks) of {prefix}")
+    for prefix in SPONTANEOUS_ESTIMATES:
+        est = SPECTRUM_ESTIMATE_BY_NAME[prefix]
+        data[prefix] = var("run", scalar(prefix), est.units, est.long_name)
+        data[f"{prefix}_stderr"] = var("run", scalar(f"{prefix}_stderr"), est.units,
+                                       est.stderr_long_name)
     data["omega_star"] = var("run", omega / rate, "1",
                              "spontaneous angular frequency omega* / gamma_dot (bulk)",
                              estimator=estimator)
     data["omega_star_stderr"] = var("run", omega_err / rate, "1",
-                                    "standard error of omega* / gamma_dot (blocks)")
+                                    "standard error of omega* / gamma_dot (the estimator's: "
+                                    "delete-one-block jackknife for autocorrelation, block "
+                                    "spread for the peak fits)")
     data["omega_star_estimator"] = var("run", np.array(used), "1",
                                        f"estimator of the run's omega* ({estimator} unless it "
                                        "is undefined for the run)")

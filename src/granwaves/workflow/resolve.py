@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from granwaves.config import TONE_DIRECTIONS, ConfigError, RunConfig, Tone
+from granwaves.runfile import ESTIMATORS
 from granwaves.workflow.sweep import (
     SweepError,
     expand_group,
@@ -29,10 +30,7 @@ STUDIES = ("spontaneous", "forced")
 
 # Which omega* the datasets call `omega_star` (config analysis.omega_star_estimator; all
 # three are kept under the analysis' own names).
-OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
-                         "autocorrelation": "omega_star_autocorrelation",
-                         "damped_oscillator": "omega0_oscillator"}
-DEFAULT_ESTIMATOR = "gaussian_peak"
+OMEGA_STAR_ESTIMATORS = {e.name: e.variable for e in ESTIMATORS}
 # Where the chosen estimator is undefined for a run, the first defined one of this order
 # stands in, and the datasets say so (omega_star_estimator): near jamming the peak is
 # overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,

@@ -1,0 +1,123 @@
+"""The contract between the stages (granwaves.runfile): docs/run-file.md is its rendering, a
+real engine run file and the synthetic ones hold exactly its names and units, the datasets
+built from them too, and the estimators keep one record each."""
+
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import synthetic_runs as syn
+import xarray as xr
+import yaml
+
+from granwaves import runfile
+from granwaves.analysis.spectra import SpontaneousSpectrum
+from granwaves.analysis.summary import spontaneous_spectrum
+from granwaves.cli import main
+from granwaves.config import RunConfig
+from granwaves.engine.run import simulate
+from granwaves.io import write_netcdf
+
+ROOT = Path(__file__).resolve().parents[1]
+REGENERATE = "granwaves contract --markdown > docs/run-file.md"
+# A few hundred steps of a small cell (about 1200 at dt = t_c / 4), with one tone along each
+# direction so that the forcing variables are not empty.
+TINY = {"n_grains": 100, "gap_height": 10.0, "kn": 1.0e4, "dt_fraction": 0.25,
+        "growth_strain": 1.0, "max_overlap": 0.3, "transient_strain": 0.2,
+        "record_strain": 1.0, "samples_per_strain": 24.0, "checkpoint_every_strain": 0.0,
+        "seed": 5,
+        "forcing": [{"direction": "x", "amplitude": 0.1, "angular_frequency": 3.0},
+                    {"direction": "z", "amplitude": 0.2, "angular_frequency": 5.0}]}
+SYNTHETIC = {"n_grains": 200, "gap_height": 12.0, "kn": 1.0e4, "phi": 0.78,
+             "record_strain": 100.0}
+
+
+def test_docs_run_file_is_the_rendered_contract():
+    page = (ROOT / "docs" / "run-file.md").read_text()
+    assert page == runfile.render_markdown(), (
+        f"docs/run-file.md differs from granwaves.runfile; regenerate it: {REGENERATE}")
+
+
+def test_cli_prints_the_rendering(capsys):
+    assert main(["contract", "--markdown"]) == 0
+    assert capsys.readouterr().out == runfile.render_markdown()
+
+
+def test_import_pulls_in_neither_numba_nor_xarray():
+    code = ("import sys, granwaves.runfile; "
+            "print(sorted(m for m in ('numba', 'xarray') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
+
+
+@pytest.fixture(scope="module")
+def engine_run_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("contract") / "run.nc"
+    write_netcdf(simulate(RunConfig.from_dict(TINY), progress=None), path)
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def test_engine_run_file_holds_exactly_the_contract(engine_run_file):
+    assert runfile.check(engine_run_file, runfile.RUN_FILE) == []
+    directions = engine_run_file["forcing_direction"]
+    assert [runfile.DIRECTION_FLAGS[int(v)] for v in directions.values] == ["x", "z"]
+    assert directions.attrs["flag_meanings"].split() == ["x", "z"]
+
+
+@pytest.mark.parametrize("forcing", [[], [{"direction": "z", "amplitude": 0.05,
+                                           "angular_frequency": 6.0}]])
+def test_synthetic_run_files_hold_exactly_the_contract(forcing, tmp_path):
+    write_netcdf(syn.run_dataset(RunConfig.from_dict({**SYNTHETIC, "forcing": forcing})),
+                 tmp_path / "run.nc")
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert runfile.check(ds, runfile.RUN_FILE) == []
+
+
+@pytest.mark.parametrize("name", list(runfile.DATASETS))
+def test_datasets_hold_exactly_the_contract(name):
+    datasets, _ = syn.cached_datasets()
+    assert runfile.check(datasets[name], runfile.DATASETS[name]) == []
+
+
+def test_check_names_a_renamed_variable_wrong_units_and_a_stray_attribute():
+    ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC)).rename({"pressure_top": "p_top"})
+    ds["u_hat_z"].attrs["units"] = "m/s"
+    ds.attrs["stray"] = 1
+    problems = runfile.check(ds, runfile.RUN_FILE)
+    assert "pressure_top: missing" in problems
+    assert "p_top: not in the contract" in problems
+    assert any(p.startswith("u_hat_z: units 'm/s'") for p in problems)
+    assert "attribute stray: not in the contract" in problems
+
+
+def test_run_dataset_refuses_a_missing_or_an_undeclared_name():
+    ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC))
+    values = {n: ds[n].values for n in ds.variables}
+    with pytest.raises(runfile.ContractError, match=r"missing \['pressure_top'\]"):
+        runfile.run_dataset({k: v for k, v in values.items() if k != "pressure_top"},
+                            ds.attrs)
+    with pytest.raises(runfile.ContractError, match=r"not in the contract \['phi_bulk_2'\]"):
+        runfile.run_dataset(values, {**ds.attrs, "phi_bulk_2": 0.7})
+
+
+def test_each_estimator_is_one_record_across_its_vocabularies():
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    enum = schema["properties"]["analysis"]["properties"]["omega_star_estimator"]["enum"]
+    assert sorted(enum) == sorted(runfile.ESTIMATOR_NAMES)
+    assert runfile.DEFAULT_ESTIMATOR in runfile.ESTIMATOR_NAMES
+    fields = {f.name for f in dataclasses.fields(SpontaneousSpectrum)}
+    assert {q.result_field for q in runfile.SPECTRUM_ESTIMATES} <= fields
+    # what the analysis writes under each estimator's variable is its method's estimate
+    spectrum = spontaneous_spectrum(syn.run_dataset(RunConfig.from_dict(
+        {**SYNTHETIC, "record_strain": 600.0}), seed=1))
+    for e in runfile.ESTIMATORS:
+        assert spectrum.attrs[f"{e.variable}_estimator"] == e.method
+        assert np.isfinite(spectrum.attrs[e.variable])
+    for q in runfile.SPECTRUM_ESTIMATES:
+        assert spectrum.attrs[f"{q.name}_unit"] == ("1" if q.units == "1"
+                                                    else "rad per code time")
