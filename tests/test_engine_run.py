@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from granwaves.cli import main as cli_main
-from granwaves.config import RunConfig
+from granwaves.config import MAX_DT_FRACTION, RunConfig
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
 from granwaves.runfile import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
@@ -76,7 +76,7 @@ def test_bulk_shear_rate_is_the_central_slope():
     ("phi=0.0", "phi", "> 0.0"),
     ("restitution=0.0", "restitution", "> 0.0"),
     ("restitution=1.5", "restitution", "<= 1.0"),
-    ("dt=0.01", "dt", "dt <= 0.1 t_c"),
+    ("dt=0.01", "dt", f"dt <= {MAX_DT_FRACTION} t_c"),
     ("kn=-1.0", "kn", "> 0.0"),
     ("gap_height=6.0", "gap_height", ">= 5 * diameter_max"),
     ("restitutoin=0.5", "restitutoin", "did you mean 'restitution'"),
