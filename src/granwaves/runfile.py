@@ -797,7 +797,7 @@ def _table(section: Section, level: str, with_dims: bool) -> list[str]:
         extras = [f"`{k}` = {v}" for k, v in e.fixed_attrs.items()]
         extras += [f"`{k}`: {v}" for k, v in e.extra_attrs.items()]
         if extras:
-            meaning += "; attributes " + ", ".join(extras)
+            meaning = "; ".join(filter(None, [meaning, "attributes " + ", ".join(extras)]))
         row = [f"`{name}`"] + ([", ".join(e.dims) or "scalar"] if with_dims else [])
         row += [_cell(units), _cell(long_name), _cell(meaning)]
         lines.append("| " + " | ".join(row) + " |")
