@@ -15,6 +15,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reduce.smk"
 include: "workflow/rules/continuum.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/progress.smk"
 
 
 rule all:

@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granwaves.progress import last_attempt
+
 RESUME = re.compile(r"resuming from .* at step (\d+)")
 
 
@@ -45,7 +47,9 @@ def simulate_jobs(workdir: Path, records: dict[str, dict]) -> list[dict]:
         with xr.open_dataset(workdir / out) as ds:
             n_steps, n_free = int(ds.attrs["n_steps"]), int(ds.attrs["n_free_grains"])
         log = workdir / out.replace("results/runs", "logs/simulate").replace("/run.nc", ".log")
-        resumed = RESUME.search(log.read_text()) if log.exists() else None
+        # the job recorded is the last attempt (restarts append to the log)
+        attempt = last_attempt(log.read_text()) if log.exists() else None
+        resumed = RESUME.search(attempt.resumed) if attempt and attempt.resumed else None
         own_steps = n_steps - (int(resumed.group(1)) if resumed else 0)
         seconds = rec["endtime"] - rec["starttime"]
         jobs.append({"run": out.removeprefix("results/runs/").removesuffix("/run.nc"),

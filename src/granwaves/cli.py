@@ -16,6 +16,7 @@ COMMAND_MODULES = (
     "granwaves.engine.commands",
     "granwaves.analysis.commands",
     "granwaves.workflow.commands",
+    "granwaves.progress",
 )
 
 

@@ -1,6 +1,7 @@
 # One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (SPEC §1).
 # A forced run's config is written only once its spontaneous reference is analysed: P turns
 # forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
+from granwaves.engine.commands import checkpoint_path
 
 
 rule run_config_spontaneous:
@@ -45,16 +46,23 @@ rule simulate:
         config="results/runs/{study}/{path}/config.yaml",
     output:
         run="results/runs/{study}/{path}/run.nc",
+    params:
+        # every attempt appends here; Snakemake deletes {log} before each attempt, so {log}
+        # is made a link to this file
+        attempts="logs/simulate/{study}/{path}.log.attempts",
     log:
         "logs/simulate/{study}/{path}.log",
     threads: lambda w: run_of(w).config.threads
+    # runs interrupted with a checkpoint resume before new ones start
+    priority: lambda w: int(checkpoint_path(run_file(w.study, w.path)).exists())
     resources:
         mem_mb=lambda w: mem_mb(run_of(w).config),
         runtime=lambda w: runtime_minutes(run_of(w).config),
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves simulate {input.config} -o {output.run} > {log} 2>&1"
+        "touch {params.attempts} && ln -sf \"$(basename {params.attempts})\" {log} && "
+        "granwaves simulate {input.config} -o {output.run} >> {params.attempts} 2>&1"
 
 
 rule analyse:

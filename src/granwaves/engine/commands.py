@@ -1,13 +1,20 @@
 """`granwaves simulate CONFIG.yaml -o RUN.nc [--set key=value ...]`: one run, one file.
 
 The checkpoint lives beside the output (RUN.nc.checkpoint.npz): rerunning the same command
-after a kill resumes from it; it is removed once the run file is written.
+after a kill resumes from it; it is removed once the run file is written. SIGINT (Ctrl-C)
+and SIGTERM stop the run with one line saying what was kept and the command that resumes,
+and exit status 128 + the signal number. Each attempt's first line is
+`granwaves simulate: start CONFIG -> RUN.nc at TIME`, so a log appended to by restarts
+tells its attempts apart (granwaves.progress reads them).
 """
 
 from __future__ import annotations
 
 import logging
+import shlex
+import signal
 import sys
+import time
 from pathlib import Path
 
 
@@ -27,23 +34,65 @@ def checkpoint_path(output: str | Path) -> Path:
     return output.with_name(output.name + ".checkpoint.npz")
 
 
-def _simulate(args) -> int:
-    from granwaves.config import load_yaml
-    from granwaves.engine.advance import BlowUpError
-    from granwaves.engine.run import simulate
-    from granwaves.io import write_netcdf
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the run is so that it stops like Ctrl-C's KeyboardInterrupt."""
 
-    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s",
-                        stream=sys.stderr)
-    cfg = load_yaml(args.config, args.set)
-    ckpt = checkpoint_path(args.output)
+
+def _raise_terminated(signum, frame):
+    raise _Terminated
+
+
+def _simulate(args) -> int:
+    signal.signal(signal.SIGTERM, _raise_terminated)
+    print(f"granwaves simulate: start {args.config} -> {args.output} at "
+          f"{time.strftime('%Y-%m-%d %H:%M:%S')}", file=sys.stderr, flush=True)
+    cfg = None
     try:
-        ds = simulate(cfg, checkpoint=str(ckpt), progress=sys.stderr,
-                      progress_every=args.progress_every)
-    except BlowUpError as err:
-        print(f"granwaves simulate: {err}", file=sys.stderr)
-        return 3
-    write_netcdf(ds, args.output)
-    ckpt.unlink(missing_ok=True)
+        from granwaves.config import load_yaml
+        from granwaves.engine.advance import BlowUpError
+        from granwaves.engine.run import simulate
+        from granwaves.io import write_netcdf
+
+        logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s",
+                            stream=sys.stderr)
+        cfg = load_yaml(args.config, args.set)
+        ckpt = checkpoint_path(args.output)
+        try:
+            ds = simulate(cfg, checkpoint=str(ckpt), progress=sys.stderr,
+                          progress_every=args.progress_every)
+        except BlowUpError as err:
+            print(f"granwaves simulate: {err}", file=sys.stderr)
+            return 3
+        write_netcdf(ds, args.output)
+        ckpt.unlink(missing_ok=True)
+    except KeyboardInterrupt as stop:
+        signum = signal.SIGTERM if isinstance(stop, _Terminated) else signal.SIGINT
+        for sig in (signal.SIGINT, signal.SIGTERM):  # a second signal cannot cut the line
+            signal.signal(sig, signal.SIG_IGN)
+        print(_stopped_line(args, cfg, signum), file=sys.stderr, flush=True)
+        return 128 + signum
     print(f"granwaves simulate: wrote {args.output}", file=sys.stderr)
     return 0
+
+
+def _stopped_line(args, cfg, signum: signal.Signals) -> str:
+    """One line: the signal, the checkpoint kept (its strain of the run's total) or none, and
+    the command that resumes."""
+    command = shlex.join(["granwaves", "simulate", args.config, "-o", args.output,
+                          *[a for item in args.set for a in ("--set", item)]])
+    state = None
+    if cfg is not None:
+        from granwaves.engine.checkpoint import load_checkpoint
+        from granwaves.engine.integrate import IS_STEP
+        from granwaves.engine.schedule import make_schedule
+
+        ckpt = checkpoint_path(args.output)
+        state = load_checkpoint(ckpt, cfg.to_json())
+    if state is None:
+        return (f"granwaves simulate: interrupted by {signum.name}; no checkpoint kept, the "
+                f"run starts over with: {command}")
+    sched = make_schedule(cfg)
+    return (f"granwaves simulate: interrupted by {signum.name}; kept {ckpt} at strain "
+            f"{state.ist[IS_STEP] / sched.steps_per_strain:.2f} of "
+            f"{sched.total_steps / sched.steps_per_strain:.2f} ({state.meta['phase']}); "
+            f"resume with: {command}")
