@@ -184,7 +184,7 @@ TINY = {
 
 def test_watcher_prints_new_lines_events_and_summary(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    log = tmp_path / "logs/simulate/spontaneous/phi~0.8.log"
+    log = tmp_path / "logs/simulate/spontaneous/phi~0.8.log.attempts"
     log.parent.mkdir(parents=True)
     log.write_text(FIRST)  # an earlier invocation's lines: in the summary, not re-printed
     out = io.StringIO()
@@ -225,10 +225,19 @@ def test_progress_command_prints_line_and_summary(tmp_path, monkeypatch, capsys)
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(TINY))
+    old_log = tmp_path / "logs/simulate/spontaneous/phi~0.78.log"  # one attempt, no link
+    old_log.parent.mkdir(parents=True)
+    old_log.write_text(SECOND)
     assert main(["workflow-progress", "c.yaml", "-j", "1"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].startswith("granwaves progress: 0 of 3 runs done, 0 running; 0 of ")
+    sps = planned_runs(TINY)[0].steps_per_strain
+    # its log: strain 60 of 100 at 1000 steps/s, its run file missing: not done
+    assert out[0].startswith(f"granwaves progress: 0 of 3 runs done, 0 running; "
+                             f"{60 * sps / 1000 / 3600:.3g} of ")
+    assert "measured on 1 run)" in out[0]
     assert out[1] == "granwaves progress: summary: 0 of 3 runs done"
+    assert out[3].startswith("granwaves progress:   missed its phi target: "
+                             "spontaneous/phi~0.78: measured bulk phi 0.75057")
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump({**TINY, "studies": {"x": {}}}))
     assert main(["workflow-progress", "bad.yaml"]) == 2
     assert "bad.yaml" in capsys.readouterr().err
@@ -338,6 +347,7 @@ def test_tiny_study_prints_progress_resume_and_warnings_in_snakemakes_output(tmp
         assert f"granwaves progress:   missed its phi target: {key}: measured bulk phi" in out
     assert "granwaves progress: 2 of 3 runs done, 0 running, 1 not in" in out
     assert f"granwaves progress:   resumed from a checkpoint: {first}:" in out
+    assert (wd / f"logs/simulate/{first}.log").is_symlink()  # to the attempts file
     log = (wd / f"logs/simulate/{first}.log").read_text()
     assert log.count("granwaves simulate: start ") == 2  # appended to, not rewritten
     assert log.index("interrupted by SIGINT") < log.index("resuming from")

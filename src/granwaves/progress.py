@@ -33,9 +33,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-#: Where the workflow writes each run's file and simulate log ({study}, {path} of the plan).
+#: Where the workflow writes each run's file and simulate log ({study}, {path} of the plan):
+#: every attempt appends to the first log; the second is Snakemake's, a link to the first
+#: (a regular file, one attempt, in workflows older than the first).
 RUN_FILE = "results/runs/{study}/{path}/run.nc"
-LOG_FILE = "logs/simulate/{study}/{path}.log"
+LOG_FILES = ("logs/simulate/{study}/{path}.log.attempts", "logs/simulate/{study}/{path}.log")
 #: Seconds between two progress lines of the watcher (also printed on each run's start/end).
 PRINT_EVERY_S = 60.0
 #: Seconds between two looks at the logs and run files.
@@ -156,14 +158,20 @@ class RunStatus:
     scheduled: bool = True     # this invocation runs it if not done (targets may leave it)
 
 
-def read_status(run: PlannedRun, run_file: str = RUN_FILE, log_file: str = LOG_FILE, *,
-                now: float | None = None, since: float = -math.inf,
-                scheduled: bool = True) -> RunStatus:
+def log_path(run: PlannedRun, log_files: Sequence[str] = LOG_FILES) -> Path:
+    """The first of the log patterns that exists for this run (else the first)."""
+    paths = [Path(f.format(study=run.study, path=run.path)) for f in log_files]
+    return next((p for p in paths if p.exists()), paths[0])
+
+
+def read_status(run: PlannedRun, run_file: str = RUN_FILE,
+                log_files: Sequence[str] = LOG_FILES, *, now: float | None = None,
+                since: float = -math.inf, scheduled: bool = True) -> RunStatus:
     """A run's status from its files. Running: not done, its last attempt has not ended and
     its log changed within STALE_AFTER_S and after `since` [epoch s]."""
     now = time.time() if now is None else now
     done = Path(run_file.format(study=run.study, path=run.path)).exists()
-    log = Path(log_file.format(study=run.study, path=run.path))
+    log = log_path(run, log_files)
     try:
         mtime = log.stat().st_mtime
         attempt = last_attempt(log.read_text(errors="replace"))
@@ -272,7 +280,8 @@ def summary_lines(statuses: Sequence[RunStatus]) -> list[str]:
         for s in statuses:
             for line in pick(s.attempt) if s.attempt else []:
                 lines.append(f"{PREFIX}   {label}: {s.run.key}: {line}")
-    stopped = [s for s in statuses if not s.done and s.attempt and s.attempt.ended]
+    stopped = [s for s in statuses if not s.done and s.attempt and s.attempt.ended
+               and not _WROTE.search(s.attempt.end)]
     for s in stopped:
         label = "interrupted" if s.attempt.interrupted else "failed"
         lines.append(f"{PREFIX}   {label}: {s.run.key}: {s.attempt.end}")
@@ -285,15 +294,16 @@ def summary_lines(statuses: Sequence[RunStatus]) -> list[str]:
 class Watcher:
     """Progress, notable log lines and the end summary of a workflow, from a thread.
 
-    config: the workflow config; run_file, log_file: patterns with {study} and {path} (the
-    simulate rule's output and log); stream: where to print (None: sys.stderr).
+    config: the workflow config; run_file, log_files: patterns with {study} and {path} (the
+    simulate rule's output and logs, as LOG_FILES); stream: where to print (None:
+    sys.stderr).
     """
 
     def __init__(self, config: Mapping[str, Any], *, run_file: str = RUN_FILE,
-                 log_file: str = LOG_FILE, stream: TextIO | None = None,
+                 log_files: Sequence[str] = LOG_FILES, stream: TextIO | None = None,
                  every: float = PRINT_EVERY_S, poll: float = POLL_EVERY_S):
         self.config = config
-        self.run_file, self.log_file = run_file, log_file
+        self.run_file, self.log_files = run_file, tuple(log_files)
         self.stream, self.every, self.poll = stream, every, poll
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -357,15 +367,14 @@ class Watcher:
 
     def _statuses(self) -> list[RunStatus]:
         now = time.time()
-        return [read_status(r, self.run_file, self.log_file, now=now, since=self.since,
+        return [read_status(r, self.run_file, self.log_files, now=now, since=self.since,
                             scheduled=self.scheduled is None or r.key in self.scheduled)
                 for r in self.runs]
 
     def _log_lines(self, run: PlannedRun) -> list[str]:
         """The complete lines of a run's log (a line being written is read next time)."""
         try:
-            text = Path(self.log_file.format(study=run.study, path=run.path)).read_text(
-                errors="replace")
+            text = log_path(run, self.log_files).read_text(errors="replace")
         except FileNotFoundError:
             return []
         return text[:text.rfind("\n") + 1].splitlines()
@@ -391,8 +400,9 @@ def register(sub) -> None:
     p.add_argument("-j", "--jobs", type=int, default=2, help="runs at a time (default 2)")
     p.add_argument("--run-file", default=RUN_FILE,
                    help=f"run file pattern with {{study}} and {{path}} (default {RUN_FILE})")
-    p.add_argument("--log-file", default=LOG_FILE,
-                   help=f"simulate log pattern (default {LOG_FILE})")
+    p.add_argument("--log-file", action="append", dest="log_files", metavar="PATTERN",
+                   help="simulate log pattern, the first that exists is read; repeatable "
+                        f"(default {' then '.join(LOG_FILES)})")
     p.set_defaults(func=_progress_command)
 
 
@@ -406,7 +416,8 @@ def _progress_command(args) -> int:
         print(f"granwaves workflow-progress: {args.config}: {err}", file=sys.stderr)
         return 2
     now = time.time()
-    statuses = [read_status(r, args.run_file, args.log_file, now=now) for r in runs]
+    statuses = [read_status(r, args.run_file, args.log_files or LOG_FILES, now=now)
+                for r in runs]
     print(progress_line(study_progress(statuses, args.jobs, now,
                                        default_ns_per_particle_step()), now))
     print("\n".join(summary_lines(statuses)))

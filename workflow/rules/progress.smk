@@ -4,7 +4,7 @@
 from granwaves.progress import Watcher
 
 PROGRESS = Watcher(config, run_file=rules.simulate.output.run,
-                   log_file=rules.simulate.params.attempts)
+                   log_files=(rules.simulate.params.attempts, rules.simulate.log[0]))
 
 
 onstart:

@@ -78,16 +78,17 @@ def _simulate(args) -> int:
 def _stopped_line(args, cfg, signum: signal.Signals) -> str:
     """One line: the signal, the checkpoint kept (its strain of the run's total) or none, and
     the command that resumes."""
+    from granwaves.config import load_yaml
+    from granwaves.engine.checkpoint import load_checkpoint
+    from granwaves.engine.integrate import IS_STEP
+    from granwaves.engine.schedule import make_schedule
+
     command = shlex.join(["granwaves", "simulate", args.config, "-o", args.output,
                           *[a for item in args.set for a in ("--set", item)]])
-    state = None
-    if cfg is not None:
-        from granwaves.engine.checkpoint import load_checkpoint
-        from granwaves.engine.integrate import IS_STEP
-        from granwaves.engine.schedule import make_schedule
-
-        ckpt = checkpoint_path(args.output)
-        state = load_checkpoint(ckpt, cfg.to_json())
+    if cfg is None:  # stopped before it was read: read it now
+        cfg = load_yaml(args.config, args.set)
+    ckpt = checkpoint_path(args.output)
+    state = load_checkpoint(ckpt, cfg.to_json())
     if state is None:
         return (f"granwaves simulate: interrupted by {signum.name}; no checkpoint kept, the "
                 f"run starts over with: {command}")
