@@ -31,11 +31,11 @@ from granwaves.progress import (
     last_attempt,
     notable_lines,
     planned_runs,
+    planner,
     progress_line,
     study_progress,
     summary_lines,
 )
-from granwaves.workflow.resolve import NS_PER_PARTICLE_STEP, cpu_seconds, plan
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -102,12 +102,13 @@ def test_progress_line_states_runs_hours_rate_and_end():
 
 def test_planned_particle_steps_are_the_planners_cost():
     config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    resolve = planner()
     runs = planned_runs(config)
-    planned = plan(config)
+    planned = resolve.plan(config)
     assert [r.key for r in runs] == [f"{r.study}/{r.path}" for r in planned]
     for run, p in zip(runs, planned, strict=True):
-        assert run.particle_steps * NS_PER_PARTICLE_STEP * 1e-9 == pytest.approx(
-            cpu_seconds(p.config))
+        assert run.particle_steps * resolve.NS_PER_PARTICLE_STEP * 1e-9 == pytest.approx(
+            resolve.cpu_seconds(p.config))
         assert run.steps_per_strain == pytest.approx(
             make_schedule(p.config).steps_per_strain)
 

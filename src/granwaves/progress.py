@@ -38,7 +38,8 @@ from typing import Any, TextIO
 #: (a regular file, one attempt, in workflows older than the first).
 RUN_FILE = "results/runs/{study}/{path}/run.nc"
 LOG_FILES = ("logs/simulate/{study}/{path}.log.attempts", "logs/simulate/{study}/{path}.log")
-#: Seconds between two progress lines of the watcher (also printed on each run's start/end).
+#: Seconds between two progress lines of the watcher while runs run (also printed on each
+#: run's start and end).
 PRINT_EVERY_S = 60.0
 #: Seconds between two looks at the logs and run files.
 POLL_EVERY_S = 2.0
@@ -59,7 +60,7 @@ _WARNING = re.compile(r"^(WARNING|ERROR|CRITICAL) |\w+Warning: ")
 _PHI_MISSED = "PHI TARGET MISSED"
 
 
-def _planner():
+def planner():
     """The workflow planner (plan, cpu_seconds, NS_PER_PARTICLE_STEP): its one import here."""
     from granwaves.workflow import resolve
 
@@ -82,7 +83,7 @@ class PlannedRun:
 
 def planned_runs(config: Mapping[str, Any]) -> list[PlannedRun]:
     """The runs of a workflow config, in plan order, with their planned particle-steps."""
-    resolve = _planner()
+    resolve = planner()
     runs = []
     for run in resolve.plan(config):
         cfg = run.config  # a forced run's values without tones: the same time step and cost
@@ -94,7 +95,7 @@ def planned_runs(config: Mapping[str, Any]) -> list[PlannedRun]:
 
 def default_ns_per_particle_step() -> float:
     """The planner's cost per particle-step [ns], for runs before any is measured."""
-    return float(_planner().NS_PER_PARTICLE_STEP)
+    return float(planner().NS_PER_PARTICLE_STEP)
 
 
 @dataclass(frozen=True)
@@ -338,7 +339,9 @@ class Watcher:
     def _loop(self) -> None:
         last = time.monotonic()
         while not self._stop.wait(self.poll):
-            if self._look() or time.monotonic() - last >= self.every:
+            changed = self._look()
+            running = any(s.running for s in self.statuses)  # else nothing moves: quiet
+            if changed or (running and time.monotonic() - last >= self.every):
                 self._print(self._progress())
                 last = time.monotonic()
 
