@@ -165,19 +165,42 @@ def log_path(run: PlannedRun, log_files: Sequence[str] = LOG_FILES) -> Path:
     return next((p for p in paths if p.exists()), paths[0])
 
 
-def read_status(run: PlannedRun, run_file: str = RUN_FILE,
-                log_files: Sequence[str] = LOG_FILES, *, now: float | None = None,
-                since: float = -math.inf, scheduled: bool = True) -> RunStatus:
+class LogReader:
+    """Each run's log: its complete lines, last attempt and mtime, re-read only when the file
+    changed (a study's logs grow by a line per running run every 10 s)."""
+
+    def __init__(self, log_files: Sequence[str] = LOG_FILES):
+        self.log_files = tuple(log_files)
+        self._cache: dict[str, tuple[tuple, float, list[str], Attempt]] = {}
+
+    def read(self, run: PlannedRun) -> tuple[float, list[str], Attempt] | None:
+        """(mtime [epoch s], complete lines, last attempt), or None without a log."""
+        path = log_path(run, self.log_files)
+        try:
+            st = path.stat()
+            key = (str(path), st.st_mtime_ns, st.st_size)
+            cached = self._cache.get(run.key)
+            if cached is None or cached[0] != key:
+                text = path.read_text(errors="replace")
+                text = text[:text.rfind("\n") + 1]  # a line being written is read next time
+                cached = (key, st.st_mtime, text.splitlines(), last_attempt(text))
+                self._cache[run.key] = cached
+        except FileNotFoundError:
+            return None
+        return cached[1:]
+
+
+def read_status(run: PlannedRun, logs: LogReader, run_file: str = RUN_FILE, *,
+                now: float | None = None, since: float = -math.inf,
+                scheduled: bool = True) -> RunStatus:
     """A run's status from its files. Running: not done, its last attempt has not ended and
     its log changed within STALE_AFTER_S and after `since` [epoch s]."""
     now = time.time() if now is None else now
     done = Path(run_file.format(study=run.study, path=run.path)).exists()
-    log = log_path(run, log_files)
-    try:
-        mtime = log.stat().st_mtime
-        attempt = last_attempt(log.read_text(errors="replace"))
-    except FileNotFoundError:
+    log = logs.read(run)
+    if log is None:
         return RunStatus(run, done, False, None, scheduled)
+    mtime, _, attempt = log
     running = (not done and not attempt.ended and mtime >= since
                and now - mtime < STALE_AFTER_S)
     return RunStatus(run, done, running, attempt, scheduled)
@@ -304,7 +327,7 @@ class Watcher:
                  log_files: Sequence[str] = LOG_FILES, stream: TextIO | None = None,
                  every: float = PRINT_EVERY_S, poll: float = POLL_EVERY_S):
         self.config = config
-        self.run_file, self.log_files = run_file, tuple(log_files)
+        self.run_file, self.logs = run_file, LogReader(log_files)
         self.stream, self.every, self.poll = stream, every, poll
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -370,17 +393,13 @@ class Watcher:
 
     def _statuses(self) -> list[RunStatus]:
         now = time.time()
-        return [read_status(r, self.run_file, self.log_files, now=now, since=self.since,
+        return [read_status(r, self.logs, self.run_file, now=now, since=self.since,
                             scheduled=self.scheduled is None or r.key in self.scheduled)
                 for r in self.runs]
 
     def _log_lines(self, run: PlannedRun) -> list[str]:
-        """The complete lines of a run's log (a line being written is read next time)."""
-        try:
-            text = log_path(run, self.log_files).read_text(errors="replace")
-        except FileNotFoundError:
-            return []
-        return text[:text.rfind("\n") + 1].splitlines()
+        log = self.logs.read(run)
+        return [] if log is None else log[1]
 
     def _progress(self) -> str:
         now = time.time()
@@ -419,8 +438,8 @@ def _progress_command(args) -> int:
         print(f"granwaves workflow-progress: {args.config}: {err}", file=sys.stderr)
         return 2
     now = time.time()
-    statuses = [read_status(r, args.run_file, args.log_files or LOG_FILES, now=now)
-                for r in runs]
+    logs = LogReader(args.log_files or LOG_FILES)
+    statuses = [read_status(r, logs, args.run_file, now=now) for r in runs]
     print(progress_line(study_progress(statuses, args.jobs, now,
                                        default_ns_per_particle_step()), now))
     print("\n".join(summary_lines(statuses)))
