@@ -297,8 +297,8 @@ def summary_lines(statuses: Sequence[RunStatus]) -> list[str]:
     lines.append(f"{PREFIX} summary: {done} of {len(statuses)} runs done")
     for label, pick in (
         ("resumed from a checkpoint", lambda a: [a.resumed] if a.resumed else []),
-        ("missed its phi target", lambda a: [w.split(f"{_PHI_MISSED}: ", 1)[1].split(";")[0]
-                                             for w in a.warnings if _PHI_MISSED in w]),
+        ("missed its phi target", lambda a: [w.partition(f"{_PHI_MISSED}: ")[2].split(";")[0]
+                                             or w for w in a.warnings if _PHI_MISSED in w]),
         ("warning", lambda a: [w for w in a.warnings if _PHI_MISSED not in w]),
     ):
         for s in statuses:
