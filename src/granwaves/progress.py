@@ -342,7 +342,7 @@ class Watcher:
         # lines already in the logs were shown by an earlier invocation: only new ones
         self.seen = {r.key: len(self._log_lines(r)) for r in self.runs}
         self.statuses = self._statuses()
-        self._print(self._progress())
+        self._print_progress()
         self._thread = threading.Thread(target=self._loop, name="granwaves-progress",
                                         daemon=True)
         self._thread.start()
@@ -355,7 +355,9 @@ class Watcher:
         self._thread.join()
         self._thread = None
         self._look()
-        self._print(self._progress())
+        line = self._progress()
+        if line != self._last_progress:
+            self._print(line)
         for line in summary_lines(self.statuses):
             self._print(line)
 
@@ -365,7 +367,7 @@ class Watcher:
             changed = self._look()
             running = any(s.running for s in self.statuses)  # else nothing moves: quiet
             if changed or (running and time.monotonic() - last >= self.every):
-                self._print(self._progress())
+                self._print_progress()
                 last = time.monotonic()
 
     def _look(self) -> bool:
@@ -405,6 +407,10 @@ class Watcher:
         now = time.time()
         return progress_line(study_progress(self.statuses, self.jobs, now, self.default_ns),
                              now)
+
+    def _print_progress(self) -> None:
+        self._last_progress = self._progress()
+        self._print(self._last_progress)
 
     def _print(self, line: str) -> None:
         print(line, file=self.stream or sys.stderr, flush=True)
