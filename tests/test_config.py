@@ -21,7 +21,11 @@ def test_forcing_tones_parsed():
 @pytest.mark.parametrize("values, key, fragment", [
     ({"phi": 0.95}, "phi", "< 0.9"),
     ({"phi": "high"}, "phi", "a number"),
-    ({"restitution": 0.0}, "restitution", "> 0.0"),
+    ({"restitution": 0.0}, "restitution", ">= 0.001"),
+    ({"dt_fraction": 1e-9}, "dt_fraction", ">= 0.0001"),
+    ({"dt": 1e-300}, "dt", "0.0001 t_c <= dt"),
+    ({"kn": 10**400}, "kn", "beyond the range of a float"),
+    ({"cell_length": 1e300}, "cell_length", "<= 1000000.0"),
     ({"kn": -1.0}, "kn", "> 0.0"),
     ({"phii": 0.7}, "phii", "did you mean 'phi'"),
     ({"dt": 1.0}, "dt", "dt <= 0.25 t_c"),

@@ -294,18 +294,11 @@ def test_a_config_that_is_not_a_mapping_is_refused(value):
         RunConfig.from_dict(value)
 
 
-@pytest.mark.xfail(raises=OverflowError, strict=True,
-                   reason="defect: an int beyond float's range for a float field raises "
-                          "OverflowError in config._coerce, not ConfigError")
 def test_huge_integer_for_a_float_field_is_a_config_error():
     with pytest.raises(ConfigError, match="^invalid run configuration:\n  - kn:"):
         RunConfig.from_dict({"kn": 10**400})
 
 
-@pytest.mark.xfail(raises=(ValueError, ZeroDivisionError), strict=True,
-                   reason="defect: a restitution below ~1e-12 reaches no damping ratio "
-                          "(contact_law.damping_ratio), and with an explicit dt from_dict "
-                          "raises that error instead of a ConfigError naming restitution")
 def test_tiny_restitution_with_explicit_dt_is_a_config_error():
     try:
         RunConfig.from_dict({"restitution": 1e-30, "dt": 1e-6})
@@ -315,8 +308,6 @@ def test_tiny_restitution_with_explicit_dt_is_a_config_error():
     pytest.fail("accepted a restitution no contact law can return")
 
 
-@pytest.mark.xfail(strict=True, reason="defect: a dt_fraction so small that the time step "
-                   "underflows to 0 is accepted (make_schedule then divides by it)")
 def test_dt_fraction_that_underflows_the_time_step_is_refused():
     try:
         cfg = RunConfig.from_dict({"dt_fraction": 5e-324})
@@ -326,9 +317,6 @@ def test_dt_fraction_that_underflows_the_time_step_is_refused():
     assert cfg.time_step > 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="defect: a diameter_min so small that the lightest "
-                   "pair's mass underflows to 0 is accepted; contact_duration then raises "
-                   "ValueError")
 def test_diameter_that_underflows_the_grain_mass_is_refused():
     try:
         cfg = RunConfig.from_dict({"diameter_min": 5e-324})

@@ -45,6 +45,11 @@ TONE_DIRECTIONS = ("x", "z")
 # Verlet on the damped spring stays stable well beyond (about 0.6 t_c); 0.25 still resolves
 # the lightest collision in four steps.
 MAX_DT_FRACTION = 0.25
+# The smallest: 1e4 steps per lightest collision, far past any convergence need (and a time
+# step that cannot underflow).
+MIN_DT_FRACTION = 1.0e-4
+# The clamped law's damping ratio is found for e down to ~1e-12; the paper's range is 0.1-0.9.
+MIN_RESTITUTION = 1.0e-3
 
 
 @dataclass(frozen=True)
@@ -76,11 +81,10 @@ class RunConfig:
     cell_length: float | None = _param(None, "fixed cell length L (None: L fed back on the "
                                        "bulk phi during the transient); a forced run takes "
                                        "its spontaneous reference's final L", "d",
-                                       exclusive_minimum=0.0)
+                                       exclusive_minimum=0.0, maximum=1.0e6)
     phi_tolerance: float = _param(0.002, "largest allowed |measured bulk phi - phi| before the "
                                   "run reports a miss", exclusive_minimum=0.0, maximum=0.05)
-    diameter_min: float = _param(0.5, "smallest free-grain diameter", "d",
-                                 exclusive_minimum=0.0)
+    diameter_min: float = _param(0.5, "smallest free-grain diameter", "d", minimum=0.01)
     diameter_max: float = _param(1.5, "largest free-grain diameter", "d",
                                  exclusive_minimum=0.0)
     diameter_distribution: str = _param("uniform", "distribution of free-grain diameters "
@@ -93,17 +97,16 @@ class RunConfig:
                        exclusive_minimum=0.0)
     kt_ratio: float = _param(0.5, "kt / kn (tangential spring)", minimum=0.0, maximum=2.0)
     restitution: float = _param(0.5, "normal restitution coefficient e of a binary collision "
-                                "(force clamped repulsive)", exclusive_minimum=0.0, maximum=1.0)
+                                "(force clamped repulsive)", minimum=MIN_RESTITUTION, maximum=1.0)
     friction: float = _param(0.4, "Coulomb friction coefficient mu_p (grain-grain and "
                              "grain-wall)", minimum=0.0, maximum=10.0)
     # --- integration
     dt_fraction: float = _param(0.02, "time step as a fraction of the contact duration t_c of "
                                 "the lightest pair (0.25 at most: ~4 steps per lightest "
                                 "collision; docs/engine.md gives the measured convergence)",
-                                exclusive_minimum=0.0,
-                                maximum=MAX_DT_FRACTION)
-    dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
-                              "above 0.25 t_c of the lightest pair", "1/gamma_dot",
+                                minimum=MIN_DT_FRACTION, maximum=MAX_DT_FRACTION)
+    dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused "
+                              "outside [1e-4, 0.25] t_c of the lightest pair", "1/gamma_dot",
                               exclusive_minimum=0.0)
     # 0.1: ~1.9 listed pairs per grain (2.8 at 0.4) for a rebuild every ~470 steps on the
     # paper cell (the rebuild test discounts the walls' shear flow); -11 % per particle-step
@@ -257,10 +260,11 @@ class RunConfig:
                          "fraction below 0.9")
         if self.dt is not None and not p:
             t_c = self.contact_duration
-            if self.dt > MAX_DT_FRACTION * t_c:
-                p.append(f"dt: {self.dt!r} is unstable or inaccurate for kn={self.kn!r} "
+            if not MIN_DT_FRACTION * t_c <= self.dt <= MAX_DT_FRACTION * t_c:
+                p.append(f"dt: {self.dt!r} is out of range for kn={self.kn!r} "
                          f"(contact duration of the lightest pair t_c={t_c:.4g}); allowed: "
-                         f"dt <= {MAX_DT_FRACTION} t_c = {MAX_DT_FRACTION * t_c:.4g}")
+                         f"{MIN_DT_FRACTION:g} t_c <= dt <= {MAX_DT_FRACTION} t_c = "
+                         f"{MAX_DT_FRACTION * t_c:.4g}")
         for i, tone in enumerate(self.forcing):
             if tone.angular_frequency <= 0.0 or not math.isfinite(tone.angular_frequency):
                 p.append(f"forcing[{i}].angular_frequency: {tone.angular_frequency!r}; "
@@ -293,7 +297,11 @@ def _coerce(f: dataclasses.Field, value: Any) -> Any:
         raise ValueError(f"{f.name}: {value!r} has type {type(value).__name__}; allowed: "
                          f"{'a number' if want is float else want.__name__}")
     if want is float:
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            raise ValueError(f"{f.name}: {value!r} is beyond the range of a float; allowed: "
+                             "a finite number") from None
         if not math.isfinite(value):
             raise ValueError(f"{f.name}: {value!r}; allowed: a finite number")
     return value
