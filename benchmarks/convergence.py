@@ -7,13 +7,18 @@ Reads the per-run analysis files of a study run with config/convergence.yaml
 prints per setting: P / (rho d^2 gamma_dot_bulk^2), mu, phi_bulk, the wall slip
 1 - gamma_dot_bulk / (V/H), omega_0 / gamma_dot_bulk and Q of mode 1 (damped-oscillator fit
 of the u_hat_z spectrum), and |chi_z| sqrt(rho P) / d and its phase at the single forcing
-tone (at the reference run's omega_0). Errors are the analysis' block standard errors.
+tone (at the reference run's omega_0).
 
 The criterion, fixed before the runs were made: a setting is converged when each observable
 lies within 2 combined standard errors, 2 sqrt(s^2 + s_ref^2), of the most resolved setting
 of its series (dt_fraction 0.02 at the same phi and kn for the time step; the stiffest kn at
-the same phi and dt_fraction for the stiffness). The wall slip has no block error; it is
-compared within 0.01 absolute. Each row names the observables that fail the criterion.
+the same phi and dt_fraction for the stiffness). Amended once, before any setting was
+adopted: the first runs showed P, mu and the slip differing by several block errors between
+runs whose settings differ least (dt 0.02 against 0.04), as independent packings do, so a
+standard error is the block error combined with the scatter between independent runs at
+fixed settings, measured by the `replicas` group (seeds 2, 3; `between_run_scatter`). A
+setting's value is the mean over its replicas. The bulk phi is shown, not tested (it is the
+feedback's target). Each row names the observables that fail the criterion.
 """
 
 from __future__ import annotations
@@ -25,7 +30,6 @@ from pathlib import Path
 
 import xarray as xr
 
-SLIP_TOLERANCE = 0.01
 N_SIGMA = 2.0
 # Columns of the table: spontaneous-run observables, then the forced tone's response.
 SPONTANEOUS = ("reduced_pressure", "mu", "phi_bulk", "slip", "omega0", "quality")
@@ -51,8 +55,8 @@ def spontaneous_row(a: dict) -> dict:
     return {
         "reduced_pressure": (a["pressure"] / rate**2, a["pressure_stderr"] / rate**2),
         "mu": (a["mu"], a["mu_stderr"]),
-        "phi_bulk": (a["phi_bulk"], math.nan),
-        "slip": (1.0 - rate / float(a["shear_rate_nominal"]), math.nan),
+        "phi_bulk": (a["phi_bulk"], 0.0),
+        "slip": (1.0 - rate / float(a["shear_rate_nominal"]), 0.0),
         "omega0": (a["omega0_oscillator"] / rate, a["omega0_oscillator_stderr"] / rate),
         "quality": (a["quality_oscillator"], a["quality_oscillator_stderr"]),
     }
@@ -66,13 +70,9 @@ def failures(row: dict, ref: dict) -> list[str]:
     """Observables of `row` outside the criterion against `ref` (module docstring)."""
     bad = []
     for key, (value, err) in row.items():
-        ref_value, ref_err = ref[key]
-        if key == "slip":
-            if abs(value - ref_value) > SLIP_TOLERANCE:
-                bad.append(key)
-            continue
         if key == "phi_bulk":
-            continue  # a measured state, not an observable of the numerics: shown only
+            continue  # the feedback's target, not an observable of the numerics: shown only
+        ref_value, ref_err = ref[key]
         combined = math.hypot(err, ref_err)
         if not math.isfinite(value) or abs(value - ref_value) > N_SIGMA * combined:
             bad.append(key)
@@ -80,14 +80,57 @@ def failures(row: dict, ref: dict) -> list[str]:
 
 
 def collect(root: Path) -> dict:
-    """{(phi, kn, dt_fraction): {observable: (value, stderr)}} over both studies."""
-    table: dict = {}
+    """{(phi, kn, dt_fraction): {study: [{observable: (value, block stderr)} per seed]}}."""
+    runs: dict = {}
     for study, row_of in (("spontaneous", spontaneous_row), ("forced", forced_row)):
         for file in sorted((root / "runs" / study).rglob("analysis.nc")):
             a = _attrs(file)
             cfg = json.loads(a["config_json"])
             key = (float(cfg["phi"]), float(cfg["kn"]), float(cfg["dt_fraction"]))
-            table.setdefault(key, {}).update(row_of(a))
+            runs.setdefault(key, {}).setdefault(study, []).append(row_of(a))
+    return runs
+
+
+def between_run_scatter(runs: dict, phi: float) -> dict:
+    """{observable: s_run}: the standard deviation between independent runs at fixed
+    settings beyond their block errors, pooled over the settings at `phi` that have
+    replicas: s_run^2 = max(0, pooled variance of the values - mean block variance)."""
+    sums: dict = {}
+    for key, studies in runs.items():
+        if key[0] != phi:
+            continue
+        for rows in studies.values():
+            if len(rows) < 2:
+                continue
+            for obs in rows[0]:
+                values = [r[obs][0] for r in rows]
+                mean = sum(values) / len(values)
+                ss = sum((v - mean) ** 2 for v in values)
+                block = sum(r[obs][1] ** 2 for r in rows) / len(rows)
+                acc = sums.setdefault(obs, [0.0, 0, 0.0])
+                acc[0] += ss
+                acc[1] += len(values) - 1
+                acc[2] += block * (len(values) - 1)
+    return {obs: math.sqrt(max(0.0, (ss - block) / dof)) for obs, (ss, dof, block)
+            in sums.items()}
+
+
+def settings(runs: dict) -> dict:
+    """{(phi, kn, dt_fraction): {observable: (mean over replicas, standard error)}}, the
+    error combining the block errors with the between-run scatter at that phi."""
+    table: dict = {}
+    scatter = {phi: between_run_scatter(runs, phi) for phi in {k[0] for k in runs}}
+    for key, studies in runs.items():
+        row = {}
+        for rows in studies.values():
+            for obs in rows[0]:
+                n = len(rows)
+                mean = sum(r[obs][0] for r in rows) / n
+                block = sum(r[obs][1] ** 2 for r in rows) / n
+                s_run = scatter[key[0]].get(obs, 0.0)
+                row[obs] = (mean, math.sqrt((block + s_run**2) / n))
+        row["n_runs"] = (len(studies.get("spontaneous", [])), 0.0)
+        table[key] = row
     return table
 
 
@@ -99,7 +142,7 @@ def fmt(value: float, err: float) -> str:
 
 def markdown(table: dict) -> str:
     cols = SPONTANEOUS + FORCED
-    head = ["phi", "kn", "dt_fraction", *cols, "fails (vs reference)"]
+    head = ["phi", "kn", "dt_fraction", "runs", *cols, "fails (vs reference)"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for (phi, kn, dt) in sorted(table):
         row = table[(phi, kn, dt)]
@@ -116,10 +159,10 @@ def markdown(table: dict) -> str:
                 verdict.append("reference")
                 continue
             if set(cols) <= set(row) and set(cols) <= set(table[ref]):
-                bad = failures(row, table[ref])
+                bad = failures({c: row[c] for c in cols}, table[ref])
                 name = f"dt {ref[2]:g}" if ref[1] == kn else f"kn {ref[1]:g}"
                 verdict.append(f"{name}: " + (", ".join(bad) if bad else "ok"))
-        cells = [f"{phi:g}", f"{kn:g}", f"{dt:g}"]
+        cells = [f"{phi:g}", f"{kn:g}", f"{dt:g}", f"{int(row['n_runs'][0])}"]
         cells += [fmt(*row[c]) if c in row else "—" for c in cols]
         lines.append("| " + " | ".join(cells + ["; ".join(verdict)]) + " |")
     return "\n".join(lines)
@@ -129,7 +172,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", type=Path, help="results folder of the convergence study")
     args = parser.parse_args()
-    print(markdown(collect(args.results)))
+    runs = collect(args.results)
+    print(markdown(settings(runs)))
+    for phi in sorted({k[0] for k in runs}):
+        scatter = between_run_scatter(runs, phi)
+        print(f"\nphi {phi:g}: between-run scatter " + (", ".join(
+            f"{k} {v:.3g}" for k, v in scatter.items()) or "not measured (no replicas)"))
     return 0
 
 

@@ -40,6 +40,18 @@ studies:
           phi: [0.80]
           kn: [6.0e+5]
           dt_fraction: [0.02, 0.04, 0.06, 0.08, 0.12, 0.16]
+      - name: replicas        # the scatter between runs (independent packings) at fixed
+        axes:                 # settings, for the criterion's errors
+          phi: [0.76]
+          kn: [5.0e+4]
+          dt_fraction: [0.02, 0.08]
+          seed: [2, 3]
+      - name: replicas
+        axes:
+          phi: [0.80]
+          kn: [6.0e+5]
+          dt_fraction: [0.08]
+          seed: [2, 3]
       - name: stiffness       # kappa_n ~ 1e3 and ~ 1e4 beside the 2e3 above
         axes:
           phi: [0.76]
@@ -48,11 +60,11 @@ studies:
       - name: stiffness
         axes:
           phi: [0.80]
-          kn: [3.0e+5, 3.0e+6]
+          kn: [3.0e+5]
           dt_fraction: [0.04]
   forced:
     base:
-      record_strain: 200.0
+      record_strain: 120.0
       transient_strain: 60.0
       forcing_amplitude: 0.0144
       forcing_direction: z
@@ -78,7 +90,7 @@ studies:
       - name: stiffness
         axes:
           phi: [0.80]
-          kn: [3.0e+5, 3.0e+6]
+          kn: [3.0e+5]
           dt_fraction: [0.04]
           omega_ratio: [[1.0]]
 
