@@ -9,10 +9,10 @@ vanishes at the phase-zero resonance and is set by the compressibility f', not b
 
     1/chi(omega; g) = 1/chi(omega; 0) + g D(omega)      (D = 2 f k^2, real: exact, tested).
 
-A model resonance 10-36 % away from the DEM's is what a fit of |chi| at the DEM's
-frequencies turns into a wrong g. Here two nuisance parameters take the offset instead: a
-frequency scale s (the model's frequency dependence read at omega / s) and a reactive scale
-B on the reactance,
+A model resonance that sits away from the DEM's is what a fit of |chi| at the DEM's
+frequencies turns into a wrong g (the amplitude on a misplaced flank looks like damping).
+Here two nuisance parameters take the offset instead: a frequency scale s (the model's
+frequency dependence read at omega / s) and a reactive scale B on the reactance,
 
     1/chi_fit(omega) = Re T(omega / s; g) + i B Im T(omega / s; g),      T = 1/chi_model,
 
