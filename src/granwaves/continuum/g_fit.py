@@ -16,9 +16,13 @@ frequency dependence read at omega / s) and a reactive scale B on the reactance,
 
     1/chi_fit(omega) = Re T(omega / s; g) + i B Im T(omega / s; g),      T = 1/chi_model,
 
-so that a shifted frequency axis (s, with B = 1) and a sound speed off by a factor lambda
-(the reactance phi (omega - k^2 f' / omega) becomes B phi (omega / s - s k^2 f' / omega):
-s = B = lambda) both leave g to be set by the dissipative part.
+so that a shifted frequency axis (s, with B = 1) leaves g to be set by the dissipative part,
+exactly. A sound speed off by a factor lambda is absorbed by s = B = lambda in the reactance
+phi (omega - k^2 f' / omega) -> B phi (omega / s - s k^2 f' / omega), but the dissipation's
+own frequency dependence (the coupling to u_x, large at low frequency) is then read at
+omega / lambda: on responses built that way (lambda 0.85-1.1, no noise) g comes out 0.07-0.14
+too high (lambda < 1) or 0.07 too low (lambda 1.1): about one 95 % half-width at g = 2 and
+the study's noise, several at g = 0 (where the interval is narrow).
 
 Likelihood: the lock-in's own errors, uncorrelated, on ln|chi| (relative amplitude error) and
 alpha: 2 N residuals for N tones, dof = 2 N - 3. Profile likelihood: chi^2_p(g) = min over
