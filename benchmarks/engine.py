@@ -38,7 +38,7 @@ def _prepared(n_grains: int, kn: float, prep_strain: float):
 def time_case(n_grains: int, kn: float, particle_steps: float) -> dict:
     """ns per particle-step of the record phase (CPU and wall), after a warm-up chunk."""
     from granwaves.engine.advance import advance
-    from granwaves.engine.integrate import IS_SAMPLE, SR_N_CONTACTS
+    from granwaves.engine.integrate import SR_N_CONTACTS
 
     # a sheared state: 2 + 2 strain of preparation for N <= 2000, 1 + 1 above (cost)
     cfg, sched, state = _prepared(n_grains, kn, 2.0 if n_grains <= 2000 else 1.0)
@@ -48,13 +48,13 @@ def time_case(n_grains: int, kn: float, particle_steps: float) -> dict:
     c0, w0 = time.process_time(), time.perf_counter()
     advance(state, n_steps, cfg.shear_rate, t_c)
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-    k = int(state.ist[IS_SAMPLE])
-    contacts = float(np.mean(state.series[SR_N_CONTACTS][max(0, k - 5):k]))
+    k = state.counters.sample
+    contacts = float(np.mean(state.record.series[SR_N_CONTACTS][max(0, k - 5):k]))
     return {"n": n_grains, "steps": n_steps, "cpu_ns": 1e9 * cpu / (n_steps * n_grains),
             "wall_ns": 1e9 * wall / (n_steps * n_grains),
             "contacts_per_grain": contacts / n_grains,
-            "capacity": state.nbr.size / n_grains,
-            "pairs": state.nbr_start[n_grains] / n_grains,
+            "capacity": state.pairs.nbr.size / n_grains,
+            "pairs": state.pairs.nbr_start[n_grains] / n_grains,
             "length": state.length}
 
 

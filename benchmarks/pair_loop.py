@@ -22,6 +22,7 @@ loop has only the contact test. Figures: BENCHMARKS.md.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -38,9 +39,10 @@ from granwaves.engine.contacts import (
     minimum_image,
     spring_dashpot,
 )
-from granwaves.engine.integrate import FP_LENGTH, FP_MAX_OVERLAP, IP_N_FREE, IP_N_WALL_BOTTOM
 from granwaves.engine.ordering import PER_GRAIN
+from granwaves.engine.records import Pairs
 from granwaves.engine.run import prepared_state
+from granwaves.engine.state import State
 
 PAPER = dict(gap_height=40.0, phi=0.78, restitution=0.5, kn=1.0e6, record_strain=1000.0,
              checkpoint_every_strain=0.0)
@@ -106,33 +108,34 @@ def row_loop_forces(pos, vel, spin, vel_pred, rad, nbr, nbr_start, hist, gam, fo
         torque[i] += ti
 
 
-def sheared(n_grains: int, prep_strain: float):
+def sheared(n_grains: int, prep_strain: float) -> State:
     cfg = RunConfig.from_dict({**PAPER, "n_grains": n_grains, "growth_strain": prep_strain,
                                "transient_strain": prep_strain})
-    return cfg, prepared_state(cfg, "record")[0].arrays
+    return prepared_state(cfg, "record")[0]
 
 
-def tiled(a: dict, copies: int, shuffle_rows: bool) -> dict:
-    """The free grains and walls of `a` repeated `copies` times along x (pairs across the
-    periodic seam keep their old partner ids: a handful, irrelevant for timing)."""
-    n = int(a["ipar"][IP_N_FREE])
-    n_bottom = int(a["ipar"][IP_N_WALL_BOTTOM])
-    n_wall = a["pos"].shape[0] - n
-    length = float(a["fpar"][FP_LENGTH])
-    n_pairs = int(a["nbr_start"][n])
-    out = {k: v.copy() for k, v in a.items()}
-    for name in PER_GRAIN:
-        out[name] = np.concatenate([a[name]] * copies)
+def tiled(state: State, copies: int, shuffle_rows: bool) -> State:
+    """The free grains and walls of `state` repeated `copies` times along x (pairs across
+    the periodic seam keep their old partner ids: a handful, irrelevant for timing)."""
+    g, pairs = state.grains, state.pairs
+    n = state.n_free
+    n_bottom = state.params.n_wall_bottom
+    n_wall = g.pos.shape[0] - n
+    length = state.length
+    n_pairs = int(pairs.nbr_start[n])
+    grains = g._replace(**{name: np.concatenate([getattr(g, name)] * copies)
+                           for name in PER_GRAIN})
     shift = [np.array([c * length, 0.0]) for c in range(copies)]
-    out["pos"] = np.concatenate([a["pos"][:n] + s for s in shift]
-                                + [a["pos"][n:n + n_bottom] + s for s in shift]
-                                + [a["pos"][n + n_bottom:] + s for s in shift])
-    out["rad"] = np.concatenate([a["rad"][:n]] * copies + [a["rad"][n:n + n_bottom]] * copies
-                                + [a["rad"][n + n_bottom:]] * copies)
+    pos = np.concatenate([g.pos[:n] + s for s in shift]
+                         + [g.pos[n:n + n_bottom] + s for s in shift]
+                         + [g.pos[n + n_bottom:] + s for s in shift])
+    rad = np.concatenate([g.rad[:n]] * copies + [g.rad[n:n + n_bottom]] * copies
+                         + [g.rad[n + n_bottom:]] * copies)
+    grains = grains._replace(pos=pos, rad=rad)
     rng = np.random.default_rng(0)
     js, rows, hists, gams = [], [], [], []
     for c in range(copies):
-        j = a["nbr"][:n_pairs].astype(np.int64)
+        j = pairs.nbr[:n_pairs].astype(np.int64)
         bottom = (j >= n) & (j < n + n_bottom)
         top = j >= n + n_bottom
         jc = j + c * n
@@ -140,48 +143,46 @@ def tiled(a: dict, copies: int, shuffle_rows: bool) -> dict:
         jc[top] = copies * (n + n_bottom) + c * (n_wall - n_bottom) + (j[top] - n - n_bottom)
         order = np.arange(n_pairs)
         if shuffle_rows and c > 0:
-            starts = a["nbr_start"]
+            starts = pairs.nbr_start
             for i in range(n):
                 lo, hi = starts[i], starts[i + 1]
                 order[lo:hi] = lo + rng.permutation(hi - lo)
         js.append(jc[order])
-        rows.append(a["pair_i"][:n_pairs][order] + c * n)
-        hists.append(a["hist"][:n_pairs][order])
-        gams.append(a["gam"][:n_pairs][order])
-    out["nbr"] = np.concatenate(js).astype(np.int32)
-    out["pair_i"] = np.concatenate(rows).astype(np.int32)
-    out["hist"] = np.concatenate(hists)
-    out["gam"] = np.concatenate(gams)
-    out["nbr_start"] = np.concatenate(
-        [[0]] + [c * n_pairs + a["nbr_start"][1:n + 1] for c in range(copies)])
-    out["ipar"] = a["ipar"].copy()
-    out["ipar"][IP_N_FREE] = copies * n
-    out["ipar"][IP_N_WALL_BOTTOM] = copies * n_bottom
-    out["fpar"] = a["fpar"].copy()
-    out["fpar"][FP_LENGTH] = copies * length
-    return out
+        rows.append(pairs.pair_i[:n_pairs][order] + c * n)
+        hists.append(pairs.hist[:n_pairs][order])
+        gams.append(pairs.gam[:n_pairs][order])
+    big_pairs = Pairs(
+        pair_i=np.concatenate(rows).astype(np.int32), nbr=np.concatenate(js).astype(np.int32),
+        nbr_start=np.concatenate([[0]] + [c * n_pairs + pairs.nbr_start[1:n + 1]
+                                          for c in range(copies)]),
+        hist=np.concatenate(hists), gam=np.concatenate(gams))
+    params = state.params._replace(n_free=copies * n, n_wall_bottom=copies * n_bottom,
+                                   length=copies * length)
+    return dataclasses.replace(state, grains=grains, pairs=big_pairs, params=params)
 
 
-def ns_per_grain(cfg: RunConfig, a: dict, flat: bool) -> float:
-    """Best of three: CPU ns per grain and call of one force loop on the state `a`."""
-    n = int(a["ipar"][IP_N_FREE])
-    b = {k: v.copy() for k, v in a.items()}
+def ns_per_grain(state: State, flat: bool) -> float:
+    """Best of three: CPU ns per grain and call of one force loop on `state` (a copy)."""
+    n = state.n_free
+    grains = state.grains._replace(**{k: v.copy() for k, v in state.grains._asdict().items()})
+    pairs = Pairs(*(v.copy() for v in state.pairs))
     wall_force = np.zeros(4)
-    common = (cfg.time_step, cfg.kn, cfg.kt, cfg.friction, 0.5 * cfg.wall_velocity)
-    n_pairs = int(b["nbr_start"][n])
-    bottom_end = n + int(b["ipar"][IP_N_WALL_BOTTOM])
-    length = float(b["fpar"][FP_LENGTH])
+    fault_grains, fault_value = np.zeros(2, np.int64), np.zeros(1)
+    n_pairs = int(pairs.nbr_start[n])
+
+    p = state.params
+    common = dict(pos=grains.pos, vel=grains.vel, spin=grains.spin, vel_pred=grains.vel_pred,
+                  rad=grains.rad, nbr=pairs.nbr, hist=pairs.hist, gam=pairs.gam,
+                  force=grains.force, torque=grains.torque, n_free=n,
+                  n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, dt=p.dt, kn=p.kn,
+                  kt=p.kt, mu=p.friction, wall_speed=p.half_wall_speed, wall_force=wall_force)
 
     def call():
         if flat:
-            contact_forces(b["pos"], b["vel"], b["spin"], b["vel_pred"], b["rad"], b["pair_i"],
-                           b["nbr"], n_pairs, b["hist"], b["gam"], b["force"], b["torque"], n,
-                           bottom_end, length, *common, b["fpar"][FP_MAX_OVERLAP], wall_force,
-                           b["info"], b["finfo"])
+            contact_forces(pair_i=pairs.pair_i, n_pairs=n_pairs, max_overlap=p.max_overlap,
+                           fault_grains=fault_grains, fault_value=fault_value, **common)
         else:
-            row_loop_forces(b["pos"], b["vel"], b["spin"], b["vel_pred"], b["rad"], b["nbr"],
-                            b["nbr_start"], b["hist"], b["gam"], b["force"], b["torque"], n,
-                            bottom_end, length, *common, wall_force)
+            row_loop_forces(nbr_start=pairs.nbr_start, **common)
 
     call()
     reps = max(20, int(4e7 / n))
@@ -195,16 +196,16 @@ def ns_per_grain(cfg: RunConfig, a: dict, flat: bool) -> float:
 
 
 def main() -> None:
-    cfg, small = sheared(2000, 2.0)
-    _, big = sheared(8000, 1.0)
+    small = sheared(2000, 2.0)
+    big = sheared(8000, 1.0)
     states = [("2000", small), ("2000 x 4", tiled(small, 4, False)),
               ("2000 x 4, shuffled", tiled(small, 4, True)), ("8000", big)]
     print(f"{'state':>20} {'grains':>7} {'pairs/grain':>12} {'row loop ns':>12} "
           f"{'flat loop ns':>13}   (CPU ns per grain and call of the contact loop)")
-    for name, a in states:
-        n = int(a["ipar"][IP_N_FREE])
-        print(f"{name:>20} {n:>7} {a['nbr_start'][n] / n:>12.2f} "
-              f"{ns_per_grain(cfg, a, False):>12.2f} {ns_per_grain(cfg, a, True):>13.2f}",
+    for name, state in states:
+        n = state.n_free
+        print(f"{name:>20} {n:>7} {state.pairs.nbr_start[n] / n:>12.2f} "
+              f"{ns_per_grain(state, False):>12.2f} {ns_per_grain(state, True):>13.2f}",
               flush=True)
 
 

@@ -237,10 +237,11 @@ def prepare_cell(cfg: RunConfig) -> tuple[State, Schedule, dict]:
     """granwaves's prepared state at the start of the record, and its cell (for LAMMPS)."""
     state, sched = prepared_state(cfg, "record")
     n = state.n_free
+    g = state.grains
     cell = {"length": state.length, "gap": cfg.gap_height, "wall_speed": 0.5 * cfg.wall_velocity,
-            "pos": state.pos[:n].copy(), "vel": state.vel.copy(), "spin": state.spin.copy(),
-            "diameter": state.diameter.copy(), "wall_pos": state.pos[n:].copy(),
-            "wall_diameter": 2.0 * state.rad[n:]}
+            "pos": g.pos[:n].copy(), "vel": g.vel.copy(), "spin": g.spin.copy(),
+            "diameter": g.diameter.copy(), "wall_pos": g.pos[n:].copy(),
+            "wall_diameter": 2.0 * g.rad[n:]}
     return state, sched, cell
 
 

@@ -9,7 +9,6 @@ import functools
 import numpy as np
 
 from granwaves.config import RunConfig
-from granwaves.engine.integrate import IS_REBUILD
 from granwaves.engine.run import prepared_state
 from granwaves.engine.state import State, new_state
 
@@ -37,12 +36,11 @@ def hand_made(cfg: RunConfig, x, z, d, vx=None, vz=None, length: float = 20.0) -
     d = np.asarray(d, float)
     st = new_state(cfg, d, length, n_samples=1, n_sample_steps=10**9)
     n = d.size
-    a = st.arrays
-    a["pos"][:n, 0] = np.asarray(x, float) % length
-    a["pos"][:n, 1] = z
-    a["pos"][n:, 0] = a["wall_base"]
-    a["vel"][:, 0] = 0.0 if vx is None else vx
-    a["vel"][:, 1] = 0.0 if vz is None else vz
-    a["ist"][IS_REBUILD] = 1
+    g = st.grains
+    g.pos[:n, 0] = np.asarray(x, float) % length
+    g.pos[:n, 1] = z
+    g.pos[n:, 0] = g.wall_base
+    g.vel[:, 0] = 0.0 if vx is None else vx
+    g.vel[:, 1] = 0.0 if vz is None else vz
     st.meta = {"phase": "test"}
     return st

@@ -21,7 +21,6 @@ from granwaves.engine.contacts import (
     contact_forces,
     contact_stats,
 )
-from granwaves.engine.integrate import FP_DAMPING_SCALE
 from granwaves.engine.neighbours import build_neighbours, listed_pairs
 
 E_REL_TOL = 0.01  # restitution within 1 % (issue 2), mean over contact-start phases
@@ -51,16 +50,16 @@ def _collide(e: float, d1: float, d2: float, wall: bool = False, phase: float = 
     gap = (3.0 + phase) * dt  # approach speed 1
     if wall:  # straight down onto the wall grain at x = 0
         st = hand_made(cfg, [0.0], [0.5 * (d1 + 1.0) + gap], [d1], vz=[-1.0])
-        v_rel = lambda: -st.vel[0, 1]  # noqa: E731
+        v_rel = lambda: -st.grains.vel[0, 1]  # noqa: E731
     else:
         st = hand_made(cfg, [8.0, 8.0 + 0.5 * (d1 + d2) + gap], [20.0, 20.0], [d1, d2],
                        vx=[0.5, -0.5])
-        v_rel = lambda: st.vel[0, 0] - st.vel[1, 0]  # noqa: E731
+        v_rel = lambda: st.grains.vel[0, 0] - st.grains.vel[1, 0]  # noqa: E731
     v_before = v_rel()
     touching, t_on, t_off = False, None, None
     for step in range(100 * steps_per_contact):
         advance(st, 1, cfg.shear_rate, t_c)
-        f = abs(st.force[0, 1] if wall else st.force[0, 0])
+        f = abs(st.grains.force[0, 1] if wall else st.grains.force[0, 0])
         if f > 0 and not touching:
             touching, t_on = True, step
         elif f == 0 and touching:
@@ -95,24 +94,36 @@ def _pressed_on_wall(mu: float, kt_ratio: float = 0.5, delta: float = 0.01):
     cfg = RunConfig.from_dict({"kn": 1e5, "friction": mu, "kt_ratio": kt_ratio,
                                "shear_rate": 0.01, "gap_height": 40.0})
     st = hand_made(cfg, [0.0], [1.0 - delta], [1.0])
-    a = st.arrays
-    status = build_neighbours(a["pos"], a["rad"], a["mass"], 1, st.length, 40.0, 0.4,
-                              a["fpar"][FP_DAMPING_SCALE], a["pair_i"], a["nbr"],
-                              a["nbr_start"], a["hist"], a["gam"], a["pos_build"], a["info"])
+    g, p, pr = st.grains, st.params, st.pairs
+    status, _ = build_neighbours(
+        pos=g.pos, rad=g.rad, mass=g.mass, n_free=1, length=p.length, gap=p.gap, skin=0.4,
+        damping_scale=p.damping_scale, pair_i=pr.pair_i, nbr=pr.nbr, nbr_start=pr.nbr_start,
+        hist=pr.hist, gam=pr.gam, pos_build=g.pos_build)
     assert status == 0
     return cfg, st
 
 
+def _forces(st, n_pairs, wall_force, wall_speed, vel_pred, max_overlap=0.5):
+    """One call of the force loop on the state's records, the walls moving at
+    +-wall_speed, the damping from the velocities vel_pred [N, 2]."""
+    g, p, pr = st.grains, st.params, st.pairs
+    g.force[:] = 0.0
+    g.torque[:] = 0.0
+    return contact_forces(
+        pos=g.pos, vel=g.vel, spin=g.spin, vel_pred=vel_pred, rad=g.rad, pair_i=pr.pair_i,
+        nbr=pr.nbr, n_pairs=n_pairs, hist=pr.hist, gam=pr.gam, force=g.force,
+        torque=g.torque, n_free=p.n_free, n_wall_bottom_end=p.n_free + p.n_wall_bottom,
+        length=p.length, dt=p.dt, kn=p.kn, kt=p.kt, mu=p.friction, wall_speed=wall_speed,
+        max_overlap=max_overlap, wall_force=wall_force, fault_grains=np.zeros(2, np.int64),
+        fault_value=np.zeros(1))
+
+
 def _force_step(cfg, st, wall_speed):
-    a = st.arrays
-    a["force"][:] = 0.0
-    a["torque"][:] = 0.0
+    """The grain's force and torque and the wall forces of one force-loop call, the damping
+    from the half-step velocity (no predictor: the grain is at rest)."""
     wall_force = np.zeros(4)
-    contact_forces(a["pos"], a["vel"], a["spin"], a["vel"], a["rad"], a["pair_i"], a["nbr"],
-                   a["nbr_start"][1], a["hist"], a["gam"], a["force"], a["torque"], 1,
-                   1 + st.ipar[1], st.length, cfg.time_step, cfg.kn, cfg.kt, cfg.friction,
-                   wall_speed, 0.5, wall_force, a["info"], a["finfo"])
-    return a["force"][0].copy(), a["torque"][0], wall_force
+    _forces(st, st.pairs.nbr_start[1], wall_force, wall_speed, st.grains.vel)
+    return st.grains.force[0].copy(), st.grains.torque[0], wall_force
 
 
 def test_sliding_on_moving_wall_feels_coulomb_force():
@@ -154,8 +165,8 @@ def test_moment_of_inertia_is_m_d2_over_8():
     d = np.array([0.5, 1.0, 1.5])
     st = hand_made(cfg, [2.0, 6.0, 10.0], [20.0] * 3, d)
     mass = np.pi * d**2 / 4
-    assert st.mass == pytest.approx(mass, rel=1e-15)
-    assert st.inertia == pytest.approx(mass * d**2 / 8, rel=1e-15)
+    assert st.grains.mass == pytest.approx(mass, rel=1e-15)
+    assert st.grains.inertia == pytest.approx(mass * d**2 / 8, rel=1e-15)
 
 
 def test_contact_stats_agree_with_the_forces_of_the_step():
@@ -164,31 +175,25 @@ def test_contact_stats_agree_with_the_forces_of_the_step():
     sum_c F_z,on i (z_j - z_i) = -sum_i F_z,i z_i - H F_z,top wall (bottom wall at z = 0),
     a sum over grains that uses the force loop's output only."""
     cfg, st = sheared_state()
-    a = st.arrays
+    g, p, pr = st.grains, st.params, st.pairs
     n = st.n_free
-    n_pairs = int(a["nbr_start"][n])
-    a["force"][:] = 0.0
-    a["torque"][:] = 0.0
+    n_pairs = int(pr.nbr_start[n])
     wall_force = np.zeros(4)
-    n_wall_bottom_end = n + int(st.ipar[1])
-    half_v = 0.5 * cfg.wall_velocity
-    contact_forces(a["pos"], a["vel"], a["spin"], a["vel_pred"], a["rad"], a["pair_i"],
-                   a["nbr"], n_pairs, a["hist"], a["gam"], a["force"], a["torque"], n,
-                   n_wall_bottom_end, st.length, cfg.time_step, cfg.kn, cfg.kt, cfg.friction,
-                   half_v, 0.5, wall_force, a["info"], a["finfo"])
+    _forces(st, n_pairs, wall_force, p.half_wall_speed, g.vel_pred)
     stats = np.zeros(N_STATS)
-    contact_stats(a["pos"], a["vel_pred"], a["rad"], a["pair_i"], a["nbr"], n_pairs, a["hist"],
-                  a["gam"], n, n_wall_bottom_end, st.length, cfg.kn, cfg.kt, half_v, -np.inf,
-                  np.inf, stats)
-    rows, js = listed_pairs(a["pair_i"], a["nbr"], a["nbr_start"], n)
-    dx = a["pos"][js, 0] - a["pos"][rows, 0]
+    contact_stats(pos=g.pos, vel_pred=g.vel_pred, rad=g.rad, pair_i=pr.pair_i, nbr=pr.nbr,
+                  n_pairs=n_pairs, hist=pr.hist, gam=pr.gam, n_free=n,
+                  n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, kn=p.kn, kt=p.kt,
+                  wall_speed=p.half_wall_speed, slab_lo=-np.inf, slab_hi=np.inf, stats=stats)
+    rows, js = listed_pairs(st.pairs, n)
+    dx = g.pos[js, 0] - g.pos[rows, 0]
     dx -= st.length * np.round(dx / st.length)
-    dz = a["pos"][js, 1] - a["pos"][rows, 1]
-    overlap = a["rad"][rows] + a["rad"][js] - np.hypot(dx, dz)
+    dz = g.pos[js, 1] - g.pos[rows, 1]
+    overlap = g.rad[rows] + g.rad[js] - np.hypot(dx, dz)
     touching = overlap > 0
     assert touching.sum() > 30
     assert stats[ST_N_CONTACTS] == touching.sum()
     assert stats[ST_SUM_OVERLAP] == pytest.approx(overlap[touching].sum(), rel=1e-12)
     assert stats[ST_MAX_OVERLAP] == pytest.approx(overlap.max(), rel=1e-12)
-    virial_zz = -np.sum(a["force"][:n, 1] * a["pos"][:n, 1]) - cfg.gap_height * wall_force[WF_TOP_Z]
+    virial_zz = -np.sum(g.force[:n, 1] * g.pos[:n, 1]) - cfg.gap_height * wall_force[WF_TOP_Z]
     assert stats[ST_VIR_ZZ] == pytest.approx(virial_zz, rel=1e-9)

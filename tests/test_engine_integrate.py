@@ -24,13 +24,14 @@ def test_total_momentum_conserved_in_periodic_box():
     d = rng.uniform(0.95, 1.05, x.size)
     st = hand_made(cfg, x, z, d, vx=rng.normal(0, 1, x.size), vz=rng.normal(0, 1, x.size),
                    length=length * 0.99)
-    p0 = (st.mass[:, None] * st.vel).sum(axis=0)
-    scale = (st.mass[:, None] * np.abs(st.vel)).sum()
+    g = st.grains
+    p0 = (g.mass[:, None] * g.vel).sum(axis=0)
+    scale = (g.mass[:, None] * np.abs(g.vel)).sum()
     advance(st, 2000, cfg.shear_rate, cfg.contact_duration)
-    p1 = (st.mass[:, None] * st.vel).sum(axis=0)
-    assert np.all(st.wall_force == 0.0)
+    p1 = (g.mass[:, None] * g.vel).sum(axis=0)
+    assert np.all(st.record.wall_force == 0.0)
     assert np.abs(p1 - p0).max() < MOMENTUM_REL_TOL * scale
-    assert np.abs(st.vel).max() > 0.1 and st.nbr_start[st.n_free] > 0
+    assert np.abs(g.vel).max() > 0.1 and st.pairs.nbr_start[st.n_free] > 0
 
 
 def test_free_flight_is_exact_and_periodic():
@@ -39,8 +40,8 @@ def test_free_flight_is_exact_and_periodic():
     n = 1000
     advance(st, n, cfg.shear_rate, cfg.contact_duration)
     t = n * cfg.time_step
-    assert st.pos[0, 0] == pytest.approx((19.9 + 3.0 * t) % 20.0, abs=1e-10)
-    assert st.pos[0, 1] == pytest.approx(20.0 + 0.5 * t, abs=1e-10)
+    assert st.grains.pos[0, 0] == pytest.approx((19.9 + 3.0 * t) % 20.0, abs=1e-10)
+    assert st.grains.pos[0, 1] == pytest.approx(20.0 + 0.5 * t, abs=1e-10)
 
 
 def test_forcing_tone_drives_a_free_grain_exactly():
@@ -55,8 +56,9 @@ def test_forcing_tone_drives_a_free_grain_exactly():
     advance(st, n, cfg.shear_rate, cfg.contact_duration)
     t = n * cfg.time_step
     k = np.pi / cfg.gap_height
-    z = st.pos[0, 1]
-    assert st.sin_kz[0] == pytest.approx(np.sin(k * z), abs=1e-13)
+    g = st.grains
+    z = g.pos[0, 1]
+    assert g.sin_kz[0] == pytest.approx(np.sin(k * z), abs=1e-13)
     # v_x is at the half step t - dt/2; z has barely moved (sin(kz) changes by 1e-4)
-    expected = amp / (st.mass[0] * omega) * (1 - np.cos(omega * (t - 0.5 * cfg.time_step)))
-    assert st.vel[0, 0] == pytest.approx(expected * np.sin(k * z), rel=1e-3)
+    expected = amp / (g.mass[0] * omega) * (1 - np.cos(omega * (t - 0.5 * cfg.time_step)))
+    assert g.vel[0, 0] == pytest.approx(expected * np.sin(k * z), rel=1e-3)

@@ -172,3 +172,27 @@ def test_checkpoint_of_another_state_layout_is_not_resumed(tmp_path, monkeypatch
     with caplog.at_level("WARNING", logger="granwaves.engine"):
         assert load_checkpoint(path, cfg.to_json()) is None
     assert "state layout" in caplog.text
+
+
+def test_checkpoint_restores_every_record_field(tmp_path):
+    """Every field of every record comes back equal, of the same dtype and shape (arrays) or
+    the same Python type (Params, Counters: a changed type would compile the loop anew)."""
+    from engine_states import sheared_state
+
+    from granwaves.engine import checkpoint
+    from granwaves.engine.state import ARRAY_RECORDS, SCALAR_RECORDS
+
+    cfg, state = sheared_state()
+    path = tmp_path / "run.ckpt.npz"
+    checkpoint.save_checkpoint(state, cfg.to_json(), path)
+    loaded = load_checkpoint(path, cfg.to_json())
+    for name in ARRAY_RECORDS:
+        for key, value in getattr(state, name)._asdict().items():
+            back = getattr(getattr(loaded, name), key)
+            assert back.dtype == value.dtype and back.shape == value.shape, (name, key)
+            np.testing.assert_array_equal(back, value, err_msg=f"{name}.{key}")
+    for name in SCALAR_RECORDS:
+        for key, value in getattr(state, name)._asdict().items():
+            back = getattr(getattr(loaded, name), key)
+            assert type(back) is type(value) and back == value, (name, key, back, value)
+    assert loaded.meta == state.meta

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from granwaves.cli import main as cli_main
-from granwaves.config import RunConfig
+from granwaves.config import MAX_DT_FRACTION, RunConfig
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
 
@@ -86,7 +86,7 @@ def test_bulk_shear_rate_is_the_central_slope():
     ("phi=0.0", "phi", "> 0.0"),
     ("restitution=0.0", "restitution", "> 0.0"),
     ("restitution=1.5", "restitution", "<= 1.0"),
-    ("dt=0.01", "dt", "dt <= 0.1 t_c"),
+    ("dt=0.01", "dt", f"dt <= {MAX_DT_FRACTION} t_c"),
     ("kn=-1.0", "kn", "> 0.0"),
     ("gap_height=6.0", "gap_height", ">= 5 * diameter_max"),
     ("restitutoin=0.5", "restitutoin", "did you mean 'restitution'"),
@@ -179,5 +179,5 @@ def test_forcing_off_during_growth_and_on_from_the_transient():
     cfg = RunConfig.from_dict(SMALL)
     forced, _ = prepared_state(cfg, "transient")
     unforced, _ = prepared_state(cfg.replace(forcing=[]), "transient")
-    np.testing.assert_array_equal(forced.arrays["pos"], unforced.arrays["pos"])
-    np.testing.assert_array_equal(forced.arrays["tone_amp"], [0.5])
+    np.testing.assert_array_equal(forced.grains.pos, unforced.grains.pos)
+    np.testing.assert_array_equal(forced.tones.amplitude, [0.5])

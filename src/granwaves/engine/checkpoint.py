@@ -1,10 +1,12 @@
-"""Checkpoints: the whole State (every array + progress) in one .npz, written atomically.
+"""Checkpoints: the whole State (every record + progress) in one .npz, written atomically.
 
 A run killed at any moment leaves either the previous checkpoint or the new one under the
 checkpoint's name (granwaves.io.atomic_path: temporary file, fsync, rename), never a torn
-file. The checkpoint also stores the resolved config and the state layout, so a checkpoint
-of another run, or one written by an engine whose arrays meant something else, is never
-resumed by mistake (the run starts over instead).
+file. Each array of a record is stored as "record.field" (e.g. "grains.pos"), each field of
+Params and Counters as a 0-d array of the same name (float64, int64 or bool: exact). The
+checkpoint also stores the resolved config and the state layout, so a checkpoint of another
+run, or one written by an engine whose records meant something else, is never resumed by
+mistake (the run starts over instead).
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from granwaves.engine.state import STATE_LAYOUT, State
+from granwaves.engine.records import scalar_record
+from granwaves.engine.state import ARRAY_RECORDS, SCALAR_RECORDS, STATE_LAYOUT, State
 from granwaves.io import atomic_path
 
 log = logging.getLogger("granwaves.engine")
@@ -27,11 +30,14 @@ _LAYOUT = "__layout__"
 
 
 def save_checkpoint(state: State, config_json: str, path: str | os.PathLike) -> None:
-    """Write state (arrays + meta) and the resolved config to `path` atomically."""
+    """Write state (records + meta) and the resolved config to `path` atomically."""
+    fields = {f"{name}.{key}": np.asarray(value)
+              for name in (*ARRAY_RECORDS, *SCALAR_RECORDS)
+              for key, value in getattr(state, name)._asdict().items()}
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **state.arrays, **{_META: np.array(json.dumps(state.meta)),
-                                        _CONFIG: np.array(config_json),
-                                        _LAYOUT: np.array(STATE_LAYOUT)})
+        np.savez(fh, **fields, **{_META: np.array(json.dumps(state.meta)),
+                                  _CONFIG: np.array(config_json),
+                                  _LAYOUT: np.array(STATE_LAYOUT)})
 
 
 def load_checkpoint(path: str | os.PathLike, config_json: str) -> State | None:
@@ -48,7 +54,10 @@ def load_checkpoint(path: str | os.PathLike, config_json: str) -> State | None:
             log.warning("checkpoint %s has state layout %d, this engine %d: not resumed, the "
                         "run starts over", path, layout, STATE_LAYOUT)
             return None
-        arrays = {k: data[k].copy() for k in data.files
-                  if k not in (_META, _CONFIG, _LAYOUT)}
+        records = {name: cls(**{key: data[f"{name}.{key}"].copy() for key in cls._fields})
+                   for name, cls in ARRAY_RECORDS.items()}
+        for name, cls in SCALAR_RECORDS.items():
+            records[name] = scalar_record(cls, {key: data[f"{name}.{key}"][()]
+                                                for key in cls._fields})
         meta = json.loads(str(data[_META]))
-    return State(arrays=arrays, meta=meta)
+    return State(**records, meta=meta)

@@ -26,7 +26,7 @@ ST_N_CONTACTS, ST_SUM_OVERLAP, ST_MAX_OVERLAP, ST_VIR_XX, ST_VIR_ZZ, ST_VIR_XZ =
 N_STATS = 6
 # Indices into `wall_force`: total force the grains exert on each wall, summed over steps.
 WF_BOTTOM_X, WF_BOTTOM_Z, WF_TOP_X, WF_TOP_Z = range(4)
-# Blow-up codes written into `info[0]` (shared with integrate.py and run.py).
+# Status codes of the kernels: OK, or why a chunk stopped (advance.py words them).
 OK, OVERFLOW, OVERLAP_BLOWUP, NOT_FINITE, KE_JUMP, ESCAPED = range(6)
 
 
@@ -69,8 +69,10 @@ def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
 @njit(cache=True)
 def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, force,
                    torque, n_free, n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed,
-                   max_overlap, wall_force, info, finfo):
-    """Accumulate contact forces [N, 2] and torques [N] of all listed pairs.
+                   max_overlap, wall_force, fault_grains, fault_value):
+    """Accumulate contact forces [N, 2] and torques [N] of the first n_pairs listed pairs,
+    and the grains' force on each wall into wall_force [4]. Callers pass every argument by
+    keyword (the names are those of the records' fields, records.py).
 
     pos [N + N_wall, 2], rad [N + N_wall] (radii); vel [N, 2], spin [N]: half-step
     velocities v(t - dt/2), which give the slip increment over the step (v_ij . t) dt;
@@ -78,20 +80,21 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
     the damping rate d(delta)/dt at t (second order in dt, so that a clamped collision
     returns e to well under 1 % at dt = t_c / 50; with the half-step velocity it is off by
     5 % at e = 0.1);
-    pair_i/nbr/hist/gam [capacity], first n_pairs used: free grain i, neighbour id j,
-    tangential displacement xi and gamma_n of each pair (neighbours.py). Wall grains have
-    ids >= n_free; ids < n_wall_bottom_end are the bottom wall (velocity -wall_speed), the
-    others the top wall (+wall_speed).
-    Returns OK, or OVERLAP_BLOWUP with the pair and overlap in info/finfo when an overlap
-    exceeds max_overlap * the smaller diameter. The measurements of the contacts are
-    contact_stats' (a separate pass on sampling steps: a measuring branch in this loop,
-    never taken between samples, cost ~1.5 ns per grain).
+    pair_i/nbr/hist/gam [capacity]: free grain i, neighbour id j, tangential displacement
+    xi and gamma_n of each pair (neighbours.py). Wall grains have ids >= n_free; ids <
+    n_wall_bottom_end are the bottom wall (velocity -wall_speed), the others the top wall
+    (+wall_speed).
+    Returns OK, or OVERLAP_BLOWUP with the first pair whose overlap exceeds max_overlap *
+    the smaller diameter in fault_grains [2] (i, j) and that overlap / smaller diameter in
+    fault_value [1] (scratch arrays: the same carried through the loop as local values
+    slowed it, BENCHMARKS.md). The measurements of the contacts are contact_stats' (a
+    separate pass on sampling steps: a measuring branch in this loop costs time at every
+    step, taken or not).
 
     One loop over the pairs, not a loop over grains with a loop over each grain's pairs:
     the inner loop's exit, at a trip count that varies from grain to grain (0 to ~8), is a
     branch the CPU mispredicts about once per grain unless it has learnt the whole sweep,
-    which it can for ~2000 grains and not for 8000 (the contact loop alone: 11-12 ns per
-    grain at 2000, 19-22 at 8000 as a row loop, 15 as this flat loop; BENCHMARKS.md).
+    which it can for ~2000 grains and not for 8000 (BENCHMARKS.md).
     """
     status = OK
     for p in range(n_pairs):
@@ -144,18 +147,19 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
             wall_force[WF_TOP_Z] -= fz
         if delta > 2.0 * max_overlap * min(ri, rj) and status == OK:
             status = OVERLAP_BLOWUP
-            info[1] = i
-            info[2] = j
-            finfo[0] = delta / (2.0 * min(ri, rj))
+            fault_grains[0] = i
+            fault_grains[1] = j
+            fault_value[0] = delta / (2.0 * min(ri, rj))
     return status
 
 
 @njit(cache=True)
 def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
                   n_wall_bottom_end, length, kn, kt, wall_speed, slab_lo, slab_hi, stats):
-    """Add to `stats` the contacts of the listed pairs at the current positions: their
-    number, summed and largest overlap [d], and the contact virial of those whose contact
-    point lies in slab_lo <= z < slab_hi [force x d].
+    """Add to `stats` [N_STATS] the contacts of the first n_pairs listed pairs at the
+    current positions: their number, summed and largest overlap [d], and the contact virial
+    of those whose contact point lies in slab_lo <= z < slab_hi [force x d]. Arguments as
+    contact_forces', by keyword.
 
     Called right after contact_forces on a sampling step: the forces are recomputed from
     the same positions and predicted velocities, the tangential force from the updated

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from granwaves.engine.contacts import (
@@ -42,6 +43,7 @@ from granwaves.engine.contacts import (
     minimum_image,
 )
 from granwaves.engine.neighbours import build_neighbours
+from granwaves.engine.records import Counters, Fault
 from granwaves.measure.sample import (
     GS_KE,
     GS_KIN_XX,
@@ -53,19 +55,6 @@ from granwaves.measure.sample import (
     sample_grains,
 )
 
-# float parameters `fpar`
-(FP_DT, FP_KN, FP_KT, FP_MU, FP_LENGTH, FP_GAP, FP_HALF_WALL_SPEED, FP_SKIN, FP_MAX_OVERLAP,
- FP_KE_SCALE, FP_DAMPING_SCALE) = range(11)
-N_FPAR = 11
-# int parameters `ipar`
-IP_N_FREE, IP_N_WALL_BOTTOM, IP_N_SAMPLE, IP_RECORDING, IP_RECORD_START = range(5)
-N_IPAR = 5
-# float state `fst` (saved in checkpoints)
-(FS_SHIFT_BOTTOM, FS_SHIFT_TOP, FS_T_BUILD, FS_KE_PREV, FS_PHI_SUM, FS_PHI_COUNT) = range(6)
-N_FST = 6
-# int state `ist` (saved in checkpoints)
-IS_STEP, IS_SAMPLE, IS_REBUILD, IS_N_REBUILDS = range(4)
-N_IST = 4
 # rows of the recorded time series `series` [N_SERIES, n_samples]
 (SR_P_BOTTOM, SR_P_TOP, SR_TAU_BOTTOM, SR_TAU_TOP, SR_SXX, SR_SZZ, SR_SXZ, SR_KE, SR_MAX_OV,
  SR_MEAN_OV, SR_N_CONTACTS, SR_PHI_BULK, SR_N_BULK) = range(13)
@@ -76,34 +65,68 @@ KE_JUMP_FACTOR = 10.0
 
 
 @njit(cache=True)
-def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia, wall_base,
-              pair_i, nbr, nbr_start, hist, gam, pos_build, force, torque, vel_pred, sin_kz,
-              cos_kz, fpar, ipar, fst, ist, tone_dir, tone_amp, tone_omega, wall_force, stats,
-              gs, series, u_hat, prof, info, finfo):
-    """Advance n_steps steps in place. Returns OK or a blow-up/overflow code (contacts.py),
-    with info = [code, grain, other grain, step] and finfo = [value]; on OVERFLOW the step
-    has not started and can be re-run after growing the pair list's capacity.
+def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
+    """Advance n_steps steps in place (the records: records.py).
 
-    pos [N + N_wall, 2] (x in [0, L), z), vel [N, 2], spin [N], rad/mass/... [N(+N_wall)],
-    wall_base [N_wall]: wall-grain x at zero wall shift; series [N_SERIES, n_samples],
-    u_hat [2, n_modes, n_samples], prof [N_PROF, n_bins]: filled while ipar[IP_RECORDING].
+    Returns (status, counters, fault): OK or a blow-up/overflow code (contacts.py), the
+    advanced Counters, and where a chunk that stopped early stopped (Fault). On OVERFLOW the
+    step has not started and can be re-run after growing the pair list's capacity.
+    The record's series are filled while params.recording.
+
+    The records are unpacked here, once per chunk, and the loop takes their fields by
+    keyword: numba compiles the hot loops tighter over arrays and scalars passed as
+    arguments than over fields taken from a record inside the loop's function (the contact
+    loop 8-12 % slower; BENCHMARKS.md).
     """
-    n_free = ipar[IP_N_FREE]
-    n_wall_bottom = ipar[IP_N_WALL_BOTTOM]
-    n_sample = ipar[IP_N_SAMPLE]
-    recording = ipar[IP_RECORDING] != 0
-    rec_start = ipar[IP_RECORD_START]
+    out = _run_steps(
+        n_steps=n_steps, pos=grains.pos, vel=grains.vel, spin=grains.spin, rad=grains.rad,
+        mass=grains.mass, inv_mass=grains.inv_mass, inertia=grains.inertia,
+        inv_inertia=grains.inv_inertia, wall_base=grains.wall_base, force=grains.force,
+        torque=grains.torque, vel_pred=grains.vel_pred, pos_build=grains.pos_build,
+        sin_kz=grains.sin_kz, cos_kz=grains.cos_kz, pair_i=pairs.pair_i, nbr=pairs.nbr,
+        nbr_start=pairs.nbr_start, hist=pairs.hist, gam=pairs.gam,
+        tone_dir=tones.direction, tone_amp=tones.amplitude,
+        tone_omega=tones.angular_frequency, wall_force=record.wall_force,
+        stats=record.stats, gs=record.gs, series=record.series, u_hat=record.u_hat,
+        prof=record.prof, dt=params.dt, kn=params.kn, kt=params.kt, mu=params.friction,
+        length=params.length, gap=params.gap, half_v=params.half_wall_speed,
+        skin=params.skin, max_overlap=params.max_overlap, ke_scale=params.ke_scale,
+        damping_scale=params.damping_scale, n_free=params.n_free,
+        n_wall_bottom=params.n_wall_bottom, n_sample=params.n_sample,
+        recording=params.recording, rec_start=params.record_start, step=counters.step,
+        sample=counters.sample, rebuild=counters.rebuild, n_rebuilds=counters.n_rebuilds,
+        shift_bottom=counters.shift_bottom, shift_top=counters.shift_top,
+        t_build=counters.t_build, ke_prev=counters.ke_prev, phi_sum=counters.phi_sum,
+        phi_samples=counters.phi_samples)
+    (status, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build, ke_prev,
+     phi_sum, phi_samples, bad_grain, bad_other, bad_value) = out
+    advanced = Counters(step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
+                        ke_prev, phi_sum, phi_samples)
+    return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
+
+
+@njit(cache=True)
+def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia,
+               wall_base, force, torque, vel_pred, pos_build, sin_kz, cos_kz, pair_i, nbr,
+               nbr_start, hist, gam, tone_dir, tone_amp, tone_omega, wall_force, stats, gs,
+               series, u_hat, prof, dt, kn, kt, mu, length, gap, half_v, skin, max_overlap,
+               ke_scale, damping_scale, n_free, n_wall_bottom, n_sample, recording,
+               rec_start, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top,
+               t_build, ke_prev, phi_sum, phi_samples):
+    """The step loop of run_chunk: the records' fields and the counters' values in (called
+    by keyword only), the advanced counters and the fault out."""
     n_total = pos.shape[0]
-    dt = fpar[FP_DT]
     h = 0.5 * dt
-    length = fpar[FP_LENGTH]
-    gap = fpar[FP_GAP]
-    half_v = fpar[FP_HALF_WALL_SPEED]
-    skin = fpar[FP_SKIN]
     slab_lo = 0.25 * gap
     slab_hi = 0.75 * gap
     k_force = math.pi / gap
     n_tones = tone_amp.shape[0]
+    status = OK
+    bad_grain = -1
+    bad_other = -1
+    bad_value = 0.0
+    fault_grains = np.full(2, -1, np.int64)
+    fault_value = np.zeros(1)
     # rebuild test: the largest relative displacement of two grains that can meet is
     # 2 max_i |a_i| + (V / H) (2 r_max + skin) t, a_i a grain's displacement since the build
     # less u(z) t, u(z) = (V/2)(2 z / H - 1) the flow the walls drive (which the wall grains
@@ -113,26 +136,22 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
         r_max = max(r_max, rad[k])
     shear_reach = (2.0 * half_v / gap) * (2.0 * r_max + skin)
     for _ in range(n_steps):
-        step = ist[IS_STEP]
         t = step * dt
         # 1. walls at t, then the neighbour list
-        sb = fst[FS_SHIFT_BOTTOM]
-        st = fst[FS_SHIFT_TOP]
         for k in range(n_total - n_free):
-            x = wall_base[k] + (sb if k < n_wall_bottom else st)
+            x = wall_base[k] + (shift_bottom if k < n_wall_bottom else shift_top)
             x = x % length
             pos[n_free + k, 0] = x
-        if ist[IS_REBUILD] != 0:
-            status = build_neighbours(pos, rad, mass, n_free, length, gap, skin,
-                                      fpar[FP_DAMPING_SCALE], pair_i, nbr, nbr_start,
-                                      hist, gam, pos_build, info)
+        if rebuild:
+            status, bad_grain = build_neighbours(
+                pos=pos, rad=rad, mass=mass, n_free=n_free, length=length, gap=gap, skin=skin,
+                damping_scale=damping_scale, pair_i=pair_i, nbr=nbr, nbr_start=nbr_start,
+                hist=hist, gam=gam, pos_build=pos_build)
             if status != OK:
-                info[0] = status
-                info[3] = step
-                return status
-            ist[IS_REBUILD] = 0
-            ist[IS_N_REBUILDS] += 1
-            fst[FS_T_BUILD] = t
+                break
+            rebuild = False
+            n_rebuilds += 1
+            t_build = t
             if n_tones > 0:  # exact sin/cos(k z) at each rebuild, rotated in between
                 for i in range(n_free):
                     sin_kz[i] = math.sin(k_force * pos[i, 1])
@@ -151,20 +170,25 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             force[i, 1] = 0.0
             torque[i] = 0.0
         n_pairs = nbr_start[n_free]
-        status = contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam,
-                                force, torque, n_free, n_free + n_wall_bottom, length, dt,
-                                fpar[FP_KN], fpar[FP_KT], fpar[FP_MU], half_v,
-                                fpar[FP_MAX_OVERLAP], wall_force, info, finfo)
+        status = contact_forces(
+            pos=pos, vel=vel, spin=spin, vel_pred=vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
+            n_pairs=n_pairs, hist=hist, gam=gam, force=force, torque=torque, n_free=n_free,
+            n_wall_bottom_end=n_free + n_wall_bottom, length=length, dt=dt, kn=kn, kt=kt,
+            mu=mu, wall_speed=half_v, max_overlap=max_overlap, wall_force=wall_force,
+            fault_grains=fault_grains, fault_value=fault_value)
         if sampling:
             for q in range(N_STATS):
                 stats[q] = 0.0
-            contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
-                          n_free + n_wall_bottom, length, fpar[FP_KN], fpar[FP_KT], half_v,
-                          slab_lo, slab_hi, stats)
+            contact_stats(pos=pos, vel_pred=vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
+                          n_pairs=n_pairs, hist=hist, gam=gam, n_free=n_free,
+                          n_wall_bottom_end=n_free + n_wall_bottom, length=length, kn=kn,
+                          kt=kt, wall_speed=half_v, slab_lo=slab_lo, slab_hi=slab_hi,
+                          stats=stats)
         if status != OK:
-            info[0] = status
-            info[3] = step
-            return status
+            bad_grain = fault_grains[0]
+            bad_other = fault_grains[1]
+            bad_value = fault_value[0]
+            break
         if n_tones > 0:
             fx_t = 0.0
             fz_t = 0.0
@@ -184,34 +208,33 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
                 vel[i, 0] += h * (force[i, 0] * inv_mass[i])
                 vel[i, 1] += h * (force[i, 1] * inv_mass[i])
                 spin[i] += h * (torque[i] * inv_inertia[i])
-            sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_lo,
-                          slab_hi, prof, gs, recording)
+            sample_grains(pos=pos, vel=vel, spin=spin, rad=rad, mass=mass, inertia=inertia,
+                          n_free=n_free, length=length, gap=gap, slab_lo=slab_lo,
+                          slab_hi=slab_hi, prof=prof, gs=gs, accumulate=recording)
             ke = gs[GS_KE]
             # (no jump test on the first sample: there is nothing to jump from)
-            jump = fst[FS_KE_PREV] > 0.0 and ke > KE_JUMP_FACTOR * max(fst[FS_KE_PREV],
-                                                                       fpar[FP_KE_SCALE])
+            jump = ke_prev > 0.0 and ke > KE_JUMP_FACTOR * max(ke_prev, ke_scale)
             if not math.isfinite(ke) or jump:
-                code = NOT_FINITE if not math.isfinite(ke) else KE_JUMP
-                info[0] = code
-                info[1] = _fastest_grain(vel, n_free)
-                info[2] = -1
-                info[3] = step
-                finfo[0] = ke
-                return code
-            fst[FS_KE_PREV] = ke
+                status = NOT_FINITE if not math.isfinite(ke) else KE_JUMP
+                bad_grain = _fastest_grain(vel, n_free)
+                bad_other = -1
+                bad_value = ke
+                break
+            ke_prev = ke
             if recording:
-                _record_sample(ist[IS_SAMPLE], n_sample, length, gap, pos, vel, mass, n_free,
-                               stats, wall_force, gs, series, u_hat)
-                ist[IS_SAMPLE] += 1
+                _record_sample(k=sample, n_sample=n_sample, length=length, gap=gap, pos=pos,
+                               vel=vel, mass=mass, n_free=n_free, stats=stats,
+                               wall_force=wall_force, gs=gs, series=series, u_hat=u_hat)
+                sample += 1
             else:
-                fst[FS_PHI_SUM] += gs[GS_PHI_BULK]
-                fst[FS_PHI_COUNT] += 1.0
+                phi_sum += gs[GS_PHI_BULK]
+                phi_samples += 1
             for q in range(4):
                 wall_force[q] = 0.0
         # 4. v(t + dt/2), x(t + dt), rebuild test (off sampling steps both half kicks here,
         # in the same order of operations, so sampling does not change the trajectory)
         max_d2 = 0.0
-        since_build = (step + 1) * dt - fst[FS_T_BUILD]
+        since_build = (step + 1) * dt - t_build
         for i in range(n_free):
             ax = force[i, 0] * inv_mass[i]
             az = force[i, 1] * inv_mass[i]
@@ -233,8 +256,7 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             pos[i, 1] += dz_step
             if n_tones > 0:
                 # sin/cos(k z) advanced by the angle k dz (|k dz| ~ 1e-5: Taylor to third
-                # order is exact to round-off) instead of a sin per grain and step, which
-                # cost ~10 ns per particle-step
+                # order is exact to round-off) instead of a sin per grain and step
                 th = k_force * dz_step
                 sn = th - th * th * th / 6.0
                 cs = 1.0 - 0.5 * th * th
@@ -248,12 +270,13 @@ def run_chunk(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia
             d2 = dx * dx + dz * dz
             if d2 > max_d2:
                 max_d2 = d2
-        fst[FS_SHIFT_BOTTOM] = (sb - half_v * dt) % length
-        fst[FS_SHIFT_TOP] = (st + half_v * dt) % length
-        ist[IS_STEP] = step + 1
+        shift_bottom = (shift_bottom - half_v * dt) % length
+        shift_top = (shift_top + half_v * dt) % length
+        step += 1
         if 2.0 * math.sqrt(max_d2) + shear_reach * since_build > skin:
-            ist[IS_REBUILD] = 1
-    return OK
+            rebuild = True
+    return (status, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
+            ke_prev, phi_sum, phi_samples, bad_grain, bad_other, bad_value)
 
 
 @njit(cache=True)
@@ -291,5 +314,6 @@ def _record_sample(k, n_sample, length, gap, pos, vel, mass, n_free, stats, wall
     series[SR_N_CONTACTS, k] = n_c
     series[SR_PHI_BULK, k] = gs[GS_PHI_BULK]
     series[SR_N_BULK, k] = gs[GS_N_BULK]
-    mode_projections(pos, vel, mass, n_free, gap, u_hat[0, :, k], u_hat[1, :, k])
+    mode_projections(pos=pos, vel=vel, mass=mass, n_free=n_free, gap=gap,
+                     out_x=u_hat[0, :, k], out_z=u_hat[1, :, k])
 

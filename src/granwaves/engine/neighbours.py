@@ -6,8 +6,8 @@ grains j > i, and every wall grain within reach), hist (the tangential displacem
 the pair) and gam (its normal damping gamma_n). The force loop runs over the pairs in one
 loop (contacts.py); the row offsets serve the rebuild and the sort. A rebuild keeps the
 history of every pair that survives by looking the neighbour id up in the old row, so
-contacts do not notice a rebuild (issue 2 test). The list stays valid while no two grains
-that can meet have moved by more than the skin relative to each other: integrate.py
+contacts do not notice a rebuild (test_engine_neighbours.py). The list stays valid while no
+two grains that can meet have moved by more than the skin relative to each other: integrate.py
 rebuilds when 2 * (largest displacement less the walls' shear flow u(z) t) + (V / H)
 (2 r_max + skin) t exceeds it, the second term bounding how far u(z) moves two grains apart
 whose heights differ by what a contact allows.
@@ -25,14 +25,17 @@ from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW, minimum_image
 
 @njit(cache=True)
 def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, pair_i, nbr,
-                     nbr_start, hist, gam, pos_build, info):
-    """Rebuild the pair list from positions pos [N + N_wall, 2] and radii rad.
+                     nbr_start, hist, gam, pos_build):
+    """Rebuild the pair list from positions pos [N + N_wall, 2] and radii rad; store the
+    positions of the build in pos_build [N, 2]. Callers pass every argument by keyword
+    (the names of the records' fields, records.py).
 
     pair_i, nbr, hist, gam [capacity]; nbr_start [N + 1]. damping_scale: 2 zeta sqrt(kn), so
     that gamma_n = damping_scale * sqrt(m*) with m* = m_i m_j / (m_i + m_j), or m_i against a
-    wall grain (infinite mass). Returns OK, OVERFLOW (more pairs than the capacity: the old
-    list is restored, the caller grows the capacity and calls again) or ESCAPED (a grain
-    left the gap, or a position is not finite); info[1] = grain.
+    wall grain (infinite mass).
+    Returns (status, grain): OK (grain -1), OVERFLOW (more pairs than the capacity: the old
+    list is restored, the caller grows the capacity and calls again; grain: the row
+    reached) or ESCAPED (that grain left the gap, or its position is not finite).
     """
     n_total = pos.shape[0]
     capacity = nbr.shape[0]
@@ -55,8 +58,7 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
         x = pos[k, 0]
         z = pos[k, 1]
         if not (math.isfinite(x) and math.isfinite(z)) or z < z_lo or z >= gap + cell:
-            info[1] = k
-            return ESCAPED
+            return ESCAPED, k
         cx = int(x / cwx)
         if cx >= ncx:
             cx = ncx - 1
@@ -95,13 +97,12 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
                         reach = ri + rad[j] + skin
                         if dx * dx + dz * dz < reach * reach:
                             if count == capacity:  # restore the old list for a retry
-                                info[1] = i
                                 nbr_start[:] = old_start
                                 pair_i[:n_old] = old_rows
                                 nbr[:n_old] = old_ids
                                 hist[:n_old] = old_hist
                                 gam[:n_old] = old_gam
-                                return OVERFLOW
+                                return OVERFLOW, i
                             h = 0.0
                             for s in range(old_start[i], old_start[i + 1]):
                                 if old_ids[s] == j:
@@ -120,10 +121,11 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
         pos_build[i, 0] = xi
         pos_build[i, 1] = zi
     nbr_start[n_free] = count
-    return OK
+    return OK, -1
 
 
-def listed_pairs(pair_i, nbr, nbr_start, n_free):
-    """(i [P], j [P]) of the P listed pairs, in list order (i: the row, a free grain)."""
-    n_pairs = int(nbr_start[n_free])
-    return pair_i[:n_pairs].astype(np.int64), nbr[:n_pairs].astype(np.int64)
+def listed_pairs(pairs, n_free: int) -> tuple[np.ndarray, np.ndarray]:
+    """(i [P], j [P]) of the P listed pairs of `pairs`, in list order (i: the row, a free
+    grain)."""
+    n_pairs = int(pairs.nbr_start[n_free])
+    return pairs.pair_i[:n_pairs].astype(np.int64), pairs.nbr[:n_pairs].astype(np.int64)

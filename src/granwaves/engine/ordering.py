@@ -1,8 +1,8 @@
 """Spatial ordering of the grains in memory, for cache locality at large N.
 
 The packing puts grains on random lattice sites and the shear mixes them along x, so the
-grain index soon says nothing of position and, beyond ~4000 grains, the force loop waits on
-memory (33 ns per particle-step at N = 8000 against 22 at N = 2000, unsorted). Sorting by
+grain index soon says nothing of position and, at large N, the passes over the grains wait
+on memory (BENCHMARKS.md). Sorting by
 (z band, x cell) every strain keeps neighbours close in memory: grains hardly change band,
 and the shear moves them along x by about one cell per band and strain.
 
@@ -17,9 +17,10 @@ from __future__ import annotations
 import numpy as np
 
 from granwaves.engine.neighbours import listed_pairs
+from granwaves.engine.records import Pairs
 from granwaves.engine.state import State
 
-#: Arrays whose first axis is the free grain (pos and rad: their first N rows).
+#: Fields of Grains whose first axis is the free grain (pos and rad: their first N rows).
 PER_GRAIN = ("vel", "spin", "diameter", "mass", "inv_mass", "inertia", "inv_inertia",
              "pos_build", "force", "torque", "vel_pred", "sin_kz", "cos_kz")
 
@@ -28,9 +29,9 @@ def sort_grains(state: State, cell: float) -> np.ndarray:
     """Renumber the free grains in (z band, x cell) order, bands and cells `cell` wide [d].
 
     Returns new_id [N]: grain i before the sort is grain new_id[i] after it."""
-    a = state.arrays
+    g = state.grains
     n = state.n_free
-    pos = a["pos"]
+    pos = g.pos
     n_x = max(1, int(state.length / cell))
     key = (np.floor(pos[:n, 1] / cell).astype(np.int64) * (n_x + 1)
            + np.minimum((pos[:n, 0] / cell).astype(np.int64), n_x))
@@ -38,18 +39,17 @@ def sort_grains(state: State, cell: float) -> np.ndarray:
     new_id = np.empty(n, np.int64)
     new_id[perm] = np.arange(n)
     pos[:n] = pos[perm]
-    a["rad"][:n] = a["rad"][perm]
-    for name in PER_GRAIN:
-        a[name] = a[name][perm].copy()
-    _renumber_pairs(a, new_id, n)
+    g.rad[:n] = g.rad[perm]
+    state.grains = g._replace(**{name: getattr(g, name)[perm].copy() for name in PER_GRAIN})
+    _renumber_pairs(state.pairs, new_id, n)
     return new_id
 
 
-def _renumber_pairs(a: dict, new_id: np.ndarray, n_free: int) -> None:
+def _renumber_pairs(pairs: Pairs, new_id: np.ndarray, n_free: int) -> None:
     """The pair list in the new numbering, each free pair in the row of its smaller index
     (xi and gamma_n are symmetric in the pair: the tangent and the relative velocity both
     change sign); the pairs of a row keep their relative order."""
-    rows, js = listed_pairs(a["pair_i"], a["nbr"], a["nbr_start"], n_free)
+    rows, js = listed_pairs(pairs, n_free)
     i_new = new_id[rows]
     free = js < n_free
     j_new = np.where(free, new_id[np.where(free, js, 0)], js)
@@ -57,9 +57,9 @@ def _renumber_pairs(a: dict, new_id: np.ndarray, n_free: int) -> None:
     other = np.where(free, np.maximum(i_new, j_new), j_new)
     order = np.argsort(row, kind="stable")
     n_pairs = rows.size
-    a["pair_i"][:n_pairs] = row[order]
-    a["nbr"][:n_pairs] = other[order]
-    a["hist"][:n_pairs] = a["hist"][:n_pairs][order]
-    a["gam"][:n_pairs] = a["gam"][:n_pairs][order]
-    a["nbr_start"][0] = 0
-    np.cumsum(np.bincount(row, minlength=n_free), out=a["nbr_start"][1:])
+    pairs.pair_i[:n_pairs] = row[order]
+    pairs.nbr[:n_pairs] = other[order]
+    pairs.hist[:n_pairs] = pairs.hist[:n_pairs][order]
+    pairs.gam[:n_pairs] = pairs.gam[:n_pairs][order]
+    pairs.nbr_start[0] = 0
+    np.cumsum(np.bincount(row, minlength=n_free), out=pairs.nbr_start[1:])

@@ -16,11 +16,6 @@ import xarray as xr
 
 from granwaves.config import RunConfig
 from granwaves.engine.integrate import (
-    FS_SHIFT_BOTTOM,
-    IP_N_WALL_BOTTOM,
-    IP_RECORD_START,
-    IS_N_REBUILDS,
-    IS_STEP,
     SR_KE,
     SR_MAX_OV,
     SR_MEAN_OV,
@@ -70,15 +65,15 @@ _SERIES = {  # name: (row, units, long_name)
 
 def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     """The run file's Dataset (docs/run-file.md) from the state at the end of the record."""
-    a = state.arrays
+    g = state.grains
     n = state.n_free
     dt = cfg.time_step
     length = state.length
     gap = cfg.gap_height
-    rec_start = int(a["ipar"][IP_RECORD_START])
+    rec_start = state.params.record_start
     k = np.arange(sched.n_samples)
     time = ((k + 1) * sched.n_sample - 1) * dt
-    series = a["series"]
+    series = state.record.series
     ds = xr.Dataset(coords={
         "time": ("time", time, {"units": "code time", "long_name": "time since the start "
                                 "of the record"}),
@@ -88,7 +83,7 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
                  {"units": "1", "long_name": "n of the projection on sin(n pi z / H)"}),
     })
     for comp, row in (("x", 0), ("z", 1)):
-        ds[f"u_hat_{comp}"] = (("mode", "time"), a["u_hat"][row].copy(), {
+        ds[f"u_hat_{comp}"] = (("mode", "time"), state.record.u_hat[row].copy(), {
             "units": "d gamma_dot (code velocity)",
             "long_name": f"projection of v_{comp} on sin(n pi z/H), 2 sum m v sin / sum m"})
     for name, (row, units, long_name) in _SERIES.items():
@@ -99,16 +94,16 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     ds["shear_stress"] = ("time", 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
                           {"units": ds["pressure_top"].attrs["units"],
                            "long_name": "mean wall shear stress tau(t)"})
-    _add_profiles(ds, cfg, a["prof"], sched.n_samples, length)
+    _add_profiles(ds, cfg, state.record.prof, sched.n_samples, length)
     _add_forcing(ds, cfg)
-    wall_x, wall_z = a["pos"][n:, 0].copy(), a["pos"][n:, 1].copy()
-    ds["grain_x"] = ("grain", a["pos"][:n, 0].copy(), {"units": "d", "long_name": "final x"})
-    ds["grain_z"] = ("grain", a["pos"][:n, 1].copy(), {"units": "d", "long_name": "final z"})
-    ds["grain_diameter"] = ("grain", a["diameter"].copy(), {"units": "d",
+    wall_x, wall_z = g.pos[n:, 0].copy(), g.pos[n:, 1].copy()
+    ds["grain_x"] = ("grain", g.pos[:n, 0].copy(), {"units": "d", "long_name": "final x"})
+    ds["grain_z"] = ("grain", g.pos[:n, 1].copy(), {"units": "d", "long_name": "final z"})
+    ds["grain_diameter"] = ("grain", g.diameter.copy(), {"units": "d",
                                                             "long_name": "grain diameter"})
     ds["wall_x"] = ("wall_grain", wall_x, {"units": "d", "long_name": "final wall-grain x"})
     ds["wall_z"] = ("wall_grain", wall_z, {"units": "d", "long_name": "wall-grain z"})
-    ds["wall_diameter"] = ("wall_grain", 2.0 * a["rad"][n:], {"units": "d",
+    ds["wall_diameter"] = ("wall_grain", 2.0 * g.rad[n:], {"units": "d",
                                                                "long_name": "wall-grain diameter"})
     ds.attrs.update(_config_attrs(cfg))
     ds.attrs.update(_measured_attrs(cfg, ds, state, sched, length, gap, rec_start))
@@ -182,14 +177,13 @@ def halves_agree(x: np.ndarray) -> tuple[bool, float, float]:
 
 
 def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
-    a = state.arrays
     n = state.n_free
     p = float(ds["pressure"].mean())
     tau = float(ds["shear_stress"].mean())
     phi_bulk = float(ds["phi_bulk_series"].mean())
     gdot = bulk_shear_rate(ds["z"].values, ds["u_x_profile"].values, gap)
-    n_density = float(a["series"][SR_N_BULK].mean()) / (length * 0.5 * gap)
-    grain_area = float(np.sum(np.pi * a["diameter"] ** 2 / 4.0))
+    n_density = float(state.record.series[SR_N_BULK].mean()) / (length * 0.5 * gap)
+    grain_area = float(np.sum(np.pi * state.grains.diameter ** 2 / 4.0))
     missed = abs(phi_bulk - cfg.phi) > cfg.phi_tolerance
     if missed:
         log.warning("PHI TARGET MISSED: measured bulk phi %.5f, target %.5f, tolerance %.4g "
@@ -200,7 +194,7 @@ def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
     stat_t, drift_t, err_t = (halves_agree(ds["shear_stress"].values)
                               if sched.n_samples >= 20 else (False, math.nan, math.nan))
     forcing = [n_density * t.amplitude / p for t in cfg.forcing] if p > 0 else []
-    n_wall = int(a["ipar"][IP_N_WALL_BOTTOM])
+    n_wall = state.params.n_wall_bottom
     return {
         "pressure": p, "shear_stress": tau, "mu": tau / p if p > 0 else math.nan,
         "phi_bulk": phi_bulk,
@@ -216,10 +210,10 @@ def _measured_attrs(cfg, ds, state, sched, length, gap, rec_start) -> dict:
         "cell_length": length, "record_start_time": rec_start * cfg.time_step,
         "preparation_strain": sched.growth_steps / sched.steps_per_strain,
         "steps_per_sample": sched.n_sample,
-        "n_steps": int(a["ist"][IS_STEP]),
-        "neighbour_rebuilds": int(a["ist"][IS_N_REBUILDS]),
+        "n_steps": state.counters.step,
+        "neighbour_rebuilds": state.counters.n_rebuilds,
         "wall_grains_per_wall": n_wall, "wall_grain_spacing": length / n_wall,
-        "wall_shift_bottom": float(a["fst"][FS_SHIFT_BOTTOM]),
+        "wall_shift_bottom": state.counters.shift_bottom,
         "length_feedback": json.dumps(state.meta["feedback"]),
         "stationary": int(stat_p and stat_t),
         "pressure_drift": drift_p, "pressure_drift_error": err_p,

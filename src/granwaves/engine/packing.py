@@ -25,11 +25,11 @@ def place_on_lattice(cfg: RunConfig, state: State, rng: np.random.Generator) -> 
     The state's radii are set to s0 d_i / 2 and the velocities to the nominal shear profile
     u_x = shear_rate (z - H / 2).
     """
-    a = state.arrays
+    g = state.grains
     n = state.n_free
     length = state.length
     gap = cfg.gap_height
-    d = a["diameter"]
+    d = g.diameter
     d_max = float(d.max())
     wall_r = 0.5 * cfg.wall_grain_diameter
     # Largest s0 whose lattice (spacing s0 d_max (1 + clearance)) holds the n grains between
@@ -55,12 +55,12 @@ def place_on_lattice(cfg: RunConfig, state: State, rng: np.random.Generator) -> 
     # A shift along x of up to half of the free room on each side keeps neighbours apart.
     room = np.maximum(step_x - s0 * d, 0.0)
     shift = (rng.random(n) - 0.5) * 0.9 * room
-    a["pos"][:n, 0] = ((ix + 0.5) * step_x + shift) % length
-    a["pos"][:n, 1] = z_lo + iz * step_z if n_z > 1 else 0.5 * gap
-    a["rad"][:n] = 0.5 * s0 * d
-    a["vel"][:, 0] = cfg.shear_rate * (a["pos"][:n, 1] - 0.5 * gap)
-    a["vel"][:, 1] = 0.0
-    a["spin"][:] = 0.0
+    g.pos[:n, 0] = ((ix + 0.5) * step_x + shift) % length
+    g.pos[:n, 1] = z_lo + iz * step_z if n_z > 1 else 0.5 * gap
+    g.rad[:n] = 0.5 * s0 * d
+    g.vel[:, 0] = cfg.shear_rate * (g.pos[:n, 1] - 0.5 * gap)
+    g.vel[:, 1] = 0.0
+    g.spin[:] = 0.0
     return s0
 
 

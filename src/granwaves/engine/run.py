@@ -26,15 +26,6 @@ import xarray as xr
 from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
 from granwaves.engine.checkpoint import load_checkpoint, save_checkpoint
-from granwaves.engine.integrate import (
-    FS_PHI_COUNT,
-    FS_PHI_SUM,
-    IP_RECORD_START,
-    IP_RECORDING,
-    IS_REBUILD,
-    IS_SAMPLE,
-    IS_STEP,
-)
 from granwaves.engine.ordering import sort_grains
 from granwaves.engine.output import build_dataset
 from granwaves.engine.packing import estimated_length, place_on_lattice
@@ -79,7 +70,7 @@ def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
     if state is None:
         state = initial_state(cfg, sched)
     else:
-        log.info("resuming from %s at step %d", checkpoint, state.ist[IS_STEP])
+        log.info("resuming from %s at step %d", checkpoint, state.counters.step)
     reporter = _Progress(progress, progress_every, sched, cfg.n_grains)
     t_c = cfg.contact_duration
     while state.meta["phase"] != "done":
@@ -103,7 +94,7 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     # No bulk forcing while the grains grow: the loose, still-overlapping packing is not the
     # flow being probed, and a strong multi-tone forcing blew it up. It starts with the
     # transient (end of _run_phase's growth), so the record sees a steady forced state.
-    state.arrays["tone_amp"][:] = 0.0
+    state.tones.amplitude[:] = 0.0
     state.meta = {"phase": "grow", "phase_step": 0, "s0": s0, "feedback": [],
                   "initial_length": length, "rng_state": rng.bit_generator.state}
     return state
@@ -125,22 +116,22 @@ def prepared_state(cfg: RunConfig, until: str = "record") -> tuple[State, Schedu
 
 def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> None:
     meta = state.meta
-    a = state.arrays
     n = state.n_free
     phase = meta["phase"]
     if phase == "grow":
         for k in range(meta["phase_step"] // sched.growth_chunk, GROWTH_INCREMENTS):
             s = meta["s0"] + (1.0 - meta["s0"]) * (k + 1) / GROWTH_INCREMENTS
-            a["rad"][:n] = 0.5 * a["diameter"] * (1.0 if k == GROWTH_INCREMENTS - 1 else s)
-            a["ist"][IS_REBUILD] = 1
+            g = state.grains
+            g.rad[:n] = 0.5 * g.diameter * (1.0 if k == GROWTH_INCREMENTS - 1 else s)
+            state.counters = state.counters._replace(rebuild=True)
             if k % GROWTH_SORT_EVERY == 0:
                 sort_grains(state, _sort_cell(cfg))
             advance(state, sched.growth_chunk, cfg.shear_rate, t_c)
             meta["phase_step"] += sched.growth_chunk
             reporter.update(state, "grow")
         meta.update(phase="transient", phase_step=0)
-        a["fst"][FS_PHI_SUM] = a["fst"][FS_PHI_COUNT] = 0.0
-        a["tone_amp"][:] = [tone.amplitude for tone in cfg.forcing]
+        state.counters = state.counters._replace(phi_sum=0.0, phi_samples=0)
+        state.tones.amplitude[:] = [tone.amplitude for tone in cfg.forcing]
         return
     length = sched.transient_steps if phase == "transient" else sched.record_steps
     while meta["phase_step"] < length:
@@ -149,29 +140,29 @@ def _run_phase(cfg, sched, state, t_c, reporter, checkpoint, config_json) -> Non
         feedback = phase == "transient" and done < sched.feedback_end
         if feedback:
             stop = min(stop, (done // sched.window_steps + 1) * sched.window_steps)
-        step = int(a["ist"][IS_STEP])
+        step = state.counters.step
         for every in (sched.sort_steps, sched.checkpoint_steps if checkpoint else 0):
             if every:  # stop on the next multiple of `every` (absolute step)
                 stop = min(stop, done + (step // every + 1) * every - step)
         advance(state, stop - done, cfg.shear_rate, t_c)
         meta["phase_step"] = stop
-        if a["ist"][IS_STEP] % sched.sort_steps == 0:
+        if state.counters.step % sched.sort_steps == 0:
             sort_grains(state, _sort_cell(cfg))
         if feedback and stop % sched.window_steps == 0:
             if stop > sched.feedback_start:
                 _correct_length(cfg, sched, state)
             else:  # still developing: forget this window
-                a["fst"][FS_PHI_SUM] = a["fst"][FS_PHI_COUNT] = 0.0
+                state.counters = state.counters._replace(phi_sum=0.0, phi_samples=0)
         reporter.update(state, phase)
         if (sched.checkpoint_steps and checkpoint
-                and a["ist"][IS_STEP] % sched.checkpoint_steps == 0):
+                and state.counters.step % sched.checkpoint_steps == 0):
             save_checkpoint(state, config_json, checkpoint)
     if phase == "transient":
         meta.update(phase="record", phase_step=0)
-        a["ipar"][IP_RECORDING] = 1
-        a["ipar"][IP_RECORD_START] = a["ist"][IS_STEP]
-        a["ist"][IS_SAMPLE] = 0
-        a["wall_force"][:] = 0.0
+        state.params = state.params._replace(recording=True,
+                                             record_start=state.counters.step)
+        state.counters = state.counters._replace(sample=0)
+        state.record.wall_force[:] = 0.0
     else:
         meta["phase"] = "done"
         reporter.finish(state)
@@ -192,11 +183,10 @@ def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:
     the windows: the error shrinks as 1/sqrt(windows) while the older windows, taken
     while the flow was still settling, drop out. Capped at FEEDBACK_MAX_CHANGE per window.
     """
-    fst = state.fst
-    phi = float(fst[FS_PHI_SUM] / fst[FS_PHI_COUNT])
-    fst[FS_PHI_SUM] = fst[FS_PHI_COUNT] = 0.0
+    phi = state.counters.phi_sum / state.counters.phi_samples
+    state.counters = state.counters._replace(phi_sum=0.0, phi_samples=0)
     history = state.meta["feedback"]
-    strain = state.ist[IS_STEP] / sched.steps_per_strain
+    strain = state.counters.step / sched.steps_per_strain
     history.append([round(strain, 6), phi, state.length, state.length * phi / cfg.phi])
     estimates = [h[3] for h in history[len(history) // 2:]]
     factor = float(np.mean(estimates)) / state.length
@@ -215,7 +205,7 @@ class _Progress:
 
     def update(self, state: State, phase: str) -> None:
         now = time.perf_counter()
-        step = int(state.ist[IS_STEP])
+        step = state.counters.step
         if self.step0 is None:
             self.step0 = step
             self.t0 = now
@@ -234,7 +224,7 @@ class _Progress:
 
     def finish(self, state: State) -> None:
         if self.stream is not None:
-            print(f"granwaves simulate: done, {int(state.ist[IS_STEP])} steps in "
+            print(f"granwaves simulate: done, {state.counters.step} steps in "
                   f"{_hms(time.perf_counter() - self.t0)}", file=self.stream, flush=True)
 
 

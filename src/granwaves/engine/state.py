@@ -1,8 +1,7 @@
-"""The state of a run: every array the step loop touches, plus the run's progress.
+"""The state of a run: the records the step loop works on (records.py), plus its progress.
 
-All arrays live in one dict so that a checkpoint is exactly `arrays` + `meta` (checkpoint.py)
-and a resumed run continues bit for bit. Index layout: free grains 0..N-1, then the bottom
-wall grains, then the top wall grains (pos and rad have N + N_wall rows, the rest N).
+A checkpoint is exactly these records + `meta` (checkpoint.py), so a resumed run continues
+bit for bit.
 """
 
 from __future__ import annotations
@@ -15,60 +14,46 @@ import numpy as np
 from granwaves.config import RunConfig
 from granwaves.engine.contact_law import damping_ratio
 from granwaves.engine.contacts import N_STATS
-from granwaves.engine.integrate import (
-    FP_DAMPING_SCALE,
-    FP_DT,
-    FP_GAP,
-    FP_HALF_WALL_SPEED,
-    FP_KE_SCALE,
-    FP_KN,
-    FP_KT,
-    FP_LENGTH,
-    FP_MAX_OVERLAP,
-    FP_MU,
-    FP_SKIN,
-    IP_N_FREE,
-    IP_N_SAMPLE,
-    IP_N_WALL_BOTTOM,
-    IS_REBUILD,
-    N_FPAR,
-    N_FST,
-    N_IPAR,
-    N_IST,
-    N_SERIES,
-)
+from granwaves.engine.integrate import N_SERIES
+from granwaves.engine.records import Counters, Grains, Pairs, Params, Record, Tones
 from granwaves.measure.sample import N_GS, N_PROF
 
-#: Version of what the state arrays mean, stored in checkpoints (checkpoint.py). Bump it when
-#: an array's meaning changes. 2: a flat pair list (pair_i, nbr, hist, gam, row offsets
-#: nbr_start) instead of fixed slots per grain (1).
-STATE_LAYOUT = 2
+#: Version of what the state's records mean, stored in checkpoints (checkpoint.py). Bump it
+#: when a record's fields or their meaning change. 3: named records (Grains, Pairs, Tones,
+#: Record, Params, Counters) instead of one dict of arrays with index arrays for the
+#: parameters and counters (2); 2: a flat pair list instead of fixed slots per grain (1).
+STATE_LAYOUT = 3
 
 #: Initial capacity of the pair list per free grain (doubled automatically when a rebuild
 #: needs more; the paper cell lists 2-3 pairs per grain in the half list).
 INITIAL_PAIRS_PER_GRAIN = 8
 
+#: The records of a State that hold arrays, by attribute name (checkpoint.py stores them).
+ARRAY_RECORDS = {"grains": Grains, "pairs": Pairs, "tones": Tones, "record": Record}
+#: The records of scalars.
+SCALAR_RECORDS = {"params": Params, "counters": Counters}
+
 
 @dataclass
 class State:
-    """arrays: name -> ndarray (shapes in `new_state`); meta: JSON-able progress scalars."""
+    """The records of one run (shapes in `new_state`); meta: JSON-able progress of the
+    phases (run.py)."""
 
-    arrays: dict[str, np.ndarray]
+    grains: Grains
+    pairs: Pairs
+    tones: Tones
+    record: Record
+    params: Params
+    counters: Counters
     meta: dict = field(default_factory=dict)
-
-    def __getattr__(self, name):
-        try:
-            return self.__dict__["arrays"][name]
-        except KeyError:
-            raise AttributeError(name) from None
 
     @property
     def n_free(self) -> int:
-        return int(self.arrays["ipar"][IP_N_FREE])
+        return self.params.n_free
 
     @property
     def length(self) -> float:
-        return float(self.arrays["fpar"][FP_LENGTH])
+        return self.params.length
 
 
 def draw_diameters(cfg: RunConfig, rng: np.random.Generator) -> np.ndarray:
@@ -109,71 +94,62 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
     pos[n + n_wall:, 1] = h_gap
     wall_base = np.concatenate([np.arange(n_wall) * spacing,
                                 (np.arange(n_wall) + 0.5) * spacing])
-    fpar = np.zeros(N_FPAR)
-    fpar[FP_DT] = cfg.time_step
-    fpar[FP_KN] = cfg.kn
-    fpar[FP_KT] = cfg.kt
-    fpar[FP_MU] = cfg.friction
-    fpar[FP_LENGTH] = length
-    fpar[FP_GAP] = h_gap
-    fpar[FP_HALF_WALL_SPEED] = 0.5 * cfg.wall_velocity
-    fpar[FP_SKIN] = cfg.neighbour_skin
-    fpar[FP_MAX_OVERLAP] = cfg.max_overlap
-    fpar[FP_KE_SCALE] = 0.5 * mass.sum() * (0.5 * cfg.wall_velocity) ** 2
-    fpar[FP_DAMPING_SCALE] = 2.0 * damping_ratio(cfg.restitution) * math.sqrt(cfg.kn)
-    ipar = np.zeros(N_IPAR, np.int64)
-    ipar[IP_N_FREE] = n
-    ipar[IP_N_WALL_BOTTOM] = n_wall
-    ipar[IP_N_SAMPLE] = n_sample_steps
-    ist = np.zeros(N_IST, np.int64)
-    ist[IS_REBUILD] = 1
+    params = Params(
+        dt=float(cfg.time_step), kn=float(cfg.kn), kt=float(cfg.kt),
+        friction=float(cfg.friction), length=float(length), gap=float(h_gap),
+        half_wall_speed=float(0.5 * cfg.wall_velocity), skin=float(cfg.neighbour_skin),
+        max_overlap=float(cfg.max_overlap),
+        ke_scale=float(0.5 * mass.sum() * (0.5 * cfg.wall_velocity) ** 2),
+        damping_scale=float(2.0 * damping_ratio(cfg.restitution) * math.sqrt(cfg.kn)),
+        n_free=n, n_wall_bottom=n_wall, n_sample=int(n_sample_steps), recording=False,
+        record_start=0)
+    counters = Counters(step=0, sample=0, rebuild=True, n_rebuilds=0, shift_bottom=0.0,
+                        shift_top=0.0, t_build=0.0, ke_prev=0.0, phi_sum=0.0, phi_samples=0)
     n_bins = max(1, int(round(h_gap / cfg.profile_bin_width)))
     tones = cfg.forcing
-    arrays = dict(
+    capacity = n * INITIAL_PAIRS_PER_GRAIN
+    grains = Grains(
         pos=pos, vel=np.zeros((n, 2)), spin=np.zeros(n), rad=rad, diameter=diameters.copy(),
         mass=mass, inv_mass=1.0 / mass, inertia=inertia, inv_inertia=1.0 / inertia,
-        wall_base=wall_base,
-        # the pair list (neighbours.py): int32 ids and float32 damping keep the streamed
-        # pairs small (20 bytes each)
-        pair_i=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.int32),
-        nbr=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.int32), nbr_start=np.zeros(n + 1, np.int64),
-        hist=np.zeros(n * INITIAL_PAIRS_PER_GRAIN),
-        gam=np.zeros(n * INITIAL_PAIRS_PER_GRAIN, np.float32),
-        pos_build=np.zeros((n, 2)), force=np.zeros((n, 2)), torque=np.zeros(n),
-        vel_pred=np.zeros((n, 2)), sin_kz=np.zeros(n), cos_kz=np.zeros(n),
-        fpar=fpar, ipar=ipar, fst=np.zeros(N_FST), ist=ist,
-        tone_dir=np.array([0 if t.direction == "x" else 1 for t in tones], np.int64),
-        tone_amp=np.array([t.amplitude for t in tones], float),
-        tone_omega=np.array([t.angular_frequency for t in tones], float),
-        wall_force=np.zeros(4), stats=np.zeros(N_STATS), gs=np.zeros(N_GS),
-        series=np.zeros((N_SERIES, n_samples)), u_hat=np.zeros((2, cfg.n_modes, n_samples)),
-        prof=np.zeros((N_PROF, n_bins)),
-        info=np.zeros(4, np.int64), finfo=np.zeros(1),
-    )
-    return State(arrays=arrays)
+        wall_base=wall_base, force=np.zeros((n, 2)), torque=np.zeros(n),
+        vel_pred=np.zeros((n, 2)), pos_build=np.zeros((n, 2)), sin_kz=np.zeros(n),
+        cos_kz=np.zeros(n))
+    # int32 ids and float32 damping keep the streamed pairs small (20 bytes each)
+    pairs = Pairs(pair_i=np.zeros(capacity, np.int32), nbr=np.zeros(capacity, np.int32),
+                  nbr_start=np.zeros(n + 1, np.int64), hist=np.zeros(capacity),
+                  gam=np.zeros(capacity, np.float32))
+    forcing = Tones(
+        direction=np.array([0 if t.direction == "x" else 1 for t in tones], np.int64),
+        amplitude=np.array([t.amplitude for t in tones], float),
+        angular_frequency=np.array([t.angular_frequency for t in tones], float))
+    record = Record(wall_force=np.zeros(4), stats=np.zeros(N_STATS), gs=np.zeros(N_GS),
+                    series=np.zeros((N_SERIES, n_samples)),
+                    u_hat=np.zeros((2, cfg.n_modes, n_samples)), prof=np.zeros((N_PROF, n_bins)))
+    return State(grains=grains, pairs=pairs, tones=forcing, record=record, params=params,
+                 counters=counters)
 
 
 def grow_pairs(state: State) -> None:
     """Double the capacity of the pair list, keeping every listed pair and its history."""
-    a = state.arrays
+    bigger = {}
     for name in ("pair_i", "nbr", "hist", "gam"):
-        bigger = np.zeros(2 * a[name].size, a[name].dtype)
-        bigger[:a[name].size] = a[name]
-        a[name] = bigger
+        old = getattr(state.pairs, name)
+        bigger[name] = np.zeros(2 * old.size, old.dtype)
+        bigger[name][:old.size] = old
+    state.pairs = state.pairs._replace(**bigger)
 
 
 def rescale_length(state: State, factor: float) -> None:
     """Affine change of the cell length L -> factor L: free-grain x, wall-grain spacing and
     wall shifts scale together (z, velocities and contact history are unchanged); the
     neighbour list is rebuilt at the next step."""
-    from granwaves.engine.integrate import FS_SHIFT_BOTTOM, FS_SHIFT_TOP
-
-    a = state.arrays
     n = state.n_free
-    a["fpar"][FP_LENGTH] *= factor
-    a["pos"][:n, 0] *= factor
-    a["pos"][:n, 0] %= a["fpar"][FP_LENGTH]
-    a["wall_base"] *= factor
-    a["fst"][FS_SHIFT_BOTTOM] *= factor
-    a["fst"][FS_SHIFT_TOP] *= factor
-    a["ist"][IS_REBUILD] = 1
+    g = state.grains
+    length = state.params.length * factor
+    state.params = state.params._replace(length=length)
+    g.pos[:n, 0] *= factor
+    g.pos[:n, 0] %= length
+    g.wall_base[:] *= factor
+    c = state.counters
+    state.counters = c._replace(shift_bottom=c.shift_bottom * factor,
+                                shift_top=c.shift_top * factor, rebuild=True)
