@@ -1,5 +1,5 @@
 """Engine speed: ns per particle-step (single thread, after JIT warm-up, measurements on),
-numba compile times (cold and from the cache), and the scaling with N (issue 2 item 5).
+numba compile times (cold and from the cache), and the scaling with N.
 
     .venv/bin/python benchmarks/engine.py            # paper cell + N = 500 ... 32000
     .venv/bin/python benchmarks/engine.py --quick    # paper cell only

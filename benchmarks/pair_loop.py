@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/pair_loop.py         # ~2 min on an idle core
 
 Times the contact-force loop alone (the engine's `contact_forces`, and beside it the same
-physics as a loop over grains with an inner loop over each grain's pairs, the layout before
-session 5) on four states of the paper cell that differ in one thing each:
+physics as a loop over grains with an inner loop over each grain's pairs, the engine's
+earlier layout) on four states of the paper cell that differ in one thing each:
 
 - "2000": a sheared paper cell (2000 grains);
 - "2000 x 4": that state copied four times along x (8000 grains, the memory footprint of an

@@ -55,9 +55,9 @@ import numpy as np
 
 from granwaves.analysis.blocks import from_blocks
 from granwaves.analysis.series import block_slices
+from granwaves.binary_collision import damping_ratio
 from granwaves.config import ConfigError, RunConfig
 from granwaves.engine.advance import advance
-from granwaves.engine.contact_law import damping_ratio
 from granwaves.engine.output import build_dataset
 from granwaves.engine.run import prepared_state
 from granwaves.engine.schedule import Schedule

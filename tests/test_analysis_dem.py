@@ -1,4 +1,4 @@
-"""Issue 3 item 2: on a real DEM run of the paper's cell (phi ~ 0.78) the spectrum of u_hat_z
+"""On a real DEM run of the paper's cell (phi ~ 0.78) the spectrum of u_hat_z
 has a peak, not a broadband plateau: peak height >= 3x the median spectral level over
 0 < omega <= 3 omega*. Slow: one DEM run (growth, 50 strain units of transient, 250
 recorded), ~11 min on a shared core.
@@ -17,7 +17,7 @@ from granwaves.analysis.spectra import welch_psd
 from granwaves.analysis.summary import spontaneous_spectrum
 from granwaves.config import RunConfig
 
-PEAK_OVER_MEDIAN_MIN = 3.0   # issue 3 item 2
+PEAK_OVER_MEDIAN_MIN = 3.0   # required: a peak, not a plateau
 BAND_IN_OMEGA_STAR = 3.0     # the band 0 < omega <= 3 omega*
 PHI_ATOL = 0.01
 # The paper's cell: ~2000 disks, H = 40 d, phi ~ 0.78, I ~ 0.1; kn = 1e5 gives

@@ -1,5 +1,5 @@
 """Contact law in the step loop: binary collisions (e, t_c), Coulomb sliding and elastic
-sticking against a moving wall, moment of inertia (issue 2, "What it must show" 1)."""
+sticking against a moving wall, moment of inertia (docs/engine.md, "Model")."""
 
 import math
 
@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from engine_states import hand_made, sheared_state
 
+from granwaves.binary_collision import contact_duration
 from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
-from granwaves.engine.contact_law import contact_duration
 from granwaves.engine.contacts import (
     N_STATS,
     ST_MAX_OVERLAP,
@@ -23,8 +23,8 @@ from granwaves.engine.contacts import (
 )
 from granwaves.engine.neighbours import build_neighbours, listed_pairs
 
-E_REL_TOL = 0.01  # restitution within 1 % (issue 2), mean over contact-start phases
-TC_REL_TOL = 0.02  # contact duration within 2 % (issue 2), mean over start phases
+E_REL_TOL = 0.01  # required: restitution within 1 %, mean over contact-start phases
+TC_REL_TOL = 0.02  # required: contact duration within 2 %, mean over start phases
 # One collision's e depends on where inside a step the contact starts (the damping force
 # jumps to gamma_n v at first touch): at dt = t_c / 50 the spread is about +-4 % at e = 0.1
 # and +-1.2 % at e = 0.5 about an unbiased mean (docs/engine.md).
@@ -184,7 +184,8 @@ def test_contact_stats_agree_with_the_forces_of_the_step():
     contact_stats(pos=g.pos, vel_pred=g.vel_pred, rad=g.rad, pair_i=pr.pair_i, nbr=pr.nbr,
                   n_pairs=n_pairs, hist=pr.hist, gam=pr.gam, n_free=n,
                   n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, kn=p.kn, kt=p.kt,
-                  wall_speed=p.half_wall_speed, slab_lo=-np.inf, slab_hi=np.inf, stats=stats)
+                  mu=p.friction, wall_speed=p.half_wall_speed, slab_lo=-np.inf, slab_hi=np.inf,
+                  stats=stats)
     rows, js = listed_pairs(st.pairs, n)
     dx = g.pos[js, 0] - g.pos[rows, 0]
     dx -= st.length * np.round(dx / st.length)

@@ -1,5 +1,4 @@
-"""Step loop: momentum conservation, velocity Verlet accuracy (issue 2, "What it must
-show" 1)."""
+"""Step loop: momentum conservation, velocity Verlet accuracy."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
-"""Several forcing tones in one run measure the same response as one tone per run (issue 6
-item 3), as the forced study uses them: three tones of F/sqrt(3) each (the total power of
+"""Several forcing tones in one run measure the same response as one tone per run, as the
+forced study uses them: three tones of F/sqrt(3) each (the total power of
 one tone of F) against one tone of F per run, at three frequencies, in one cell of fixed
 length (forced runs take their reference's L).
 

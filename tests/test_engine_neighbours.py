@@ -1,5 +1,5 @@
-"""Verlet list: contact history survives rebuilds (issue 2, "What it must show" 1), and the
-rebuild test never lets the list go stale."""
+"""Verlet list: contact history survives rebuilds, and the rebuild test never lets the list
+go stale."""
 
 import copy
 

@@ -1,5 +1,6 @@
-"""Reliability of a run (issue 7, engine side): kill and resume bit-identical, a kill while
-a checkpoint is written, blow-up detection without output, reproducibility by seed."""
+"""Reliability of a run (docs/engine.md, "Reliability"): kill and resume bit-identical, a
+kill while a checkpoint is written, blow-up detection without output, reproducibility by
+seed."""
 
 import json
 import os

@@ -1,6 +1,6 @@
 """simulate(): the run file's contract (docs/run-file.md), bad input refused before any
-stepping (issue 2, "What it must show" 4), and, marked slow, the bulk-phi targets (2) and
-a steady sheared state of the paper's cell (3)."""
+stepping, and, marked slow, the bulk-phi targets and a steady sheared state of the paper's
+cell (docs/engine.md)."""
 
 import json
 import time
@@ -20,9 +20,9 @@ SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
          "forcing": [{"direction": "z", "amplitude": 0.5, "angular_frequency": 2.0}]}
 STRESS_REL_TOL = 0.15  # bulk sigma_zz vs wall P, top vs bottom wall (short record)
 REFUSE_MAX_S = 10.0  # a refusal comes before any stepping (no compile, no packing)
-PHI_TOL = 0.002  # issue 2: measured bulk phi within 0.002 of its target
-PROFILE_LINEAR_TOL = 0.10  # issue 2: bulk profile linear within 10 %
-MEAN_OVERLAP_MAX = 0.01  # issue 2: mean overlap below 1 % of d
+PHI_TOL = 0.002  # required: measured bulk phi within 0.002 of its target
+PROFILE_LINEAR_TOL = 0.10  # required: bulk profile linear within 10 %
+MEAN_OVERLAP_MAX = 0.01  # required: mean overlap below 1 % of d
 
 VARIABLES = ["u_hat_x", "u_hat_z", "pressure_bottom", "pressure_top", "shear_stress_bottom",
              "shear_stress_top", "pressure", "shear_stress", "bulk_stress_xx",

@@ -96,8 +96,9 @@ class RunConfig:
                              "grain-wall)", minimum=0.0, maximum=10.0)
     # --- integration
     dt_fraction: float = _param(0.02, "time step as a fraction of the contact duration t_c of "
-                                "the lightest pair (0.25 at most: ~4 steps per lightest collision; docs/engine.md "
-                                "gives the measured convergence)", exclusive_minimum=0.0,
+                                "the lightest pair (0.25 at most: ~4 steps per lightest "
+                                "collision; docs/engine.md gives the measured convergence)",
+                                exclusive_minimum=0.0,
                                 maximum=MAX_DT_FRACTION)
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused if "
                               "above 0.25 t_c of the lightest pair", "1/gamma_dot",
@@ -194,8 +195,8 @@ class RunConfig:
 
     @property
     def contact_duration(self) -> float:
-        """t_c of the lightest pair [code time] (clamped law, engine.contact_law)."""
-        from granwaves.engine.contact_law import contact_duration
+        """t_c of the lightest pair [code time] (clamped law, granwaves.binary_collision)."""
+        from granwaves.binary_collision import contact_duration
 
         return contact_duration(self.kn, self.restitution, self.lightest_reduced_mass)
 

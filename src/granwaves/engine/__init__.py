@@ -1,4 +1,5 @@
-"""The DEM engine: the paper's 2D Couette cell (SPEC §2), stepped by numba kernels.
+"""The DEM engine: the paper's 2D Couette cell (docs/model.md, "Model"; docs/engine.md),
+stepped by numba kernels.
 
 numba's on-disk cache (`cache=True`) checks only the source file of each cached function, so
 a kernel that compiles in functions from other files (the step loop calls the contact,

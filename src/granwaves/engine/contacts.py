@@ -1,5 +1,5 @@
 """Contact forces of one time step (numba): spring-dashpot normal force, clamped repulsive,
-and a scalar tangential spring with Coulomb cap (SPEC §2 "Contacts").
+and a scalar tangential spring with Coulomb cap (docs/model.md, "Contact law").
 
 Geometry of a contact between free grain i and j (free or wall grain), 2D plane (x, z):
 n = (x_j - x_i) / r points from i to j, t = (-n_z, n_x), overlap delta = r_i + r_j - r.
@@ -77,9 +77,8 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
     pos [N + N_wall, 2], rad [N + N_wall] (radii); vel [N, 2], spin [N]: half-step
     velocities v(t - dt/2), which give the slip increment over the step (v_ij . t) dt;
     vel_pred [N, 2]: v(t) predicted as v(t - dt/2) + (dt/2) F(t - dt)/m, which gives
-    the damping rate d(delta)/dt at t (second order in dt, so that a clamped collision
-    returns e to well under 1 % at dt = t_c / 50; with the half-step velocity it is off by
-    5 % at e = 0.1);
+    the damping rate d(delta)/dt at t (second order in dt: a clamped collision returns e
+    within 1 % at the default dt, test_engine_contacts.py);
     pair_i/nbr/hist/gam [capacity]: free grain i, neighbour id j, tangential displacement
     xi and gamma_n of each pair (neighbours.py). Wall grains have ids >= n_free; ids <
     n_wall_bottom_end are the bottom wall (velocity -wall_speed), the others the top wall
@@ -155,15 +154,16 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
 
 @njit(cache=True)
 def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
-                  n_wall_bottom_end, length, kn, kt, wall_speed, slab_lo, slab_hi, stats):
+                  n_wall_bottom_end, length, kn, kt, mu, wall_speed, slab_lo, slab_hi, stats):
     """Add to `stats` [N_STATS] the contacts of the first n_pairs listed pairs at the
     current positions: their number, summed and largest overlap [d], and the contact virial
     of those whose contact point lies in slab_lo <= z < slab_hi [force x d]. Arguments as
     contact_forces', by keyword.
 
-    Called right after contact_forces on a sampling step: the forces are recomputed from
-    the same positions and predicted velocities, the tangential force from the updated
-    history (F_t = -kt xi; on the Coulomb cap xi = -F_t / kt, so the same to round-off).
+    Called right after contact_forces on a sampling step: the forces come from the same
+    contact law (spring_dashpot) at the same positions and predicted velocities, with no
+    slip increment on the history the force pass left, so they are the forces that pass
+    applied, Coulomb cap included.
     """
     for p in range(n_pairs):
         i = pair_i[p]
@@ -185,8 +185,7 @@ def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
         else:
             vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
             vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
-        fn = max(kn * delta + gam[p] * vn, 0.0)
-        ft = -kt * hist[p]
+        fn, ft, _ = spring_dashpot(delta, vn, 0.0, hist[p], gam[p], kn, kt, mu, 0.0)
         fx = -fn * nx - ft * nz
         fz = -fn * nz + ft * nx
         stats[ST_N_CONTACTS] += 1.0

@@ -7,7 +7,7 @@ between steps):
      increment over the step uses the half-step velocities v(t - dt/2) (exact for the
      translation part of the displacement); the normal damping uses v(t) predicted as
      v(t - dt/2) + (dt/2) F(t - dt)/m (second order; the half-step velocity alone, as in
-     LAMMPS, is first order and returns e = 0.095 instead of 0.1 at dt = t_c / 50);
+     LAMMPS, is first order: docs/engine.md, "Model");
   3. v(t) = v(t - dt/2) + (dt/2) F/m; on a sampling step the measurements see x(t), v(t);
   4. v(t + dt/2) = v(t) + (dt/2) F/m, x(t + dt) = x(t) + dt v(t + dt/2), periodic wrap in x,
      and the rebuild test on the displacements since the last build, less the shear flow the
@@ -75,8 +75,8 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
 
     The records are unpacked here, once per chunk, and the loop takes their fields by
     keyword: numba compiles the hot loops tighter over arrays and scalars passed as
-    arguments than over fields taken from a record inside the loop's function (the contact
-    loop 8-12 % slower; BENCHMARKS.md).
+    arguments than over fields taken from a record inside the loop's function
+    (BENCHMARKS.md, "Typed interface").
     """
     out = _run_steps(
         n_steps=n_steps, pos=grains.pos, vel=grains.vel, spin=grains.spin, rad=grains.rad,
@@ -182,7 +182,7 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
             contact_stats(pos=pos, vel_pred=vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
                           n_pairs=n_pairs, hist=hist, gam=gam, n_free=n_free,
                           n_wall_bottom_end=n_free + n_wall_bottom, length=length, kn=kn,
-                          kt=kt, wall_speed=half_v, slab_lo=slab_lo, slab_hi=slab_hi,
+                          kt=kt, mu=mu, wall_speed=half_v, slab_lo=slab_lo, slab_hi=slab_hi,
                           stats=stats)
         if status != OK:
             bad_grain = fault_grains[0]

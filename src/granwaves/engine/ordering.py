@@ -2,9 +2,9 @@
 
 The packing puts grains on random lattice sites and the shear mixes them along x, so the
 grain index soon says nothing of position and, at large N, the passes over the grains wait
-on memory (BENCHMARKS.md). Sorting by
-(z band, x cell) every strain keeps neighbours close in memory: grains hardly change band,
-and the shear moves them along x by about one cell per band and strain.
+on memory (BENCHMARKS.md). Sorting by (z band, x cell) every strain keeps neighbours close
+in memory: grains hardly change band, and the shear moves them along x by about one cell
+per band and strain.
 
 Sorting renumbers the free grains: every per-grain array is permuted, the neighbour ids are
 mapped to the new numbers, and each free pair is moved to the row of its smaller index (the

@@ -2,7 +2,7 @@
 
 The grains start with diameters s0 d_i (s0 < 1) on the sites of a rectangular lattice
 whose spacing exceeds s0 * diameter_max, at random sites and with a random shift along x
-that keeps them apart; prepare.py then grows them back to d_i while the walls shear.
+that keeps them apart; run.py then grows them back to d_i while the walls shear.
 This is O(N) and needs no rejection sampling, whatever the target phi.
 """
 
@@ -68,7 +68,7 @@ def estimated_length(cfg: RunConfig, diameters: np.ndarray, wall_depletion: floa
     """First guess of the cell length L giving bulk phi = cfg.phi [d].
 
     The free grains' area is spread over the gap minus a depleted depth `wall_depletion`
-    (in wall-grain diameters) next to each wall line; prepare.py corrects L by feedback.
+    (in wall-grain diameters) next to each wall line; run.py corrects L by feedback.
     """
     area = float(np.sum(math.pi * diameters**2 / 4.0))
     usable = cfg.gap_height - 2.0 * wall_depletion * cfg.wall_grain_diameter

@@ -1,15 +1,15 @@
-"""`simulate(cfg) -> xarray.Dataset`: one DEM run of the paper's Couette cell (SPEC §2-3).
+"""`simulate(cfg) -> xarray.Dataset`: one DEM run of the paper's Couette cell.
 
     from granwaves.config import RunConfig
     from granwaves.engine.run import simulate
     ds = simulate(RunConfig.from_dict({"phi": 0.78, "kn": 1e5}))
 
-Preparation (SPEC §2 "Volume fraction", "Preparation"): grains placed shrunken on a lattice
-(packing.py) and grown back to their diameters while the walls shear; then a sheared
-transient during which the cell length L is corrected so that the *bulk* phi (central half
-of the gap, exact disk-slab areas) reaches cfg.phi, L frozen for the rest of the transient,
-then the record. A record whose bulk phi misses cfg.phi by more than cfg.phi_tolerance is
-reported loudly (log warning and the `phi_target_missed` attribute).
+Preparation (docs/engine.md, "Preparation and the bulk volume fraction"): grains placed
+shrunken on a lattice (packing.py) and grown back to their diameters while the walls shear;
+then a sheared transient during which the cell length L is corrected so that the *bulk* phi
+(central half of the gap, exact disk-slab areas) reaches cfg.phi, L frozen for the rest of
+the transient, then the record. A record whose bulk phi misses cfg.phi by more than
+cfg.phi_tolerance is reported loudly (log warning and the `phi_target_missed` attribute).
 """
 
 from __future__ import annotations
@@ -43,12 +43,11 @@ log = logging.getLogger("granwaves.engine")
 GROWTH_SORT_EVERY = 50
 
 #: Depleted depth next to each wall line, in wall-grain diameters, for the first guess of L:
-#: WALL_DEPLETION at phi >= 0.78, growing by WALL_DEPLETION_SLOPE per unit of phi below.
-#: Calibrated on sheared paper cells (H = 40 d): the final L gives depths 0.72 at phi = 0.78
-#: (kn = 1e6) and 0.88-0.92 at phi = 0.76 (kn = 1e5). A good first guess matters beyond speed:
-#: the bulk phi answers an affine change of L at once and then partly relaxes back over
-#: several strains, so a feedback that has to move L far ends biased (at phi = 0.76 with a
-#: constant 0.76 d it ended 0.0027 high).
+#: WALL_DEPLETION at phi >= 0.78, growing by WALL_DEPLETION_SLOPE per unit of phi below,
+#: calibrated on the final L of sheared paper cells (H = 40 d). A good first guess matters
+#: beyond speed: the bulk phi answers an affine change of L at once and then partly relaxes
+#: back over several strains, so a feedback that has to move L far ends biased
+#: (docs/engine.md, "Preparation and the bulk volume fraction").
 WALL_DEPLETION = 0.76
 WALL_DEPLETION_SLOPE = 8.0
 
@@ -178,10 +177,10 @@ def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:
 
     At fixed structure the bulk phi is inversely proportional to L, so window k, measured
     at L_k, estimates the length that gives the target: L*_k = L_k phi_k / phi_target.
-    One window's phi is noisy (about +-0.004 in a 20 d gap, +-0.0015 in the paper cell,
-    and correlated over strains), so L is set to the mean of L*_k over the latest half of
-    the windows: the error shrinks as 1/sqrt(windows) while the older windows, taken
-    while the flow was still settling, drop out. Capped at FEEDBACK_MAX_CHANGE per window.
+    One window's phi is noisy and correlated over strains (docs/engine.md), so L is set to
+    the mean of L*_k over the latest half of the windows: the error shrinks as
+    1/sqrt(windows) while the older windows, taken while the flow was still settling, drop
+    out. Capped at FEEDBACK_MAX_CHANGE per window.
     """
     phi = state.counters.phi_sum / state.counters.phi_samples
     state.counters = state.counters._replace(phi_sum=0.0, phi_samples=0)

@@ -22,8 +22,8 @@ GROWTH_INCREMENTS = 200
 FEEDBACK_WINDOW_STRAIN = 1.0
 #: Corrections start after max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION x transient)
 #: of the transient: the young flow is looser and its bulk compacts at fixed L as the wall
-#: layers form (paper cell at phi 0.74: +0.011 over ~50 strain, time constant ~15-20
-#: strain), and a correction made on it sends L away, to come back only slowly.
+#: layers form, and a correction made on it sends L away, to come back only slowly
+#: (docs/engine.md, "Preparation and the bulk volume fraction").
 FEEDBACK_START_STRAIN = 2.0
 FEEDBACK_START_FRACTION = 0.5
 #: Fraction of the transient during which L is fed back; the rest relaxes at fixed L.
@@ -32,7 +32,8 @@ FEEDBACK_FRACTION = 0.9
 FEEDBACK_MAX_CHANGE = 0.02
 #: Strain between two spatial sorts of the grains in memory (ordering.py).
 SORT_EVERY_STRAIN = 1.0
-#: Particle-steps per call of the numba loop (about 0.4 s): sets the progress cadence only.
+#: Particle-steps per call of the numba loop (a fraction of a second): sets the progress
+#: cadence only.
 CHUNK_PARTICLE_STEPS = 2.0e7
 
 

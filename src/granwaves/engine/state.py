@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from granwaves.binary_collision import damping_ratio
 from granwaves.config import RunConfig
-from granwaves.engine.contact_law import damping_ratio
 from granwaves.engine.contacts import N_STATS
 from granwaves.engine.integrate import N_SERIES
 from granwaves.engine.records import Counters, Grains, Pairs, Params, Record, Tones
@@ -75,7 +75,7 @@ def wall_layout(length: float, wall_diameter: float) -> tuple[int, float]:
 
 def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: int,
               n_sample_steps: int) -> State:
-    """Arrays for a run of cfg with the given free-grain diameters [N] and cell length L.
+    """The records of a run of cfg with the given free-grain diameters [N] and cell length L.
 
     Positions and velocities are zero (packing.py places the grains); the wall rows have
     their grains touching, centres on z = 0 (bottom) and z = H (top), the top row shifted

@@ -1,5 +1,6 @@
-"""What the step loop records on a sampling step (SPEC §3): projections, grain-based
-bulk figures and the profile accumulators. All inputs are the engine's arrays:
+"""What the step loop records of the grains on a sampling step (docs/model.md,
+"Measurements"): projections, grain-based bulk figures and the profile accumulators. All
+inputs are the engine's arrays:
 pos [N + N_wall, 2] (x, z), vel [N, 2], spin [N], rad [N + N_wall], mass [N], inertia [N].
 """
 
@@ -23,7 +24,7 @@ N_GS = 6
 @njit(cache=True)
 def mode_projections(pos, vel, mass, n_free, gap, out_x, out_z):
     """u_hat_n = 2 sum_j m_j v_j sin(n pi z_j / H) / sum_j m_j for n = 1..len(out_x)
-    (SPEC §3: a field A sin(n pi z / H) over a uniform density gives A). No profile is
+    (a field A sin(n pi z / H) over a uniform density gives A). No profile is
     subtracted. sin(n theta) by the Chebyshev recurrence (one sin and one cos per grain)."""
     n_modes = out_x.shape[0]
     for n in range(n_modes):

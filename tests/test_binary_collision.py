@@ -1,10 +1,12 @@
 """The clamped spring-dashpot law: e(zeta) inverted exactly, and its limits."""
 
 import math
+import subprocess
+import sys
 
 import pytest
 
-from granwaves.engine.contact_law import (
+from granwaves.binary_collision import (
     contact_duration,
     damping_coefficient,
     damping_ratio,
@@ -46,3 +48,12 @@ def test_scaling_with_stiffness_and_mass():
 def test_bad_restitution_refused(bad):
     with pytest.raises(ValueError, match="restitution"):
         damping_ratio(bad)
+
+
+def test_config_and_the_collision_theory_do_not_import_numba():
+    """Building the workflow's DAG imports granwaves.config, whose contact duration comes
+    from this module: neither may import numba (nor set its cache directory)."""
+    code = ("import sys, granwaves.config, granwaves.binary_collision;"
+            "granwaves.config.RunConfig().contact_duration;"
+            "assert 'numba' not in sys.modules, 'numba imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -1,7 +1,13 @@
-"""Normal contact law: linear spring-dashpot with the force clamped repulsive.
+"""The theory of one clamped binary collision: damping ratio, restitution, contact duration.
 
-F_n = kn * delta + gamma_n * d(delta)/dt, set to zero whenever that sum is negative
-(SPEC §2). For a head-on binary collision of reduced mass m* the overlap obeys
+The engine's normal force (granwaves.engine.contacts.spring_dashpot; docs/model.md,
+"Contact law") is a linear spring-dashpot clamped repulsive: F_n = kn * delta +
+gamma_n * d(delta)/dt, set to zero whenever that sum is negative. This module solves the
+head-on collision of two grains under that force alone, in closed form, to choose gamma_n
+for a target restitution and to give the contact duration that sets the time step. Pure
+Python and scipy: importing it does not import numba.
+
+For a head-on binary collision of reduced mass m* the overlap obeys
 m* delta'' + gamma_n delta' + kn delta = 0 while the force is positive; with
 omega_0 = sqrt(kn / m*) and the damping ratio zeta = gamma_n / (2 sqrt(m* kn)), the
 contact ends when the force (= -m* delta'') first vanishes, i.e. at delta'' = 0,
