@@ -16,6 +16,7 @@ import xarray as xr
 from granwaves.analysis.spectra import welch_psd
 from granwaves.analysis.summary import spontaneous_spectrum
 from granwaves.config import RunConfig
+from granwaves.engine.run import simulate
 
 PEAK_OVER_MEDIAN_MIN = 3.0   # required: a peak, not a plateau
 BAND_IN_OMEGA_STAR = 3.0     # the band 0 < omega <= 3 omega*
@@ -33,10 +34,6 @@ def dem_run():
     if path:
         with xr.open_dataset(path) as ds:
             return ds.load()
-    try:
-        from granwaves.engine.run import simulate
-    except ImportError as err:
-        pytest.skip(f"the engine (granwaves.engine.run.simulate) is not available: {err}")
     return simulate(RunConfig.from_dict(CONFIG), progress=None)
 
 

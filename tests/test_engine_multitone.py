@@ -3,11 +3,12 @@ forced study uses them: three tones of F/sqrt(3) each (the total power of
 one tone of F) against one tone of F per run, at three frequencies, in one cell of fixed
 length (forced runs take their reference's L).
 
-Slow: four DEM runs of the paper cell (2000 grains, H = 40 d, phi 0.78, kn = 1e5), 360 strain
-each (~25 min on one core).
+Slow: a spontaneous reference run of the paper cell (2000 grains, H = 40 d, phi 0.78, kn =
+1e5; 82 strain) that sets the cell length and the force per grain, as the workflow sets them
+for its forced runs, then four forced runs of 362 strain each (~25 min on one core).
 
-Why F/sqrt(3) and not F per tone: the summed forcing shifts the mean state. At this L three
-tones of F each gave P = 66.3 and bulk phi 0.7837 against P = 51.8-60.0 and 0.7783-0.7818
+Why F/sqrt(3) and not F per tone: the summed forcing shifts the mean state. At a fixed L
+three tones of F each gave P = 66.3 and bulk phi 0.7837 against P = 51.8-60.0 and 0.7783-0.7818
 for the single tones (README). That shift is a change of the base flow, not cross-talk, so
 the comparison below allows for it explicitly: each run's omega* scales as sqrt(P) (the
 paper's units), so a P difference moves a tone along the response curve by
@@ -28,28 +29,42 @@ from granwaves.engine.run import simulate
 
 pytestmark = pytest.mark.slow
 
-# cell_length: the L that the feedback found for this cell and seed (bulk phi 0.780).
 CELL = {"n_grains": 2000, "gap_height": 40.0, "phi": 0.78, "kn": 1.0e5, "restitution": 0.5,
-        "cell_length": 56.988000232879195, "growth_strain": 2.0, "transient_strain": 60.0,
-        "record_strain": 300.0, "samples_per_strain": 40.0, "checkpoint_every_strain": 0.0,
-        "seed": 1}
-# ~0.025 P/d per grain-force density (P ~ 55, n ~ 0.9 / d^2): the paper's amplitude.
-AMPLITUDE = 2.3
-OMEGAS = (1.8, 3.6, 6.0)  # ~0.55, 1.1, 1.8 omega* of this cell; incommensurate
+        "growth_strain": 2.0, "transient_strain": 60.0, "record_strain": 300.0,
+        "samples_per_strain": 40.0, "checkpoint_every_strain": 0.0, "seed": 1}
+# The reference run: the L feedback on the bulk phi during the transient, a record for P and
+# the number density n.
+REFERENCE = {**CELL, "record_strain": 20.0, "forcing": []}
+# Force density of one tone [P/d]; a force per grain f = FORCE_DENSITY P / n (d = 1), as
+# the workflow converts its forcing_amplitude. Strong for a small lock-in error over 300
+# strain (the study's forced runs use 0.0144 per tone with three tones).
+FORCE_DENSITY = 0.04
+# Below, near and above the resonance (omega* ~ 3.3 for this cell in the paper study's
+# runs); incommensurate.
+OMEGAS = (1.8, 3.6, 6.0)
 N_SIGMA = 3.0
 
 
-def _run(tones):
-    cfg = RunConfig.from_dict({**CELL, "forcing": [
+@pytest.fixture(scope="module")
+def reference():
+    """(cell length [d], force per grain of one tone) from the spontaneous reference run."""
+    ds = simulate(RunConfig.from_dict(REFERENCE), progress=None)
+    return ds.attrs["cell_length"], FORCE_DENSITY * ds.attrs["pressure"] / ds.attrs[
+        "number_density"]
+
+
+def _run(cell_length, tones):
+    cfg = RunConfig.from_dict({**CELL, "cell_length": cell_length, "forcing": [
         {"direction": "z", "amplitude": a, "angular_frequency": w} for w, a in tones]})
     ds = simulate(cfg, progress=None)
     return forced_response(ds).sel(component="z"), float(ds.attrs["pressure"])
 
 
 @pytest.fixture(scope="module")
-def runs():
-    multi = _run([(w, AMPLITUDE / np.sqrt(3.0)) for w in OMEGAS])
-    singles = [_run([(w, AMPLITUDE)]) for w in OMEGAS]
+def runs(reference):
+    cell_length, force = reference
+    multi = _run(cell_length, [(w, force / np.sqrt(3.0)) for w in OMEGAS])
+    singles = [_run(cell_length, [(w, force)]) for w in OMEGAS]
     return multi, singles
 
 

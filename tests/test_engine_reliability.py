@@ -25,7 +25,6 @@ from granwaves.engine.commands import checkpoint_path
 from granwaves.engine.run import simulate
 
 KILL_WAIT_S = 120.0  # longest wait for the first checkpoint of the killed run
-BLOWUP_MAX_S = 20.0  # a blow-up is reported within this wall time (compile included)
 
 SMALL = {"n_grains": 150, "gap_height": 12.0, "kn": 1.0e5, "growth_strain": 0.5,
          "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 20.0,
@@ -117,20 +116,26 @@ def test_kill_while_writing_checkpoint_keeps_previous_one(tmp_path, reference):
         _same_run(ds.load(), reference)
 
 
-@pytest.mark.parametrize("changes, cause", [
-    ({"dt": 2.0e-3}, "overlap"),  # ~1 t_c of the lightest pair, validation bypassed
+# Where each blow-up must be caught, as (first, last + 1) steps from the schedule: a dt of
+# ~1 t_c breaks the first contacts of the growth (the overlap is checked at every step); a
+# forcing 1e4 times too strong, switched on with the transient, within one sample interval
+# of its start (overlaps at every step, the kinetic energy at every sample).
+@pytest.mark.parametrize("changes, cause, caught_within", [
+    ({"dt": 2.0e-3}, "overlap", lambda s: (0, s.growth_steps)),  # validation bypassed
     ({"forcing": [{"direction": "z", "amplitude": 1.0e4, "angular_frequency": 3.0}]},
-     "kinetic energy|overlap"),
+     "kinetic energy|overlap", lambda s: (s.growth_steps, s.growth_steps + s.n_sample)),
 ])
 def test_blow_up_fails_fast_with_diagnostic_and_no_output(tmp_path, monkeypatch, changes,
-                                                          cause, capsys):
+                                                          cause, caught_within, capsys):
+    from granwaves.engine.schedule import make_schedule
+
     monkeypatch.setattr(RunConfig, "validate", lambda self: None)
     config, out = _write_config(tmp_path, **changes), tmp_path / "run.nc"
-    t0 = time.monotonic()
     assert cli_main(["simulate", str(config), "-o", str(out)]) == 3
-    assert time.monotonic() - t0 < BLOWUP_MAX_S
     err = capsys.readouterr().err
     assert "blew up at step" in err and "strain" in err and "grain" in err
+    first, end = caught_within(make_schedule(RunConfig.from_dict({**SMALL, **changes})))
+    assert first <= int(re.search(r"blew up at step (\d+)", err).group(1)) < end
     assert re.search(cause, err) and "likely cause: dt" in err and "forcing" in err
     assert not out.exists()
     assert not list(tmp_path.glob("*.nc"))

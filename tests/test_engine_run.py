@@ -3,7 +3,6 @@ stepping, and, marked slow, the bulk-phi targets and a steady sheared state of t
 cell (docs/engine.md)."""
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -19,7 +18,11 @@ SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
          "checkpoint_every_strain": 0.0, "seed": 3,
          "forcing": [{"direction": "z", "amplitude": 0.5, "angular_frequency": 2.0}]}
 STRESS_REL_TOL = 0.15  # bulk sigma_zz vs wall P, top vs bottom wall (short record)
-REFUSE_MAX_S = 10.0  # a refusal comes before any stepping (no compile, no packing)
+# The dimensionless numbers by a second route (bulk stress for P, a two-slab slope for the
+# shear rate, phi / mean grain area for the number density): the routes differ by the
+# record's noise, about 1 % in this 4-strain record.
+SECOND_ROUTE_REL_TOL = 0.05
+NUMBER_DENSITY_REL_TOL = 0.03
 PHI_TOL = 0.002  # required: measured bulk phi within 0.002 of its target
 PROFILE_LINEAR_TOL = 0.10  # required: bulk profile linear within 10 %
 MEAN_OVERLAP_MAX = 0.01  # required: mean overlap below 1 % of d
@@ -67,12 +70,33 @@ def test_run_file_stresses_are_consistent(run):
     assert -float(run["bulk_stress_zz"].mean()) == pytest.approx(p, rel=STRESS_REL_TOL)
     assert float(run["bulk_stress_xz"].mean()) == pytest.approx(run.attrs["shear_stress"],
                                                                 rel=STRESS_REL_TOL)
-    n = run.attrs["number_density"]
-    assert run.attrs["kappa_n"] == pytest.approx(SMALL["kn"] / p)
-    assert run.attrs["inertial_number"] == pytest.approx(run.attrs["shear_rate_bulk"]
-                                                         / np.sqrt(p))
-    assert run.attrs["forcing_in_P_per_d"] == f"[{n * 0.5 / p!r}]"
     assert 0 < run.attrs["shear_rate_bulk"] < SMALL.get("shear_rate", 1.0) * 1.05
+
+
+def test_dimensionless_numbers_follow_from_the_record(run):
+    """kappa_n = kn / P, I = gamma_dot_bulk d sqrt(rho / P) and the forcing n f d / P
+    (docs/engine.md, "Measurements"), each rebuilt from the run file's series by another
+    route than the engine's: P from the bulk stress (which the wall stress balances), the
+    bulk shear rate from the mean u_x of the two central quarters of the gap, the number
+    density from the bulk phi and the mean grain area (rho = d = 1)."""
+    gap = SMALL["gap_height"]
+    p_bulk = -float(run["bulk_stress_zz"].mean())
+    z, u = run["z"].values, run["u_x_profile"].values
+    lower = (z >= 0.25 * gap) & (z < 0.5 * gap)
+    upper = (z >= 0.5 * gap) & (z <= 0.75 * gap)
+    rate = (u[upper].mean() - u[lower].mean()) / (z[upper].mean() - z[lower].mean())
+    grain_area = np.mean(np.pi * run["grain_diameter"].values ** 2 / 4.0)
+    density = run.attrs["phi_bulk"] / grain_area
+    force_per_grain = SMALL["forcing"][0]["amplitude"]
+    assert run.attrs["number_density"] == pytest.approx(density, rel=NUMBER_DENSITY_REL_TOL)
+    assert run.attrs["kappa_n"] == pytest.approx(SMALL["kn"] / p_bulk,
+                                                 rel=SECOND_ROUTE_REL_TOL)
+    assert run.attrs["shear_rate_bulk"] == pytest.approx(rate, rel=SECOND_ROUTE_REL_TOL)
+    assert run.attrs["inertial_number"] == pytest.approx(rate / np.sqrt(p_bulk),
+                                                         rel=SECOND_ROUTE_REL_TOL)
+    forcing, = json.loads(run.attrs["forcing_in_P_per_d"])
+    assert forcing == pytest.approx(density * force_per_grain / p_bulk,
+                                    rel=SECOND_ROUTE_REL_TOL)
 
 
 def test_bulk_shear_rate_is_the_central_slope():
@@ -91,13 +115,22 @@ def test_bulk_shear_rate_is_the_central_slope():
     ("gap_height=6.0", "gap_height", ">= 5 * diameter_max"),
     ("restitutoin=0.5", "restitutoin", "did you mean 'restitution'"),
 ])
-def test_bad_input_refused_before_any_stepping(tmp_path, capsys, override, key, allowed):
+def test_bad_input_refused_before_any_stepping(tmp_path, capsys, monkeypatch, override, key,
+                                               allowed):
+    """Refused with a message naming the key, the value and what is allowed, before the
+    state is built or the step loop runs (both replaced here by functions that fail)."""
+    import granwaves.engine.advance
+    import granwaves.engine.run
+
+    def not_reached(*args, **kwargs):
+        raise AssertionError("a refused config reached the state or the step loop")
+
+    monkeypatch.setattr(granwaves.engine.run, "initial_state", not_reached)
+    monkeypatch.setattr(granwaves.engine.advance, "run_chunk", not_reached)
     config = tmp_path / "run.yaml"
     config.write_text(yaml.safe_dump(SMALL))
     out = tmp_path / "run.nc"
-    t0 = time.monotonic()
     assert cli_main(["simulate", str(config), "-o", str(out), "--set", override]) == 2
-    assert time.monotonic() - t0 < REFUSE_MAX_S
     err = capsys.readouterr().err
     value = override.split("=")[1]
     assert f"{key}:" in err and value in err and allowed in err
