@@ -85,7 +85,8 @@ def collide(e: float, dt_fraction: float, d1: float, d2: float, wall: bool,
 
 def table(restitutions: tuple[float, ...]) -> str:
     lines = ["| e | dt_fraction | collision | steps per contact | mean e / e - 1 | "
-             "max over phases abs(e / e - 1) | mean t_c / t_c - 1 |", "|---|---|---|---|---|---|---|"]
+             "max over phases abs(e / e - 1) | mean t_c / t_c - 1 |",
+             "|---|---|---|---|---|---|---|"]
     for e in restitutions:
         for f in DT_FRACTIONS:
             for name, (d1, d2, wall) in PAIRS.items():

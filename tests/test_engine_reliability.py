@@ -1,5 +1,6 @@
-"""Reliability of a run (issue 7, engine side): kill and resume bit-identical, a kill while
-a checkpoint is written, blow-up detection without output, reproducibility by seed."""
+"""Reliability of a run (docs/engine.md, "Reliability"): kill and resume bit-identical, a
+kill while a checkpoint is written, blow-up detection without output, reproducibility by
+seed."""
 
 import json
 import os
@@ -24,7 +25,6 @@ from granwaves.engine.commands import checkpoint_path
 from granwaves.engine.run import simulate
 
 KILL_WAIT_S = 120.0  # longest wait for the first checkpoint of the killed run
-BLOWUP_MAX_S = 20.0  # a blow-up is reported within this wall time (compile included)
 
 SMALL = {"n_grains": 150, "gap_height": 12.0, "kn": 1.0e5, "growth_strain": 0.5,
          "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 20.0,
@@ -116,20 +116,26 @@ def test_kill_while_writing_checkpoint_keeps_previous_one(tmp_path, reference):
         _same_run(ds.load(), reference)
 
 
-@pytest.mark.parametrize("changes, cause", [
-    ({"dt": 2.0e-3}, "overlap"),  # ~1 t_c of the lightest pair, validation bypassed
+# Where each blow-up must be caught, as (first, last + 1) steps from the schedule: a dt of
+# ~1 t_c breaks the first contacts of the growth (the overlap is checked at every step); a
+# forcing 1e4 times too strong, switched on with the transient, within one sample interval
+# of its start (overlaps at every step, the kinetic energy at every sample).
+@pytest.mark.parametrize("changes, cause, caught_within", [
+    ({"dt": 2.0e-3}, "overlap", lambda s: (0, s.growth_steps)),  # validation bypassed
     ({"forcing": [{"direction": "z", "amplitude": 1.0e4, "angular_frequency": 3.0}]},
-     "kinetic energy|overlap"),
+     "kinetic energy|overlap", lambda s: (s.growth_steps, s.growth_steps + s.n_sample)),
 ])
 def test_blow_up_fails_fast_with_diagnostic_and_no_output(tmp_path, monkeypatch, changes,
-                                                          cause, capsys):
+                                                          cause, caught_within, capsys):
+    from granwaves.engine.schedule import make_schedule
+
     monkeypatch.setattr(RunConfig, "validate", lambda self: None)
     config, out = _write_config(tmp_path, **changes), tmp_path / "run.nc"
-    t0 = time.monotonic()
     assert cli_main(["simulate", str(config), "-o", str(out)]) == 3
-    assert time.monotonic() - t0 < BLOWUP_MAX_S
     err = capsys.readouterr().err
     assert "blew up at step" in err and "strain" in err and "grain" in err
+    first, end = caught_within(make_schedule(RunConfig.from_dict({**SMALL, **changes})))
+    assert first <= int(re.search(r"blew up at step (\d+)", err).group(1)) < end
     assert re.search(cause, err) and "likely cause: dt" in err and "forcing" in err
     assert not out.exists()
     assert not list(tmp_path.glob("*.nc"))
@@ -172,3 +178,27 @@ def test_checkpoint_of_another_state_layout_is_not_resumed(tmp_path, monkeypatch
     with caplog.at_level("WARNING", logger="granwaves.engine"):
         assert load_checkpoint(path, cfg.to_json()) is None
     assert "state layout" in caplog.text
+
+
+def test_checkpoint_restores_every_record_field(tmp_path):
+    """Every field of every record comes back equal, of the same dtype and shape (arrays) or
+    the same Python type (Params, Counters: a changed type would compile the loop anew)."""
+    from engine_states import sheared_state
+
+    from granwaves.engine import checkpoint
+    from granwaves.engine.state import ARRAY_RECORDS, SCALAR_RECORDS
+
+    cfg, state = sheared_state()
+    path = tmp_path / "run.ckpt.npz"
+    checkpoint.save_checkpoint(state, cfg.to_json(), path)
+    loaded = load_checkpoint(path, cfg.to_json())
+    for name in ARRAY_RECORDS:
+        for key, value in getattr(state, name)._asdict().items():
+            back = getattr(getattr(loaded, name), key)
+            assert back.dtype == value.dtype and back.shape == value.shape, (name, key)
+            np.testing.assert_array_equal(back, value, err_msg=f"{name}.{key}")
+    for name in SCALAR_RECORDS:
+        for key, value in getattr(state, name)._asdict().items():
+            back = getattr(getattr(loaded, name), key)
+            assert type(back) is type(value) and back == value, (name, key, back, value)
+    assert loaded.meta == state.meta

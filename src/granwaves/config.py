@@ -200,8 +200,8 @@ class RunConfig:
 
     @property
     def contact_duration(self) -> float:
-        """t_c of the lightest pair [code time] (clamped law, engine.contact_law)."""
-        from granwaves.engine.contact_law import contact_duration
+        """t_c of the lightest pair [code time] (clamped law, granwaves.binary_collision)."""
+        from granwaves.binary_collision import contact_duration
 
         return contact_duration(self.kn, self.restitution, self.lightest_reduced_mass)
 

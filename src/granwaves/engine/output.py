@@ -16,11 +16,6 @@ import xarray as xr
 
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.engine.integrate import (
-    FS_SHIFT_BOTTOM,
-    IP_N_WALL_BOTTOM,
-    IP_RECORD_START,
-    IS_N_REBUILDS,
-    IS_STEP,
     SR_KE,
     SR_MAX_OV,
     SR_MEAN_OV,
@@ -60,27 +55,27 @@ _SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
 def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     """The run file's Dataset (docs/run-file.md) from the state at the end of the record;
     names, dims, units and long names from granwaves.runfile."""
-    a = state.arrays
+    g, rec = state.grains, state.record
     n = state.n_free
     dt = cfg.time_step
     length = state.length
     gap = cfg.gap_height
-    rec_start = int(a["ipar"][IP_RECORD_START])
+    rec_start = state.params.record_start
     k = np.arange(sched.n_samples)
     time = ((k + 1) * sched.n_sample - 1) * dt
-    series = a["series"]
+    series = rec.series
     values = {"time": time, "strain": cfg.shear_rate * time,
               "mode": np.arange(1, cfg.n_modes + 1),
-              "u_hat_x": a["u_hat"][0].copy(), "u_hat_z": a["u_hat"][1].copy(),
+              "u_hat_x": rec.u_hat[0].copy(), "u_hat_z": rec.u_hat[1].copy(),
               **{name: series[row].copy() for name, row in _SERIES.items()},
               "pressure": 0.5 * (series[SR_P_BOTTOM] + series[SR_P_TOP]),
               "shear_stress": 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
-              **_profiles(cfg, a["prof"], sched.n_samples, length),
+              **_profiles(cfg, rec.prof, sched.n_samples, length),
               **_forcing(cfg),
-              "grain_x": a["pos"][:n, 0].copy(), "grain_z": a["pos"][:n, 1].copy(),
-              "grain_diameter": a["diameter"].copy(),
-              "wall_x": a["pos"][n:, 0].copy(), "wall_z": a["pos"][n:, 1].copy(),
-              "wall_diameter": 2.0 * a["rad"][n:]}
+              "grain_x": g.pos[:n, 0].copy(), "grain_z": g.pos[:n, 1].copy(),
+              "grain_diameter": g.diameter.copy(),
+              "wall_x": g.pos[n:, 0].copy(), "wall_z": g.pos[n:, 1].copy(),
+              "wall_diameter": 2.0 * g.rad[n:]}
     attrs = config_attrs(cfg)
     attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
     attrs.update(provenance_attrs())
@@ -133,14 +128,13 @@ def halves_agree(x: np.ndarray) -> tuple[bool, float, float]:
 
 def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
     """The measured attributes from the run file's `values` {name: array}."""
-    a = state.arrays
     n = state.n_free
     p = float(values["pressure"].mean())
     tau = float(values["shear_stress"].mean())
     phi_bulk = float(values["phi_bulk_series"].mean())
     gdot = bulk_shear_rate(values["z"], values["u_x_profile"], gap)
-    n_density = float(a["series"][SR_N_BULK].mean()) / (length * 0.5 * gap)
-    grain_area = float(np.sum(np.pi * a["diameter"] ** 2 / 4.0))
+    n_density = float(state.record.series[SR_N_BULK].mean()) / (length * 0.5 * gap)
+    grain_area = float(np.sum(np.pi * state.grains.diameter ** 2 / 4.0))
     missed = abs(phi_bulk - cfg.phi) > cfg.phi_tolerance
     if missed:
         log.warning("PHI TARGET MISSED: measured bulk phi %.5f, target %.5f, tolerance %.4g "
@@ -151,7 +145,7 @@ def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
     stat_t, drift_t, err_t = (halves_agree(values["shear_stress"])
                               if sched.n_samples >= 20 else (False, math.nan, math.nan))
     forcing = [n_density * t.amplitude / p for t in cfg.forcing] if p > 0 else []
-    n_wall = int(a["ipar"][IP_N_WALL_BOTTOM])
+    n_wall = state.params.n_wall_bottom
     return {
         "pressure": p, "shear_stress": tau, "mu": tau / p if p > 0 else math.nan,
         "phi_bulk": phi_bulk,
@@ -167,10 +161,10 @@ def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
         "cell_length": length, "record_start_time": rec_start * cfg.time_step,
         "preparation_strain": sched.growth_steps / sched.steps_per_strain,
         "steps_per_sample": sched.n_sample,
-        "n_steps": int(a["ist"][IS_STEP]),
-        "neighbour_rebuilds": int(a["ist"][IS_N_REBUILDS]),
+        "n_steps": state.counters.step,
+        "neighbour_rebuilds": state.counters.n_rebuilds,
         "wall_grains_per_wall": n_wall, "wall_grain_spacing": length / n_wall,
-        "wall_shift_bottom": float(a["fst"][FS_SHIFT_BOTTOM]),
+        "wall_shift_bottom": state.counters.shift_bottom,
         "length_feedback": json.dumps(state.meta["feedback"]),
         "stationary": int(stat_p and stat_t),
         "pressure_drift": drift_p, "pressure_drift_error": err_p,
