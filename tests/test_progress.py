@@ -21,7 +21,6 @@ import yaml
 from granwaves.config import RunConfig
 from granwaves.engine.checkpoint import load_checkpoint
 from granwaves.engine.commands import checkpoint_path
-from granwaves.engine.integrate import IS_STEP
 from granwaves.engine.schedule import make_schedule
 from granwaves.progress import (
     Attempt,
@@ -278,7 +277,7 @@ def test_signal_stops_simulate_with_one_line_and_rerun_resumes(tmp_path, sig):
     cfg = RunConfig.from_dict(RUN)
     state = load_checkpoint(ckpt, cfg.to_json())
     sched = make_schedule(cfg)
-    strain = state.ist[IS_STEP] / sched.steps_per_strain
+    strain = state.counters.step / sched.steps_per_strain
     assert first.splitlines()[-1] == (
         f"granwaves simulate: interrupted by {sig.name}; kept {ckpt} at strain {strain:.2f} "
         f"of {sched.total_steps / sched.steps_per_strain:.2f} ({state.meta['phase']}); "
@@ -290,7 +289,7 @@ def test_signal_stops_simulate_with_one_line_and_rerun_resumes(tmp_path, sig):
     assert rerun.wait(timeout=WAIT_S) == 0
     text = log.read_text()
     assert text.startswith(first)  # the first attempt's lines are kept
-    assert f"resuming from {ckpt} at step {state.ist[IS_STEP]}" in text[len(first):]
+    assert f"resuming from {ckpt} at step {state.counters.step}" in text[len(first):]
     assert out.exists() and not ckpt.exists()
 
 

@@ -80,7 +80,6 @@ def _stopped_line(args, cfg, signum: signal.Signals) -> str:
     the command that resumes."""
     from granwaves.config import load_yaml
     from granwaves.engine.checkpoint import load_checkpoint
-    from granwaves.engine.integrate import IS_STEP
     from granwaves.engine.schedule import make_schedule
 
     command = shlex.join(["granwaves", "simulate", args.config, "-o", args.output,
@@ -94,6 +93,6 @@ def _stopped_line(args, cfg, signum: signal.Signals) -> str:
                 f"run starts over with: {command}")
     sched = make_schedule(cfg)
     return (f"granwaves simulate: interrupted by {signum.name}; kept {ckpt} at strain "
-            f"{state.ist[IS_STEP] / sched.steps_per_strain:.2f} of "
+            f"{state.counters.step / sched.steps_per_strain:.2f} of "
             f"{sched.total_steps / sched.steps_per_strain:.2f} ({state.meta['phase']}); "
             f"resume with: {command}")
