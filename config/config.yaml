@@ -49,9 +49,9 @@
 # (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
 # grains the paper allows are the cheapest).
 # Cost (`granwaves workflow-estimate config/config.yaml`, 20 ns per particle-step):
-# 2.6 CPU-hours spontaneous (10 runs) + 3.5 CPU-hours forced (32 runs) = 6.1 CPU-hours;
-# two jobs side by side each run at 28-34 ns on the 2-core machine (BENCHMARKS.md), so
-# -j2 takes ~4.6 h, not 3.
+# 0.66 CPU-hours spontaneous (10 runs) + 0.87 CPU-hours forced (32 runs) = 1.53 CPU-hours,
+# ~0.8 h with -j2 (two jobs side by side each run at 22-23 ns on an idle 2-core machine);
+# 6.1 CPU-hours at the earlier time step of 0.02 t_c (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
@@ -62,6 +62,10 @@ run_defaults:                 # every run (RunConfig fields, code units rho = d 
   kt_ratio: 0.5
   restitution: 0.5
   friction: 0.4
+  dt_fraction: 0.08           # of the lightest pair's t_c: 4x fewer steps than 0.02, every
+                              # bulk observable the same within errors at phi 0.76 and 0.80;
+                              # limited by the lightest pair's collisions (docs/engine.md,
+                              # "Convergence of the numerical parameters")
   shear_rate: 1.0
   transient_strain: 100.0     # the bulk compacts at fixed L for ~50 strain while the wall
                               # layers form (L is fed back from 50 to 90)

@@ -1,13 +1,12 @@
 # Convergence of the numerical parameters (time step, normal stiffness) at the two ends of the
 # paper's phi range. Run it apart from the study (its own clone or results folder):
 #   snakemake -j2 --profile profiles/local --configfile config/convergence.yaml \
-#       results/datasets/spontaneous.nc results/datasets/forced.nc
-#   python benchmarks/convergence.py results        # the table of docs/engine.md
+#       --until reduce_spontaneous reduce_forced
+#   python benchmarks/convergence.py results    # docs/engine.md, "Convergence of the
+#                                                # numerical parameters", criterion included
 # Observables per setting: P / (rho d^2 gamma_dot_bulk^2), mu, phi_bulk, wall slip, omega_0
 # and Q of mode 1 (damped-oscillator fit of the u_hat_z spectrum) and the lock-in chi_z of a
-# single tone at the reference run's omega_0. The criterion, fixed before the runs: a setting
-# is converged when every observable lies within 2 combined standard errors of the most
-# resolved setting (dt_fraction 0.02 at the same kn; for kn, the kappa_n ~ 1e4 run).
+# single tone at the reference run's omega_0.
 run_defaults:
   seed: 1
   n_grains: 2000
