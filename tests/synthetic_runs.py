@@ -144,8 +144,8 @@ def build_datasets(root):
     """
     from pathlib import Path
 
-    from granwaves.workflow import derived, reduce
-    from granwaves.workflow.resolve import forced_run_config, plan, reference_path
+    from granwaves.datasets import model as derived, runs as reduce
+    from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
     runs = plan(SYNTHETIC_CONFIG)

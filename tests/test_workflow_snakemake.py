@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granwaves.workflow.resolve import plan
+from granwaves.pipeline.resolve import plan
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

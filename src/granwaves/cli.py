@@ -15,7 +15,7 @@ COMMAND_MODULES = (
     "granwaves.config_cli",
     "granwaves.engine.commands",
     "granwaves.analysis.commands",
-    "granwaves.workflow.commands",
+    "granwaves.pipeline.commands",
 )
 
 

@@ -15,7 +15,7 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
-from granwaves.workflow.resolve import (  # noqa: E402
+from granwaves.pipeline.resolve import (  # noqa: E402
     DEFAULT_ESTIMATOR,
     DEFAULT_SPECTRUM_BLOCKS,
     PlanError,

@@ -2,7 +2,7 @@
 # snakemake.utils.validate. The run parameters (run_defaults, study bases) refer to
 # run.schema.json, which is generated from granwaves.config.RunConfig (`granwaves schema`;
 # tests/test_workflow_schema.py fails if the two differ). Sweep axes are checked per
-# resolved run with RunConfig.from_dict when the DAG is built (granwaves.workflow.resolve).
+# resolved run with RunConfig.from_dict when the DAG is built (granwaves.pipeline.resolve).
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: granwaves workflow configuration
 type: object

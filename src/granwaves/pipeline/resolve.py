@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from granwaves.config import TONE_DIRECTIONS, ConfigError, RunConfig, Tone
-from granwaves.workflow.sweep import (
+from granwaves.pipeline.sweep import (
     SweepError,
     expand_group,
     normalise,

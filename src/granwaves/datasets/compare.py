@@ -13,9 +13,9 @@ import xarray as xr
 
 from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.continuum.forced import standing_wave_frequency
-from granwaves.workflow.derived import rheology_of
-from granwaves.workflow.reduce import in_group
-from granwaves.workflow.sweep import parse_path, path_without
+from granwaves.datasets.model import rheology_of
+from granwaves.datasets.runs import in_group
+from granwaves.pipeline.sweep import parse_path, path_without
 
 #: The paper's statements (its text and Fig. 2-3 captions), for the comparison column.
 PAPER = {

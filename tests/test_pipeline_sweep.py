@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from granwaves.config import json_schema
-from granwaves.workflow.resolve import PlanError, forced_run_config, plan, runtime_minutes
-from granwaves.workflow.sweep import canonical, parse_path, point_path
+from granwaves.pipeline.resolve import PlanError, forced_run_config, plan, runtime_minutes
+from granwaves.pipeline.sweep import canonical, parse_path, point_path
 
 REPO = Path(__file__).resolve().parents[1]
 REL_TOL = 1e-12

@@ -103,11 +103,11 @@ def _config(args) -> int:
     import yaml
 
     from granwaves.io import atomic_path
-    from granwaves.workflow.resolve import forced_run_config
+    from granwaves.pipeline.resolve import forced_run_config
 
     values = json.loads(args.values)
     if args.forcing:
-        from granwaves.workflow.reduce import analysis_omega_star
+        from granwaves.datasets.runs import analysis_omega_star
 
         ref = _open(args.reference)
         omega_star, _, used = analysis_omega_star(_open(args.reference_analysis),
@@ -140,7 +140,7 @@ def _refusal(command: str, err: Exception) -> int:
 def _analyse(args) -> int:
     from granwaves.analysis.series import AnalysisError
     from granwaves.io import write_netcdf
-    from granwaves.workflow.reduce import analyse_run
+    from granwaves.datasets.runs import analyse_run
 
     options = {} if args.segment_periods is None else {"segment_periods": args.segment_periods}
     try:
@@ -154,7 +154,7 @@ def _analyse(args) -> int:
 
 def _reduce(args) -> int:
     from granwaves.analysis.series import AnalysisError
-    from granwaves.workflow.reduce import ReduceError
+    from granwaves.datasets.runs import ReduceError
 
     try:
         return _reduce_one(args)
@@ -164,7 +164,7 @@ def _reduce(args) -> int:
 
 def _reduce_one(args) -> int:
     from granwaves.io import write_netcdf
-    from granwaves.workflow import derived, reduce
+    from granwaves.datasets import model as derived, runs as reduce
 
     if args.kind == "spontaneous":
         ds = reduce.reduce_spontaneous(args.analyses, json.loads(args.manifest), args.estimator)
@@ -195,7 +195,7 @@ def _figure(args) -> int:
 def _estimate(args) -> int:
     import yaml
 
-    from granwaves.workflow.resolve import cpu_seconds, plan
+    from granwaves.pipeline.resolve import cpu_seconds, plan
 
     with open(args.config) as fh:
         runs = plan(yaml.safe_load(fh))
@@ -231,7 +231,7 @@ def _tables(args) -> int:
 
 
 def _compare(args) -> int:
-    from granwaves.workflow.compare import write_comparison
+    from granwaves.datasets.compare import write_comparison
 
     datasets = [_open(f) for f in (args.spontaneous, args.rheology, args.forced,
                                    args.continuum)]
@@ -257,7 +257,7 @@ def _check(args) -> int:
 
     import numpy as np
 
-    from granwaves.workflow.reduce import DATASET_KEYS
+    from granwaves.datasets.runs import DATASET_KEYS
 
     root, problems = Path(args.results), []
     for name, keys in DATASET_KEYS.items():

@@ -22,12 +22,12 @@ from granwaves.analysis.lockin import linearity_check
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
 from granwaves.io import provenance_attrs
-from granwaves.workflow.resolve import (
+from granwaves.pipeline.resolve import (
     DEFAULT_ESTIMATOR,
     OMEGA_STAR_ESTIMATORS,
     OMEGA_STAR_FALLBACK,
 )
-from granwaves.workflow.sweep import parse_path, path_without
+from granwaves.pipeline.sweep import parse_path, path_without
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400

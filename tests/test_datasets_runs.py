@@ -89,7 +89,7 @@ def test_datasets_are_cf(name):
 
 def test_spectrum_tries_segment_lengths_in_order():
     from granwaves.config import RunConfig
-    from granwaves.workflow.reduce import analyse_run
+    from granwaves.datasets.runs import analyse_run
 
     cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
     ds = syn.run_dataset(cfg, seed=0)
@@ -106,7 +106,7 @@ def test_spectrum_falls_back_to_nan_fits_when_every_length_is_refused():
     """Every listed segment length refused: the default length is used, the failed peak
     fits are NaN with their reasons, and omega* from the ACF is still measured."""
     from granwaves.config import RunConfig
-    from granwaves.workflow.reduce import analyse_run
+    from granwaves.datasets.runs import analyse_run
 
     cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
     ds = syn.run_dataset(cfg, seed=0)
@@ -127,8 +127,8 @@ def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path):
 
     import xarray as xr
 
-    from granwaves.workflow import derived, reduce
-    from granwaves.workflow.resolve import plan
+    from granwaves.datasets import model as derived, runs as reduce
+    from granwaves.pipeline.resolve import plan
 
     _, root = syn.cached_datasets()
     runs = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"]

@@ -20,7 +20,7 @@ from granwaves.continuum.forced import (
     standing_wave_frequency,
 )
 from granwaves.continuum.rheology_law import Rheology
-from granwaves.workflow.reduce import TRACE_STRAIN, ReduceError, finish, in_group, var
+from granwaves.datasets.runs import TRACE_STRAIN, ReduceError, finish, in_group, var
 
 # DEM points used by the g fit: omega within this factor of the model's resonance.
 G_FIT_WINDOW = (0.7, 1.4)

@@ -7,7 +7,7 @@ import pytest
 import synthetic_runs as syn
 import xarray as xr
 
-from granwaves.workflow.compare import PAPER, comparison_markdown, resonance_rows
+from granwaves.datasets.compare import PAPER, comparison_markdown, resonance_rows
 
 
 def _datasets():
