@@ -1,4 +1,4 @@
-# granwaves: the paper's figures from DEM sweeps (SPEC §1). `snakemake -j2` runs
+# granwaves: the paper's figures from DEM sweeps (docs/workflow.md). `snakemake -j2` runs
 # config/config.yaml; `--configfile config/test.yaml` runs the tiny CI version *instead*
 # (a config given on the command line replaces the default one, it is not merged into it).
 if not workflow.overwrite_configfiles:

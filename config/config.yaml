@@ -6,7 +6,8 @@
 # that differ from its study's base: results/runs/<study>/<key~value>/.../run.nc.
 #
 # ------------------------------------------------------------------ error budget (sizing)
-# Targets: omega* with a standard error <= 5 % at every phi; forced amplitudes <= 10 %.
+# Targets (error_budget below, checked in results/tables/comparison.md): omega* with a
+# standard error <= 5 % at every phi; forced amplitudes <= 10 %.
 # omega* is the paper's: the first maximum of the autocorrelation of u_hat_z; its error is
 # the block standard error (4 blocks, Student-t). From a spectral peak of FWHM G, a record of
 # T strain units spans N = G T / 2pi independent frequency bins, so a centre is known to
@@ -149,9 +150,13 @@ analysis:
 rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)
 
+error_budget:                 # the targets above, checked in results/tables/comparison.md
+  omega_star: 0.05            # relative standard error of omega* per spontaneous run
+  forced_amplitude: 0.10      # relative standard error of |chi_z| per forced series
+
 continuum:
   g_values: [2.0, 0.0]        # model lines of Fig. 3 (solid, dotted)
-  omega_ratio_min: 0.2        # frequency axis of the model curves [omega*]
+  omega_ratio_min: 0.2        # frequency axis of the model curves [pi c / H]
   omega_ratio_max: 2.6
   n_omega: 200
 

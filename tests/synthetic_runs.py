@@ -11,9 +11,12 @@ from __future__ import annotations
 import functools
 import json
 import tempfile
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
+import yaml
+from scipy import optimize
 
 from granwaves.config import RunConfig
 from granwaves.io import write_netcdf
@@ -25,6 +28,11 @@ CHI, ALPHA = (0.02, 0.005), (0.3, -1.2)   # known forced response (x, z): |chi| 
 SAMPLES_PER_STRAIN = 20.0
 RECORD_START = 30.0
 SEGMENT_PERIODS = 40.0       # Welch segments: the noisy block PSDs need ~10 bins per FWHM
+#: The omega* estimator of the paper study (config/config.yaml), which the synthetic datasets
+#: use too, so that the study's own choice is taken end to end in the default suite.
+PRODUCTION_ESTIMATOR = yaml.safe_load(
+    (Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text()
+)["analysis"]["omega_star_estimator"]
 
 
 def pressure_of(phi):
@@ -34,6 +42,30 @@ def pressure_of(phi):
 def mu_of(phi):
     eps = PHI_C - phi
     return MU_C + DELTA_MU * eps / (eps + A * B)
+
+
+def expected_omega_star(estimator: str, omega0: float = OMEGA0,
+                        quality: float = QUALITY) -> float:
+    """What each omega* estimator measures on the synthetic velocity oscillator [rad per code
+    time], from its exact spectrum (analysis.spectra.oscillator_line, velocity line shape):
+
+    autocorrelation: 2 pi / the lag of the first maximum after the first zero of
+        C(t) = exp(-g t/2) (cos(w_d t) - g/(2 w_d) sin(w_d t)), g = omega0/Q,
+        w_d = sqrt(omega0^2 - g^2/4);
+    gaussian_peak: a symmetric fit centres at the midpoint of the half maxima, which
+        (omega0^2 - w^2)^2 = (g w)^2 puts at omega0 sqrt(1 + 1/(4 Q^2));
+    damped_oscillator: omega0.
+    """
+    g = omega0 / quality
+    if estimator == "damped_oscillator":
+        return omega0
+    if estimator == "gaussian_peak":
+        return omega0 * np.sqrt(1 + 1 / (4 * quality**2))
+    wd = np.sqrt(omega0**2 - g**2 / 4)
+    res = optimize.minimize_scalar(
+        lambda t: -np.exp(-g * t / 2) * (np.cos(wd * t) - g / (2 * wd) * np.sin(wd * t)),
+        bounds=(np.pi / wd, 3 * np.pi / wd), method="bounded", options={"xatol": 1e-10})
+    return 2 * np.pi / res.x
 
 
 def _oscillator(rng, n, dt, omega0, quality):
@@ -137,20 +169,20 @@ SYNTHETIC_CONFIG = {
 }
 
 
-def build_datasets(root):
-    """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses, reduce: the five datasets.
+def build_datasets(root, estimator: str = "gaussian_peak"):
+    """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses (omega* by `estimator`),
+    reduce: the five datasets.
 
     Returns {name: Dataset} and writes them under root/datasets/.
     """
-    from pathlib import Path
-
-    from granwaves.datasets import model as derived, runs as reduce
+    from granwaves.analysis.per_run import analyse_run
+    from granwaves.datasets import model, rheology_fit, runs, signals
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
-    runs = plan(SYNTHETIC_CONFIG)
+    planned = plan(SYNTHETIC_CONFIG)
     out = {}
-    for i, run in enumerate(sorted(runs, key=lambda r: r.study != "spontaneous")):
+    for i, run in enumerate(sorted(planned, key=lambda r: r.study != "spontaneous")):
         folder = root / run.study / run.path
         if run.study == "spontaneous":
             cfg = run.config
@@ -159,27 +191,28 @@ def build_datasets(root):
             ana = xr.open_dataset(root / "spontaneous" / run.reference / "analysis.nc").load()
             cfg = forced_run_config(run.values, run.forcing, pressure=ref.attrs["pressure"],
                                     number_density=ref.attrs["number_density"],
-                                    omega_star=reduce.analysis_omega_star(ana)[0],
+                                    omega_star=ana.attrs["omega_star"],
                                     cell_length=ref.attrs["cell_length"])
         write_run(cfg, folder / "run.nc", seed=i)
         with xr.open_dataset(folder / "run.nc") as ds:
-            write_netcdf(reduce.analyse_run(ds.load(), segment_periods=SEGMENT_PERIODS),
+            write_netcdf(analyse_run(ds.load(), estimator, segment_periods=SEGMENT_PERIODS),
                          folder / "analysis.nc")
 
     def manifest(study):
-        return [{"path": r.path, "groups": list(r.groups)} for r in runs if r.study == study]
+        return [{"path": r.path, "groups": list(r.groups), "point": r.point,
+                 "forcing": r.forcing} for r in planned if r.study == study]
 
     def files(study):
-        return [root / study / r.path / "analysis.nc" for r in runs if r.study == study]
+        return [root / study / r.path / "analysis.nc" for r in planned if r.study == study]
 
-    out["spontaneous"] = reduce.reduce_spontaneous(files("spontaneous"), manifest("spontaneous"))
-    out["forced"] = reduce.reduce_forced(files("forced"), manifest("forced"))
-    out["rheology"] = derived.reduce_rheology(out["spontaneous"], "phi_scan")
-    out["continuum"] = derived.reduce_continuum(out["rheology"], out["spontaneous"],
-                                                out["forced"], [2.0, 0.0], n_omega=40)
+    out["spontaneous"] = runs.reduce_spontaneous(files("spontaneous"), manifest("spontaneous"))
+    out["forced"] = runs.reduce_forced(files("forced"), manifest("forced"))
+    out["rheology"] = rheology_fit.reduce_rheology(out["spontaneous"], "phi_scan")
+    out["continuum"] = model.reduce_continuum(out["rheology"], out["spontaneous"],
+                                              out["forced"], [2.0, 0.0], n_omega=40)
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
-        out["signals"] = derived.reduce_signals(ref.load(), ref_path, out["spontaneous"],
+        out["signals"] = signals.reduce_signals(ref.load(), ref_path, out["spontaneous"],
                                                 "variants")
     for name, ds in out.items():
         write_netcdf(ds, root / "datasets" / f"{name}.nc")
@@ -188,6 +221,7 @@ def build_datasets(root):
 
 @functools.lru_cache(maxsize=1)
 def cached_datasets() -> tuple[dict, str]:
-    """build_datasets once per test session, in a scratch folder: (datasets, folder)."""
+    """build_datasets once per test session with the study's estimator, in a scratch folder:
+    (datasets, folder)."""
     root = tempfile.mkdtemp(prefix="granwaves-synthetic-")
-    return build_datasets(root), root
+    return build_datasets(root, PRODUCTION_ESTIMATOR), root

@@ -1,6 +1,6 @@
-"""Run-file analysis (summary.py) and `granwaves analyse`, on synthetic run files with known
-answers (tests/synthetic_runs.py: a damped oscillator for u_hat_z, known chi and alpha per
-tone for forced runs)."""
+"""Run-file measurements (summary.py) and `granwaves analyse` (per_run.py), on synthetic run
+files with known answers (tests/synthetic_runs.py: a damped oscillator for u_hat_z, known
+chi and alpha per tone for forced runs)."""
 
 import json
 
@@ -10,13 +10,13 @@ import synthetic_runs as sr
 import xarray as xr
 
 from granwaves.analysis.commands import format_summary
+from granwaves.analysis.per_run import analyse_run, summarise
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import (
     forced_linearity,
     forced_response,
     spontaneous_spectrum,
     steady_state,
-    summarise_run,
 )
 from granwaves.cli import main
 from granwaves.config import RunConfig
@@ -76,21 +76,27 @@ def test_spontaneous_spectrum_names_its_estimators(spontaneous_run, tmp_path):
 
 
 def test_steady_state(spontaneous_run):
+    """P and mu recover the synthetic law; P's block error is the error of a mean of white
+    noise: 5 % of P over the square root of the number of samples (4 blocks: the estimate
+    itself scatters by ~40 %, hence the factor 2.5)."""
     s = steady_state(spontaneous_run)
-    p = spontaneous_run.attrs["pressure"]
+    p = sr.pressure_of(BASE["phi"])
     assert abs(s["pressure"].value - p) < 4 * s["pressure"].stderr
-    assert s["mu"].value == pytest.approx(sr.mu_of(0.78), rel=0.01)
-    assert s["phi_bulk"] == 0.78 and s["pressure"].estimator == "record_mean"
+    assert s["mu"].value == pytest.approx(sr.mu_of(BASE["phi"]), rel=0.01)
+    white = 0.05 * p / np.sqrt(spontaneous_run.sizes["time"])
+    assert white / 2.5 < s["pressure"].stderr < 2.5 * white
+    assert s["pressure"].estimator == "record_mean" and s["pressure"].n_blocks == 4
 
 
 def test_summary_is_json_and_printable(spontaneous_run, forced_run):
     for ds in (spontaneous_run, forced_run):
-        summary = summarise_run(ds)
+        summary = summarise(analyse_run(ds, segment_periods=sr.SEGMENT_PERIODS))
         json.dumps(summary)
         text = format_summary(summary)
         assert "P (wall mean)" in text
-    assert "omega_star_autocorrelation" in format_summary(summarise_run(spontaneous_run))
-    assert "u_hat_z: |chi|" in format_summary(summarise_run(forced_run))
+    assert "omega_star_autocorrelation" in format_summary(summarise(analyse_run(
+        spontaneous_run, segment_periods=sr.SEGMENT_PERIODS)))
+    assert "u_hat_z: |chi|" in format_summary(summarise(analyse_run(forced_run)))
 
 
 def test_cli_analyse(forced_run, tmp_path, capsys):
@@ -98,10 +104,38 @@ def test_cli_analyse(forced_run, tmp_path, capsys):
     write_netcdf(forced_run, path)
     assert main(["analyse", str(path)]) == 0
     assert "lock-in (8 blocks)" in capsys.readouterr().out
-    assert main(["analyse", str(path), "--json", "--blocks", "4"]) == 0
+    assert main(["analyse", str(path), "--json", "--lockin-blocks", "4"]) == 0
     assert json.loads(capsys.readouterr().out)["lockin"]["n_blocks"] == 4
     assert main(["analyse", str(tmp_path / "missing.nc")]) == 2
     assert "missing.nc" in capsys.readouterr().err
+    assert main(["analyse", str(path), "--lockin-blocks", "1"]) == 2  # refused, one line
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("granwaves analyse: ") and "\n" not in err
+
+
+def test_cli_analyse_gives_omega_over_the_bulk_shear_rate(spontaneous_run, tmp_path, capsys):
+    """omega* over the bulk shear rate, labelled, as the datasets give it: a run whose bulk
+    rate is 0.8 of the nominal one shows omega*/gamma_dot_bulk = target / 0.8; the analysis
+    file written with -o holds the same omega* (the workflow's analyse job is this command)."""
+    run = spontaneous_run.copy()
+    run.attrs["shear_rate_bulk"] = 0.8 * run.attrs["shear_rate_nominal"]
+    path, out = tmp_path / "run.nc", tmp_path / "analysis.nc"
+    write_netcdf(run, path)
+    assert main(["analyse", str(path), "--estimator", "damped_oscillator", "--segment-periods",
+                 str(sr.SEGMENT_PERIODS), "-o", str(out), "--json"]) == 0
+    spectrum = json.loads(capsys.readouterr().out)["spectrum"]
+    assert spectrum["omega_star_estimator"] == "damped_oscillator"
+    assert spectrum["omega_star_over_shear_rate_bulk"] == pytest.approx(
+        sr.expected_omega_star("damped_oscillator") / 0.8, rel=OMEGA0_RTOL)
+    with xr.open_dataset(out) as analysis:
+        assert analysis.attrs["omega_star"] == spectrum["omega_star"]
+        assert analysis.attrs["history"] == f"granwaves analyse {path}"
+    assert main(["analyse", str(path), "--estimator", "damped_oscillator", "--segment-periods",
+                 str(sr.SEGMENT_PERIODS)]) == 0
+    text = capsys.readouterr().out
+    assert "over the bulk shear rate gamma_dot = 0.8 (gd)" in text
+    assert f"omega* by damped_oscillator: {spectrum['omega_star_over_shear_rate_bulk']:.4g}" \
+        in text
 
 
 def test_bad_run_files(spontaneous_run, forced_run):

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import synthetic_runs as syn
 
-OMEGA_REL_TOL = 0.05      # Gaussian centre of a Q = 2.5 velocity peak vs omega0
+OMEGA_REL_TOL = 0.03      # omega* against its exact target (1500 strain, Q = 2.5)
 CHI_REL_TOL = 0.01        # lock-in on a clean tone
+PRESSURE_REL_TOL = 0.005  # P measured over 2000 samples of 5 % white noise: 0.1 % stderr
 PHASE_ABS_TOL = 0.01      # rad
 PRESSURE_FIT_REL_TOL = 0.01
 MU_C_ABS_TOL = 0.01
@@ -20,11 +21,19 @@ def ds():
 
 
 def test_omega_star_recovered(ds):
+    """The study's estimator (config/config.yaml) measures its own exact target on every
+    run; the three estimators' targets differ by more than the tolerance."""
     sp = ds["spontaneous"]
+    estimator = syn.PRODUCTION_ESTIMATOR
+    assert sp.attrs["omega_star_estimator"] == estimator
+    assert np.all(sp["omega_star_estimator"].values == estimator)
     rate = sp["shear_rate_bulk"].values
-    np.testing.assert_allclose(sp["omega_star"].values * rate, syn.OMEGA0,
-                               rtol=OMEGA_REL_TOL)
+    np.testing.assert_allclose(sp["omega_star"].values * rate,
+                               syn.expected_omega_star(estimator), rtol=OMEGA_REL_TOL)
     assert np.all(sp["omega_star_stderr"].values > 0)
+    targets = sorted(syn.expected_omega_star(e) for e in ("gaussian_peak", "autocorrelation",
+                                                          "damped_oscillator"))
+    assert min(np.diff(targets) / targets[1:]) > OMEGA_REL_TOL / 2
 
 
 @pytest.mark.parametrize("comp, index", [("x", 0), ("z", 1)])
@@ -34,22 +43,29 @@ def test_forced_response_recovered(ds, comp, index):
                                rtol=CHI_REL_TOL)
     np.testing.assert_allclose(fo[f"phase_{comp}"].values, syn.ALPHA[index],
                                atol=PHASE_ABS_TOL)
-    # paper units: |chi| sqrt(rho P) / d
-    np.testing.assert_allclose(fo[f"response_{comp}"].values,
-                               fo[f"chi_amplitude_{comp}"].values * np.sqrt(fo["pressure"]))
+    # paper units, |chi| sqrt(rho P) / d, from the synthetic law's P at each run's phi
+    expected = syn.CHI[index] * np.sqrt(syn.pressure_of(fo["param_phi"].values))
+    np.testing.assert_allclose(fo[f"response_{comp}"].values, expected,
+                               rtol=CHI_REL_TOL + PRESSURE_REL_TOL)
 
 
 def test_forced_tones_follow_reference_omega_star(ds):
+    """Each tone sits at omega_ratio x the omega* of its reference (the spontaneous run of
+    the same phi), and its force density is the configured amplitude in P/d."""
+    from granwaves.datasets.cf import swept_values
+
     fo, sp = ds["forced"], ds["spontaneous"]
-    ref = {r: float(w) for r, w in zip(sp["run"].values, sp["omega_star"].values,
-                                       strict=True)}
+    reference = {p["phi"]: float(w) for p, w in zip(swept_values(sp), sp["omega_star"].values,
+                                                    strict=True) if set(p) == {"phi"}}
     for point in range(fo.sizes["point"]):
-        phi = fo["param_phi"].values[point]
-        omega_star = ref[f"phi~{phi:g}"]
+        omega_star = reference[fo["param_phi"].values[point]]
         assert fo["omega_over_shear_rate"].values[point] == pytest.approx(
             fo["omega_ratio"].values[point] * omega_star, rel=1e-9)
-    expected = [0.1 if "forcing_amplitude~0.1" in r else 0.05 for r in fo["run"].values]
+    base = syn.SYNTHETIC_CONFIG["studies"]["forced"]["base"]["forcing_amplitude"]
+    expected = [p.get("forcing_amplitude", base) for p in swept_values(fo)]
+    assert sorted(set(expected)) == [0.05, 0.1]
     np.testing.assert_allclose(fo["forcing_in_P_per_d"].values, expected, rtol=0.01)
+    np.testing.assert_array_equal(fo["param_forcing_amplitude"].values, expected)
 
 
 def test_linearity_tested_per_tone_across_amplitudes(ds):
@@ -69,10 +85,17 @@ def test_rheology_fit_recovers_the_synthetic_law(ds):
     assert np.isnan(float(rh["omega_star_exponent"]))
 
 
-def test_groups_and_parameters_are_coordinates(ds):
+def test_groups_and_swept_values_are_coordinates(ds):
+    """The swept values are data: each run's point from the plan, and param_<key> per swept
+    key, valued from the run's config where its point does not name the key."""
+    from granwaves.datasets.cf import swept_values
+
     sp = ds["spontaneous"]
     assert set(sp["group"].values) == {"phi_scan", "variants"}
-    assert "param_restitution" in sp.coords and "param_phi" in sp.coords
+    points = swept_values(sp)
+    assert {"phi": 0.78, "restitution": 0.2} in points and {"phi": 0.72} in points
+    for p, e in zip(points, sp["param_restitution"].values, strict=True):
+        assert e == p.get("restitution", 0.5)   # RunConfig's default e
 
 
 @pytest.mark.parametrize("name", ["spontaneous", "forced", "rheology", "continuum", "signals"])
@@ -87,71 +110,64 @@ def test_datasets_are_cf(name):
         assert "history" in d.attrs and "git_commit" in d.attrs
 
 
-def test_spectrum_tries_segment_lengths_in_order():
-    from granwaves.config import RunConfig
-    from granwaves.datasets.runs import analyse_run
-
-    cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
-    ds = syn.run_dataset(cfg, seed=0)
-    # 2-period segments resolve no peak (too few bins): refused, then the next length is used
-    out = analyse_run(ds, segment_periods=[2.0, syn.SEGMENT_PERIODS])
-    assert "segment_periods=2:" in out.attrs["spectrum_refusals"]
-    period_samples = 2 * np.pi / (syn.OMEGA0 / syn.SAMPLES_PER_STRAIN)
-    assert out.attrs["setting_welch_nperseg"] == pytest.approx(
-        syn.SEGMENT_PERIODS * period_samples, rel=0.1)
-    assert out.attrs["omega_peak_gaussian"] == pytest.approx(syn.OMEGA0, rel=OMEGA_REL_TOL)
-
-
-def test_spectrum_falls_back_to_nan_fits_when_every_length_is_refused():
-    """Every listed segment length refused: the default length is used, the failed peak
-    fits are NaN with their reasons, and omega* from the ACF is still measured."""
-    from granwaves.config import RunConfig
-    from granwaves.datasets.runs import analyse_run
-
-    cfg = RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0, "record_strain": 1500.0})
-    ds = syn.run_dataset(cfg, seed=0)
-    out = analyse_run(ds, segment_periods=[2.0, 1.5])
-    refusals = out.attrs["spectrum_refusals"]
-    assert "segment_periods=2:" in refusals and "segment_periods=1.5:" in refusals
-    default = analyse_run(ds)   # the default length, which fits this synthetic peak
-    assert out.attrs["setting_welch_nperseg"] == default.attrs["setting_welch_nperseg"]
-    assert out.attrs["peak_fit_status"] == default.attrs["peak_fit_status"] == "ok"
-    assert out.attrs["omega_star_autocorrelation"] == pytest.approx(syn.OMEGA0,
-                                                                    rel=OMEGA_REL_TOL)
-
-
-def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path):
-    """A run whose chosen omega* is undefined (an overdamped peak: no ACF lobe) gets the
-    next estimator's value, named, and the omega* power law is fitted without it."""
+def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path, monkeypatch):
+    """A run whose chosen omega* is undefined (an overdamped peak: no ACF lobe, analysed with
+    the autocorrelation estimator) keeps the stand-in its analysis named, and the omega*
+    power law is fitted without it."""
     from pathlib import Path
 
     import xarray as xr
 
-    from granwaves.datasets import model as derived, runs as reduce
+    from granwaves.analysis.per_run import analyse_run
+    from granwaves.config import RunConfig
+    from granwaves.datasets import rheology_fit, runs
+    from granwaves.io import write_netcdf
     from granwaves.pipeline.resolve import plan
 
     _, root = syn.cached_datasets()
-    runs = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"]
-    k = next(i for i, r in enumerate(runs) if "phi_scan" in r.groups)
+    planned = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"]
+    k = next(i for i, r in enumerate(planned) if "phi_scan" in r.groups)
     files = []
-    for i, r in enumerate(runs):
-        with xr.open_dataset(Path(root) / "spontaneous" / r.path / "analysis.nc") as a:
-            a = a.load()
-        if i == k:
-            value, err, used = reduce.analysis_omega_star(a, "gaussian_peak")
-            assert used == "gaussian_peak" and np.isfinite(value)
-            for key in ("omega_peak_gaussian", "omega_peak_gaussian_stderr"):
-                a.attrs[key] = np.nan
-            value, err, used = reduce.analysis_omega_star(a, "gaussian_peak")
-            assert used == "autocorrelation"
-            assert (value, err) == (a.attrs["omega_star_autocorrelation"],
-                                    a.attrs["omega_star_autocorrelation_stderr"])
-        files.append(tmp_path / f"{i}.nc")
-        a.to_netcdf(files[-1])
-    manifest = [{"path": r.path, "groups": list(r.groups)} for r in runs]
-    sp = reduce.reduce_spontaneous(files, manifest, estimator="gaussian_peak")
+    for i, r in enumerate(planned):
+        folder = Path(root) / "spontaneous" / r.path
+        files.append(folder / "analysis.nc")
+        with xr.open_dataset(files[-1]) as cached:
+            reuse = cached.attrs["omega_star_requested"] == "autocorrelation"
+        if i == k or not reuse:
+            if i == k:
+                monkeypatch.setattr(syn, "QUALITY", 0.4)   # overdamped: no ACF maximum
+                run = syn.run_dataset(RunConfig.from_dict(r.values), seed=i)
+            else:
+                with xr.open_dataset(folder / "run.nc") as cached_run:
+                    run = cached_run.load()
+            files[-1] = tmp_path / f"{i}.nc"
+            write_netcdf(analyse_run(run, "autocorrelation", syn.SEGMENT_PERIODS), files[-1])
+    manifest = [{"path": r.path, "groups": list(r.groups), "point": r.point} for r in planned]
+    sp = runs.reduce_spontaneous(files, manifest)
+    assert sp.attrs["omega_star_estimator"] == "autocorrelation"
     used = sp["omega_star_estimator"].values
-    assert used[k] == "autocorrelation" and np.all(np.delete(used, k) == "gaussian_peak")
+    assert used[k] == "gaussian_peak" and np.all(np.delete(used, k) == "autocorrelation")
     assert np.isfinite(sp["omega_star"].values).all()
-    rh = derived.reduce_rheology(sp, "phi_scan")
-    assert rh.attrs["omega_fit_left_out"] == f"{runs[k].path} (autocorrelation)"
+    rh = rheology_fit.reduce_rheology(sp, "phi_scan")
+    assert rh.attrs["omega_fit_left_out"] == f"{planned[k].path} (gaussian_peak)"
+
+
+def test_reduce_refuses_analyses_of_different_estimators(tmp_path):
+    from granwaves.analysis.per_run import analyse_run
+    from granwaves.config import RunConfig
+    from granwaves.datasets import runs
+    from granwaves.errors import DatasetError
+    from granwaves.io import write_netcdf
+
+    run = syn.run_dataset(RunConfig.from_dict({"n_grains": 200, "gap_height": 12.0,
+                                               "record_strain": 600.0}), seed=1)
+    files = [tmp_path / "a.nc", tmp_path / "b.nc"]
+    for file, estimator in zip(files, ("autocorrelation", "damped_oscillator"), strict=True):
+        write_netcdf(analyse_run(run, estimator, syn.SEGMENT_PERIODS), file)
+    manifest = [{"path": f"phi~0.7{i}", "groups": ["g"], "point": {"phi": 0.7}}
+                for i in range(2)]
+    with pytest.raises(DatasetError, match=r"omega_star_requested: \['autocorrelation', "
+                                           r"'damped_oscillator'\]"):
+        runs.reduce_spontaneous(files, manifest)
+    with pytest.raises(DatasetError, match=r"manifest\[0\]: \['point'\] missing"):
+        runs.reduce_spontaneous(files, [{"path": "p", "groups": []}] * 2)

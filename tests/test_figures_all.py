@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 
 import pytest
 import synthetic_runs as syn
@@ -35,17 +34,3 @@ def test_fig3_refuses_a_phi_without_runs(tmp_path):
     with pytest.raises(ValueError, match="fig3 phi"):
         fig3.draw(syn.cached_datasets()[0], pdf=str(tmp_path / "a.pdf"),
                   png=str(tmp_path / "a.png"), phi=0.5)
-
-
-def test_workflow_check_passes_on_complete_results_and_names_what_is_missing(capsys):
-    from granwaves.cli import main
-
-    datasets, root = syn.cached_datasets()
-    for number in (1, 2, 3):
-        module = importlib.import_module(f"granwaves.figures.fig{number}")
-        module.draw(datasets, pdf=f"{root}/figures/fig{number}.pdf",
-                    png=f"{root}/figures/fig{number}.png", dpi=40, phi=0.78)
-    assert main(["workflow-check", root]) == 0
-    os.remove(f"{root}/figures/fig2.png")
-    assert main(["workflow-check", root]) == 1
-    assert "fig2.png: missing" in capsys.readouterr().err

@@ -1,4 +1,5 @@
-"""Canonical paths, sweep expansion, run resolution and the generated run schema."""
+"""Canonical paths, sweep expansion, run resolution, the generated run schema and the
+workflow schema's defaults."""
 
 from __future__ import annotations
 
@@ -6,10 +7,12 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from granwaves.config import json_schema
-from granwaves.pipeline.resolve import PlanError, forced_run_config, plan, runtime_minutes
-from granwaves.pipeline.sweep import canonical, parse_path, point_path
+from granwaves.errors import PlanError
+from granwaves.pipeline.resolve import forced_run_config, plan, runtime_minutes
+from granwaves.points import canonical, normalise, parse_value, point_path
 
 REPO = Path(__file__).resolve().parents[1]
 REL_TOL = 1e-12
@@ -23,11 +26,12 @@ def test_canonical(value, text):
     assert canonical(value) == text
 
 
-def test_path_round_trip():
+def test_path_names_the_point_and_values_round_trip():
     point = {"phi": 0.78, "omega_ratio": [0.4, 0.97], "kn": 100000}
-    path = point_path(point)
-    assert path == "kn~100000/omega_ratio~0.4+0.97/phi~0.78"
-    assert parse_path(path) == point
+    assert point_path(point) == "kn~100000/omega_ratio~0.4+0.97/phi~0.78"
+    assert point_path({}) == "base"
+    for key, value in point.items():
+        assert parse_value(canonical(value)) == normalise(value) == value, key
 
 
 def _config(**forced_axes):
@@ -43,6 +47,10 @@ def test_plan_dedupes_and_links_forced_runs_to_their_reference():
     assert ("spontaneous", "phi~0.78") in runs and len(runs) == 3
     forced = runs[("forced", "omega_ratio~0.5+1.5/phi~0.76/record_strain~50")]
     assert forced.reference == "phi~0.76"  # a record length is not physics
+    # the swept values travel as data beside the path that names them
+    assert forced.point == {"omega_ratio": [0.5, 1.5], "phi": 0.76, "record_strain": 50}
+    assert forced.forcing == {"omega_ratio": [0.5, 1.5], "forcing_amplitude": 0.025}
+    assert runs[("spontaneous", "phi~0.76")].point == {"phi": 0.76}
 
 
 def test_forced_tones_from_reference():
@@ -74,3 +82,24 @@ def test_generated_run_schema_is_current():
     on_disk = json.loads((REPO / "workflow/schemas/run.schema.json").read_text())
     assert on_disk == json.loads(json.dumps(json_schema())), \
         "regenerate: granwaves schema > workflow/schemas/run.schema.json"
+
+
+def test_schema_defaults_are_the_packages():
+    """A key the config leaves out gets the package's default (the rules pass only the keys
+    that are set); the schema's `default`s say the same."""
+    from granwaves.analysis import defaults as analysis
+    from granwaves.datasets import defaults as datasets
+
+    props = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())[
+        "properties"]
+
+    def default(section, key):
+        return props[section]["properties"][key]["default"]
+
+    assert default("analysis", "omega_star_estimator") == analysis.DEFAULT_ESTIMATOR
+    assert default("analysis", "spectrum_blocks") == analysis.DEFAULT_SPECTRUM_BLOCKS
+    assert (default("continuum", "omega_ratio_min"), default("continuum", "omega_ratio_max")) \
+        == datasets.DEFAULT_OMEGA_RATIO_RANGE
+    assert default("continuum", "n_omega") == datasets.DEFAULT_N_OMEGA
+    assert default("error_budget", "omega_star") == datasets.DEFAULT_OMEGA_STAR_BUDGET
+    assert default("error_budget", "forced_amplitude") == datasets.DEFAULT_AMPLITUDE_BUDGET

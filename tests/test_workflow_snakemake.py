@@ -1,21 +1,28 @@
-"""The caching contract and config validation, through Snakemake itself (SPEC §1, §7).
+"""The caching contract, config validation and the rule-to-CLI seam, through Snakemake
+itself (docs/workflow.md).
 
 The workflow runs in a scratch copy with a stand-in `granwaves` on PATH that only creates
-the files each rule names (-o/--pdf/--png): the jobs Snakemake schedules are real, the
-numbers are not (the engine is not exercised here).
+the files each rule names (-o/--pdf/--png; workflow-config's holds its --values): the jobs
+Snakemake schedules are real, the numbers are not. The stand-in also logs each call, and
+test_every_workflow_command_runs_through_the_real_cli replays those calls, the rules' own
+command lines, through the real `granwaves` on synthetic run files (tests/synthetic_runs.py)
+in place of the DEM: every workflow command, no engine.
 """
 
 from __future__ import annotations
 
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
+import synthetic_runs as syn
 import yaml
 
 from granwaves.pipeline.resolve import plan
@@ -23,16 +30,24 @@ from granwaves.pipeline.resolve import plan
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT_S = 120
-FAKE = """#!/usr/bin/env bash
-# Stand-in for granwaves: create the files named after its output options.
+FAKE_BODY = """
+# Log the call (one shell-quoted line, one write) where $GRANWAVES_CALLS names a file.
+if [ -n "${GRANWAVES_CALLS:-}" ]; then
+  printf '%s\\n' "$(printf '%q ' "$@")" >> "$GRANWAVES_CALLS"
+fi
+content=x
 while [ $# -gt 0 ]; do
   case "$1" in
+    --values) content="$2"; shift;;
     -o|--output|--pdf|--png|--fit-csv|--runs-csv)
-      mkdir -p "$(dirname "$2")"; echo x > "$2"; shift;;
+      mkdir -p "$(dirname "$2")"; echo "$content" > "$2"; shift;;
   esac
   shift
 done
 """
+FAKE = """#!/usr/bin/env bash
+# Stand-in for granwaves: create the files named after its output options (workflow-config's
+# config.yaml holds the --values it was given).""" + FAKE_BODY
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +65,8 @@ def workdir(tmp_path_factory):
     return wd
 
 
-def smk(wd, *args, config="config/test.yaml"):
-    env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}"}
+def smk(wd, *args, config="config/test.yaml", **env_vars):
+    env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}", **env_vars}
     return subprocess.run([SNAKEMAKE, "--configfile", config, *args], cwd=wd, env=env,
                           capture_output=True, text=True, timeout=TIMEOUT_S)
 
@@ -148,6 +163,19 @@ def test_bad_config_stops_before_any_job(workdir, edit, names):
     assert "Job stats" not in res.stdout + res.stderr
 
 
+def test_a_run_made_with_other_defaults_is_refused_before_any_job(complete):
+    """run_defaults changed under finished runs: their paths now name other runs. The
+    workflow neither reruns them silently nor reuses them: it stops, naming each folder and
+    key, and says how to go on."""
+    cfg = variant_config(complete, "stale.yaml",
+                         lambda c: c["run_defaults"].update(restitution=0.7))
+    res = smk(complete, "-n", config=cfg)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0 and "Job stats" not in out
+    assert "results/runs/spontaneous/phi~0.74: restitution 0.5 on disk, 0.7 planned" in out
+    assert "move each folder named aside to keep it, or delete it to rerun it" in out
+
+
 def test_lint_is_clean(workdir):
     res = smk(workdir, "--lint")
     assert res.returncode == 0
@@ -169,7 +197,7 @@ FAKE_BLOWUP = f"""#!/usr/bin/env bash
 if [ "$1" = simulate ] && [[ "$*" == *{BLOWING_UP_RUN}* ]]; then
   echo "granwaves simulate: simulation blew up at step 123" >&2; exit 3
 fi
-""" + FAKE.split("\n", 2)[2]
+""" + FAKE_BODY
 
 
 def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
@@ -187,3 +215,89 @@ def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
         needs_failed = f"{run.study}/{run.path}/" == BLOWING_UP_RUN or (
             run.reference is not None and f"spontaneous/{run.reference}/" == BLOWING_UP_RUN)
         assert (root / run.study / run.path / "run.nc").exists() != needs_failed, run.path
+
+
+def _replay_config() -> dict:
+    """tests/synthetic_runs.py's study as a workflow config, analysed as config/config.yaml
+    analyses the paper study (its omega* estimator), with short records and small figures."""
+    cfg = yaml.safe_load(yaml.safe_dump(syn.SYNTHETIC_CONFIG))
+    cfg["studies"]["spontaneous"]["base"]["record_strain"] = 600.0
+    cfg["analysis"] = {"omega_star_estimator": syn.PRODUCTION_ESTIMATOR,
+                       "segment_periods": [2.0, syn.SEGMENT_PERIODS]}
+    cfg["continuum"].update(n_omega=30)
+    cfg["figures"]["dpi"] = 30
+    cfg["error_budget"] = {"omega_star": 0.04, "forced_amplitude": 0.2}
+    return cfg
+
+
+def test_every_workflow_command_runs_through_the_real_cli(workdir, tmp_path, monkeypatch,
+                                                          capsys):
+    """The command lines the rules run, replayed in order through the real CLI, with a
+    synthetic run file for each `granwaves simulate`: every workflow-* command and
+    `granwaves analyse` accept what the rules pass, and the study's own omega* estimator
+    (config/config.yaml) goes end to end, from the analysis to the forced tones and the
+    datasets."""
+    from granwaves.cli import build_parser, main
+    from granwaves.config import load_yaml
+
+    wd = tmp_path / "wf"
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
+    (wd / "config" / "replay.yaml").write_text(yaml.safe_dump(_replay_config()))
+    calls = wd / "calls.txt"
+    res = smk(wd, "-j2", config="config/replay.yaml", GRANWAVES_CALLS=str(calls))
+    assert res.returncode == 0, res.stderr[-3000:]
+    argvs = [shlex.split(line) for line in calls.read_text().splitlines()]
+
+    replay = tmp_path / "replay"
+    replay.mkdir()
+    monkeypatch.chdir(replay)
+    for i, argv in enumerate(argvs):
+        if argv[0] == "simulate":
+            syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
+        else:
+            assert main(argv) == 0, (argv, capsys.readouterr().err[-2000:])
+    main(["workflow-estimate", str(wd / "config" / "replay.yaml")])
+    assert main(["workflow-check", "results"]) == 0
+    Path("results/figures/fig3.pdf").unlink()
+    assert main(["workflow-check", "results"]) == 1
+    assert "fig3.pdf: missing or empty" in capsys.readouterr().err
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    workflow_commands = {c for c in sub.choices if c.startswith("workflow-")}
+    used = {a[0] for a in argvs} | {"workflow-check", "workflow-estimate"}
+    assert workflow_commands <= used and "analyse" in used
+
+    import xarray as xr
+
+    estimator = syn.PRODUCTION_ESTIMATOR
+    with xr.open_dataset("results/datasets/spontaneous.nc") as sp:
+        assert sp.attrs["omega_star_estimator"] == estimator
+        np.testing.assert_allclose(sp["omega_star"].values * sp["shear_rate_bulk"].values,
+                                   syn.expected_omega_star(estimator), rtol=0.03)
+    # each forced run's tones: omega_ratio x its reference's omega* by that estimator
+    for run in plan(_replay_config()):
+        if run.study != "forced":
+            continue
+        with xr.open_dataset(f"results/runs/spontaneous/{run.reference}/analysis.nc") as a:
+            assert a.attrs["omega_star_requested"] == estimator
+            omega_star = a.attrs["omega_star"]
+        tones = load_yaml(f"results/runs/forced/{run.path}/config.yaml").forcing
+        ratios = run.forcing["omega_ratio"]
+        np.testing.assert_allclose([t.angular_frequency for t in tones],
+                                   np.atleast_1d(ratios) * omega_star, rtol=1e-12)
+    text = Path("results/tables/comparison.md").read_text()
+    assert "<= 4%" in text and "<= 20%" in text    # the configured error budget
+
+
+def test_python_m_granwaves_is_granwaves(capsys):
+    from granwaves.cli import main
+
+    res = subprocess.run([sys.executable, "-m", "granwaves", "workflow-estimate",
+                          str(REPO / "config" / "test.yaml")], capture_output=True, text=True,
+                         timeout=TIMEOUT_S)
+    assert res.returncode == 0, res.stderr
+    assert main(["workflow-estimate", str(REPO / "config" / "test.yaml")]) == 0
+    assert res.stdout == capsys.readouterr().out and "CPU-hours" in res.stdout
+    res = subprocess.run([sys.executable, "-m", "granwaves", "check", "/nonexistent.yaml"],
+                         capture_output=True, text=True, timeout=TIMEOUT_S)
+    assert res.returncode != 0

@@ -1,7 +1,9 @@
 """`granwaves` command line: each subpackage registers its own subcommands.
 
 A module listed in COMMAND_MODULES provides `register(subparsers)`, which adds its
-subcommands with `set_defaults(func=...)`; `func(args)` returns the exit status.
+subcommands with `set_defaults(func=...)`; `func(args)` returns the exit status. Input a
+command refuses raises a granwaves.errors.GranwavesError: `main` prints it on one line,
+`granwaves <command>: <message>`, and exits with status 2.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ COMMAND_MODULES = (
     "granwaves.analysis.commands",
     "granwaves.pipeline.commands",
 )
+REFUSED = 2   # exit status of refused input (argparse's own usage errors exit 2 as well)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,13 +32,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from granwaves.config import ConfigError
+    from granwaves.errors import GranwavesError
 
     try:
         return int(args.func(args) or 0)
-    except ConfigError as err:
-        print(f"granwaves {args.command}: {err}", file=sys.stderr)
-        return 2
+    except GranwavesError as err:
+        print(f"granwaves {args.command}: {err.one_line()}", file=sys.stderr)
+        return REFUSED
 
 
 if __name__ == "__main__":

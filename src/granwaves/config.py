@@ -21,13 +21,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-
-class ConfigError(ValueError):
-    """Invalid run parameters. `problems` lists one message per bad key."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = list(problems)
-        super().__init__("invalid run configuration:\n  - " + "\n  - ".join(self.problems))
+from granwaves.errors import ConfigError
 
 
 def _param(default, doc: str, unit: str = "1", *, minimum=None, maximum=None,

@@ -1,32 +1,28 @@
-"""Sweep points and their canonical paths (Paramspace-like, SPEC §1).
+"""A run's point and its one canonical text (docs/workflow.md).
 
-A study's runs are the union of its sweep groups; a group is the Cartesian product of its
-axes (`{axis: [values...]}`); an axis is any RunConfig field or a forcing axis of
-`resolve.FORCING_AXES`. A run is identified by its *point*: the axis values that differ from
-the study's base. Its path names exactly those, sorted by key, one `key~value` folder each:
+A run of the workflow is named by its *point*: the swept values that differ from its study's
+base (plus the config's path_keys), a mapping {key: value}. Its path names exactly those,
+sorted by key, one `key~value` folder each:
 
     results/runs/spontaneous/kn~100000/phi~0.78/run.nc
 
 Values are formatted canonically (`canonical`), so 0.78, 0.780 and "7.8e-1" are one run, and
-a point equal to the base collapses onto the base run (`base/`). Two sweep groups that name
-the same physical run therefore share one job and one file.
+an empty point is the base run (`base/`). The same text labels a run or a series of runs in
+the datasets and figures, always built from the point (data), never parsed back from a path.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
+
+from granwaves.errors import SweepError
 
 PAIR_SEP = "~"
 TONE_SEP = "+"
 BASE_DIR = "base"
 _FORBIDDEN = set("/~+ \t\n")
-
-
-class SweepError(ValueError):
-    """A sweep that cannot be expanded; the message names the key and the value."""
 
 
 def canonical(value: Any, key: str = "value") -> str:
@@ -86,47 +82,3 @@ def point_path(point: Mapping[str, Any]) -> str:
     if not point:
         return BASE_DIR
     return "/".join(f"{k}{PAIR_SEP}{canonical(point[k], k)}" for k in sorted(point))
-
-
-def parse_path(path: str) -> dict[str, Any]:
-    """Inverse of `point_path`."""
-    if path == BASE_DIR:
-        return {}
-    point = {}
-    for part in path.split("/"):
-        key, sep, text = part.partition(PAIR_SEP)
-        if not sep or not key:
-            raise SweepError(f"path segment {part!r}: allowed form is key{PAIR_SEP}value")
-        point[key] = parse_value(text)
-    return point
-
-
-def path_without(path: str, key: str) -> str:
-    """`path` with its `key~value` segment dropped: the series a swept key runs along."""
-    return "/".join(p for p in path.split("/") if p.partition(PAIR_SEP)[0] != key)
-
-
-def reduce_point(values: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]:
-    """The normalised values that differ from the (normalised) base."""
-    out = {}
-    for key, value in values.items():
-        v = normalise(value, key)
-        if key in base and normalise(base[key], key) == v:
-            continue
-        out[key] = v
-    return out
-
-
-def expand_group(axes: Mapping[str, Sequence[Any]], group: str = "sweep"
-                 ) -> list[dict[str, Any]]:
-    """All combinations of one sweep group's axes (product), in config order."""
-    if not isinstance(axes, Mapping) or not axes:
-        raise SweepError(f"{group}.axes: {axes!r}; allowed: a mapping axis -> list of values")
-    names = list(axes)
-    lists = []
-    for name in names:
-        values = axes[name]
-        if not isinstance(values, list) or not values:
-            raise SweepError(f"{group}.axes.{name}: {values!r}; allowed: a non-empty list")
-        lists.append(values)
-    return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*lists)]

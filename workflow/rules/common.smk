@@ -1,5 +1,6 @@
 # Config validation, the run plan and path helpers. Everything here runs when the DAG is
-# built, so a bad config stops the workflow before any job (SPEC §7).
+# built, so a bad config, or a run on disk that is not the one planned at its path, stops
+# the workflow before any job (docs/workflow.md).
 import json
 import shlex
 import shutil
@@ -15,10 +16,9 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
+from granwaves.errors import GranwavesError  # noqa: E402
+from granwaves.pipeline.recorded import check_recorded  # noqa: E402
 from granwaves.pipeline.resolve import (  # noqa: E402
-    DEFAULT_ESTIMATOR,
-    DEFAULT_SPECTRUM_BLOCKS,
-    PlanError,
     mem_mb,
     plan,
     reference_path,
@@ -27,19 +27,31 @@ from granwaves.pipeline.resolve import (  # noqa: E402
 
 
 validate(config, "../schemas/config.schema.yaml", set_default=False)
+RUN_ROOT = "results/runs"
 try:
     RUNS = {(r.study, r.path): r for r in plan(config)}
-except PlanError as err:
+    check_recorded(RUNS.values(), RUN_ROOT)
+except GranwavesError as err:
     raise WorkflowError(str(err)) from None
 
-RUN_ROOT = "results/runs"
-ANALYSIS = {"omega_star_estimator": DEFAULT_ESTIMATOR,
-            "spectrum_blocks": DEFAULT_SPECTRUM_BLOCKS, **config.get("analysis", {})}
-_SEGMENTS = ANALYSIS.get("segment_periods", [])
-_SEGMENTS = _SEGMENTS if isinstance(_SEGMENTS, list) else [_SEGMENTS]
-ANALYSIS_OPTIONS = f"--blocks {ANALYSIS['spectrum_blocks']}" + (
-    " --segment-periods " + " ".join(str(v) for v in _SEGMENTS) if _SEGMENTS else ""
-)
+
+def cli_options(section, flags):
+    """The command-line options of the keys of a config section that are set, e.g.
+    '--blocks 4 --segment-periods 28 24'; a key left out takes the command's own default
+    (defined once, in the package)."""
+    words = []
+    for key, flag in flags.items():
+        if key in section:
+            value = section[key]
+            words += [flag, *(str(v) for v in (value if isinstance(value, list) else [value]))]
+    return shlex.join(words)
+
+
+ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), {
+    "omega_star_estimator": "--estimator",
+    "spectrum_blocks": "--blocks",
+    "segment_periods": "--segment-periods",
+})
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
 DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
 TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv",
@@ -79,6 +91,7 @@ def quoted_json(value):
 
 
 def manifest(study):
-    """[{path, groups}] of a study's runs, in plan order, for the reduce commands."""
-    return quoted_json([{"path": p, "groups": list(RUNS[(s, p)].groups)}
-                        for (s, p) in RUNS if s == study])
+    """[{path, groups, point, forcing}] of a study's runs, in plan order, for the reduce
+    commands: the swept values travel as data, never parsed back from the paths."""
+    return quoted_json([{"path": r.path, "groups": list(r.groups), "point": r.point,
+                         "forcing": r.forcing} for (s, _), r in RUNS.items() if s == study])

@@ -11,10 +11,12 @@ rule continuum:
     output:
         "results/datasets/continuum.nc",
     params:
-        g_values=" ".join(str(g) for g in config["continuum"]["g_values"]),
-        omega_min=config["continuum"].get("omega_ratio_min", 0.2),
-        omega_max=config["continuum"].get("omega_ratio_max", 2.6),
-        n_omega=config["continuum"].get("n_omega", 200),
+        options=cli_options(config["continuum"], {
+            "g_values": "--g-values",
+            "omega_ratio_min": "--omega-ratio-min",
+            "omega_ratio_max": "--omega-ratio-max",
+            "n_omega": "--n-omega",
+        }),
     log:
         "logs/continuum/continuum.log",
     resources:
@@ -25,5 +27,4 @@ rule continuum:
     shell:
         "granwaves workflow-reduce continuum --rheology {input.rheology}"
         " --spontaneous {input.spontaneous} --forced {input.forced}"
-        " --g-values {params.g_values} --omega-ratio-range {params.omega_min}"
-        " {params.omega_max} --n-omega {params.n_omega} -o {output} 2> {log}"
+        " {params.options} -o {output} 2> {log}"

@@ -13,11 +13,11 @@ FIGURE_INPUTS = {
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.
-_DPI = config["figures"].get("dpi", 150)
+_DPI = cli_options(config["figures"], {"dpi": "--dpi"})
 FIGURE_OPTIONS = {
-    1: f"--dpi {_DPI}",
-    2: f"--dpi {_DPI}",
-    3: f"--dpi {_DPI} --fig3-phi {config['figures']['fig3_phi']}",
+    1: _DPI,
+    2: _DPI,
+    3: cli_options(config["figures"], {"dpi": "--dpi", "fig3_phi": "--fig3-phi"}),
 }
 
 

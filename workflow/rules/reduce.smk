@@ -1,5 +1,5 @@
-# Runs -> datasets (SPEC §1): each reduce reads run files and their analyses and writes one
-# CF-style netCDF under results/datasets/. Figures read only these.
+# Runs -> datasets (docs/workflow.md): each reduce reads run files and their analyses and
+# writes one CF-style netCDF under results/datasets/. Figures read only these.
 
 
 rule reduce_spontaneous:
@@ -10,7 +10,6 @@ rule reduce_spontaneous:
         "results/datasets/spontaneous.nc",
     params:
         manifest=manifest("spontaneous"),
-        estimator=ANALYSIS["omega_star_estimator"],
     log:
         "logs/reduce/spontaneous.log",
     resources:
@@ -20,7 +19,6 @@ rule reduce_spontaneous:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-reduce spontaneous --analyses {input.analyses}"
-        " --estimator {params.estimator}"
         " --manifest {params.manifest} -o {output} 2> {log}"
 
 
@@ -119,7 +117,11 @@ rule compare:
     params:
         rheology_group=config["rheology"]["group"],
         variants_group=config["figures"]["fig1_group"],
-        reference=quoted_json(config["figures"]["reference"]),
+        reference=REFERENCE_PATH,
+        budget=cli_options(config.get("error_budget", {}), {
+            "omega_star": "--omega-star-budget",
+            "forced_amplitude": "--amplitude-budget",
+        }),
     log:
         "logs/reduce/compare.log",
     localrule: True
@@ -129,4 +131,4 @@ rule compare:
         "granwaves workflow-compare --spontaneous {input.spontaneous}"
         " --rheology {input.rheology} --forced {input.forced} --continuum {input.continuum}"
         " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
-        " --reference {params.reference} -o {output} 2> {log}"
+        " --reference-run {params.reference} {params.budget} -o {output} 2> {log}"

@@ -1,4 +1,4 @@
-# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (SPEC §1).
+# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (docs/workflow.md).
 # A forced run's config is written only once its spontaneous reference is analysed: P turns
 # forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
 
@@ -28,7 +28,6 @@ rule run_config_forced:
     params:
         values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
         forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
-        estimator=ANALYSIS["omega_star_estimator"],
     log:
         "logs/run_config/forced/{path}.log",
     localrule: True
@@ -37,7 +36,7 @@ rule run_config_forced:
     shell:
         "granwaves workflow-config --values {params.values} --forcing {params.forcing}"
         " --reference {input.reference} --reference-analysis {input.reference_analysis}"
-        " --estimator {params.estimator} -o {output} 2> {log}"
+        " -o {output} 2> {log}"
 
 
 rule simulate:
@@ -72,4 +71,4 @@ rule analyse:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-analyse {input.run} {params.options} -o {output} > {log} 2>&1"
+        "granwaves analyse {input.run} {params.options} -o {output} > {log} 2>&1"

@@ -1,8 +1,10 @@
 # Schema of the workflow config (config/config.yaml), validated at load time by
 # snakemake.utils.validate. The run parameters (run_defaults, study bases) refer to
 # run.schema.json, which is generated from granwaves.config.RunConfig (`granwaves schema`;
-# tests/test_workflow_schema.py fails if the two differ). Sweep axes are checked per
+# tests/test_pipeline_sweep.py fails if the two differ). Sweep axes are checked per
 # resolved run with RunConfig.from_dict when the DAG is built (granwaves.pipeline.resolve).
+# A `default` below is the value a key left out gets: the package's own (the rules pass only
+# the keys that are set; tests/test_pipeline_sweep.py keeps these in step with the package).
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: granwaves workflow configuration
 type: object
@@ -83,10 +85,12 @@ properties:
       omega_star_estimator:
         description: the omega* that datasets, fits, figures and forced windows use
         enum: [gaussian_peak, autocorrelation, damped_oscillator]
+        default: gaussian_peak
       spectrum_blocks:
         description: consecutive blocks of a spontaneous record for the error bars
         type: integer
         minimum: 2
+        default: 4
       segment_periods:
         description: Welch segment length(s) in periods of omega*, tried in order until the
           peak fits succeed (default that of the analysis)
@@ -112,6 +116,21 @@ properties:
       omega_ratio_min: {type: number, exclusiveMinimum: 0, default: 0.2}
       omega_ratio_max: {type: number, exclusiveMinimum: 0, default: 2.6}
       n_omega: {type: integer, minimum: 10, maximum: 5000, default: 200}
+  error_budget:
+    description: the study's targets, checked in results/tables/comparison.md
+    type: object
+    additionalProperties: false
+    properties:
+      omega_star:
+        description: largest relative standard error of omega* per spontaneous run
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+      forced_amplitude:
+        description: largest relative standard error of |chi_z| per forced series
+        type: number
+        exclusiveMinimum: 0
+        default: 0.10
   figures:
     type: object
     additionalProperties: false

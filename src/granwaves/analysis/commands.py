@@ -1,5 +1,6 @@
-"""`granwaves analyse RUN.nc`: the steady-state summary of one run, and its spectrum or
-lock-in results (the same functions as the workflow's reduce steps, summary.summarise_run)."""
+"""`granwaves analyse RUN.nc [-o analysis.nc]`: the analysis of one run (per_run.analyse_run),
+printed, and written as the analysis file with -o. The workflow's analyse job is this command,
+so a run analysed by hand and by the workflow gives the same numbers."""
 
 from __future__ import annotations
 
@@ -8,34 +9,51 @@ import sys
 
 
 def register(sub) -> None:
-    p = sub.add_parser("analyse", help="print the steady-state summary of a run file")
+    from granwaves.analysis.defaults import (
+        DEFAULT_ESTIMATOR,
+        DEFAULT_LOCKIN_BLOCKS,
+        DEFAULT_SPECTRUM_BLOCKS,
+        OMEGA_STAR_ESTIMATORS,
+    )
+
+    p = sub.add_parser("analyse", help="analyse one run file: steady state, and spectrum or "
+                       "lock-in")
     p.add_argument("run", help="run file (netCDF, docs/run-file.md)")
+    p.add_argument("-o", "--output", help="also write the analysis file (netCDF)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--blocks", type=int, default=None, metavar="N",
-                   help="blocks for the spectrum / lock-in errors (default 4 / 8)")
-    p.add_argument("--segment-periods", type=float, default=None, metavar="P",
-                   help="Welch segment length in periods of omega* (default 28, shortened to "
-                   "fit 4 segments in a block)")
+    p.add_argument("--estimator", default=DEFAULT_ESTIMATOR,
+                   choices=list(OMEGA_STAR_ESTIMATORS),
+                   help=f"the omega* of the study (default {DEFAULT_ESTIMATOR}; where it is "
+                   "undefined for the run the next defined one stands in, named)")
+    p.add_argument("--blocks", type=int, default=DEFAULT_SPECTRUM_BLOCKS, metavar="N",
+                   help=f"blocks for the spectrum errors (default {DEFAULT_SPECTRUM_BLOCKS})")
+    p.add_argument("--lockin-blocks", type=int, default=DEFAULT_LOCKIN_BLOCKS, metavar="N",
+                   help=f"blocks for the lock-in errors (default {DEFAULT_LOCKIN_BLOCKS})")
+    p.add_argument("--segment-periods", type=float, nargs="+", default=None, metavar="P",
+                   help="Welch segment lengths in periods of omega*, tried in order until the "
+                   "peak fits succeed (default 28, shortened to fit 4 segments in a block)")
     p.set_defaults(func=_analyse)
 
 
 def _analyse(args) -> int:
     import xarray as xr
 
-    from granwaves.analysis.series import AnalysisError
-    from granwaves.analysis.summary import summarise_run
+    from granwaves.analysis.per_run import analyse_run, summarise
+    from granwaves.io import write_netcdf
 
-    kwargs = {} if args.blocks is None else {"n_blocks_spectrum": args.blocks,
-                                             "n_blocks_lockin": args.blocks}
-    if args.segment_periods is not None:
-        kwargs["segment_periods"] = args.segment_periods
     try:
         with xr.open_dataset(args.run) as ds:
-            summary = summarise_run(ds.load(), **kwargs)
-    except (OSError, AnalysisError) as err:
+            run = ds.load()
+    except OSError as err:
         print(f"granwaves analyse: {args.run}: {err}", file=sys.stderr)
         return 2
+    analysis = analyse_run(run, estimator=args.estimator, segment_periods=args.segment_periods,
+                           n_blocks=args.blocks, n_blocks_lockin=args.lockin_blocks)
+    summary = summarise(analysis)
     print(json.dumps(summary, indent=2, default=str) if args.json else format_summary(summary))
+    if args.output:
+        analysis.attrs["history"] = f"granwaves analyse {args.run}"
+        write_netcdf(analysis, args.output)
     return 0
 
 
@@ -46,7 +64,7 @@ def _pm(est: dict, fmt: str = ".4g") -> str:
 
 
 def format_summary(s: dict) -> str:
-    """Human-readable lines of summarise_run's dict."""
+    """Human-readable lines of per_run.summarise's dict."""
     lines = [f"P (wall mean)     {_pm(s['pressure'])}",
              f"mu = tau / P      {_pm(s['mu'])}"]
     for key in ("inertial_number", "kappa_n", "phi_bulk", "phi_global", "shear_rate_bulk",
@@ -59,9 +77,14 @@ def format_summary(s: dict) -> str:
             lines.append(f"WARNING: {text}")
     if "spectrum" in s:
         sp = s["spectrum"]
-        rate = sp["shear_rate_nominal"]
-        lines.append(f"spectrum of {sp['signal']} (mode {sp['mode']}), rad per code time; "
-                     f"/gamma_dot uses the nominal {rate:.4g}")
+        rate = s["shear_rate_bulk"]
+        lines.append(f"spectrum of {sp['signal']} (mode {sp['mode']}); omega in rad per code "
+                     f"time and over the bulk shear rate gamma_dot = {rate:.4g} (gd)")
+        stand_in = ("" if sp["omega_star_estimator"] == sp["omega_star_requested"] else
+                    f", standing in for {sp['omega_star_requested']} (undefined here)")
+        lines.append(f"  omega* by {sp['omega_star_estimator']}{stand_in}: "
+                     f"{sp['omega_star_over_shear_rate_bulk']:.4g} +- "
+                     f"{sp['omega_star_over_shear_rate_bulk_stderr']:.2g} gd")
         for prefix in ("omega_star_autocorrelation", "omega_peak_gaussian", "fwhm_gaussian",
                        "omega0_oscillator", "quality_oscillator", "fwhm_oscillator"):
             est = {k: sp[f"{prefix}_{k}"] for k in ("stderr", "ci_high", "confidence",
@@ -71,6 +94,8 @@ def format_summary(s: dict) -> str:
             lines.append(f"  {prefix:<27} {_pm(est)}{ratio}")
         if sp["omega_star_autocorrelation_status"] != "ok":
             lines.append(f"  autocorrelation: {sp['omega_star_autocorrelation_status']}")
+        if sp["spectrum_refusals"] != "none":
+            lines.append(f"  segment lengths refused: {sp['spectrum_refusals']}")
         lines.append(f"  Welch: {sp['setting_welch_window']} window, nperseg "
                      f"{sp['setting_welch_nperseg']} ({sp['setting_welch_segment_duration']:.4g}"
                      f" time), resolution {sp['setting_frequency_resolution']:.4g}")

@@ -8,13 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from granwaves.errors import AnalysisError
+
 # Relative spread of the sampling interval accepted as "uniform" (float round-off of t = i dt).
 UNIFORM_SAMPLING_RTOL = 1e-6
-
-
-class AnalysisError(ValueError):
-    """Input the analysis refuses: the message names the quantity, its value and what is
-    allowed."""
 
 
 def check_finite(name: str, values) -> np.ndarray:

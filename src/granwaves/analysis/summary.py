@@ -1,6 +1,5 @@
-"""The analysis of one run file (docs/run-file.md): the API the workflow's reduce steps call.
+"""The measurements of one run file (docs/run-file.md), which per_run.analyse_run combines.
 
-    summarise_run(ds) -> dict             steady state + spectrum or lock-in, JSON-able
     steady_state(ds) -> dict of Estimate  P, tau, mu with block errors; I, kappa_n, phi_bulk
     spontaneous_spectrum(ds) -> Dataset   ACF, Welch PSD, peak fits, omega* per estimator
     forced_response(ds) -> Dataset        lock-in per component (x, z) and tone
@@ -17,6 +16,7 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.blocks import Estimate, from_blocks
+from granwaves.analysis.defaults import DEFAULT_LOCKIN_BLOCKS, DEFAULT_SPECTRUM_BLOCKS
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
@@ -81,7 +81,7 @@ def _estimate_attrs(estimates: dict[str, Estimate]) -> dict:
 
 
 def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
-                         n_blocks: int = 4, **options) -> xr.Dataset:
+                         n_blocks: int = DEFAULT_SPECTRUM_BLOCKS, **options) -> xr.Dataset:
     """Spectrum of u_hat_<component> (projection on sin(mode pi z / H)) of a run.
 
     options go to spectra.analyse_spontaneous (segment_periods, nperseg, window, line_shape,
@@ -162,7 +162,8 @@ def _tones(ds: xr.Dataset):
     return omegas, amps, directions
 
 
-def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = 8) -> xr.Dataset:
+def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = DEFAULT_LOCKIN_BLOCKS
+                    ) -> xr.Dataset:
     """Lock-in of u_hat_x and u_hat_z (mode `mode`) at every forcing tone of a run.
 
     Force density F = number_density * forcing_amplitude (n measured in the bulk); the phase
@@ -238,38 +239,3 @@ def forced_linearity(responses, component: str = "z", tone: int = 0,
     out = linearity_check(force, chi / force, s_re, s_im, significance)
     return {**out, "angular_frequency": float(omegas[0]), "forcing_density": force.tolist(),
             "component": component}
-
-
-def summarise_run(ds: xr.Dataset, n_blocks_steady: int = 4, n_blocks_spectrum: int = 4,
-                  n_blocks_lockin: int = 8, segment_periods: float | None = None) -> dict:
-    """Steady state and the run's oscillation measurement, as plain numbers (JSON-able).
-
-    Spontaneous run: omega* from each estimator with stderr and interval, FWHM, Q.
-    Forced run: per tone and component, |chi| and alpha with stderr and interval.
-    """
-    steady = steady_state(ds, n_blocks_steady)
-    out: dict = {k: (v.__dict__ if isinstance(v, Estimate) else v) for k, v in steady.items()}
-    forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
-    if forced:
-        fr = forced_response(ds, n_blocks=n_blocks_lockin)
-        tones = []
-        for j in range(fr.sizes["tone"]):
-            tone = {"angular_frequency": float(fr.angular_frequency[j]),
-                    "direction": str(fr.forcing_direction.values[j]),
-                    "forcing_density": float(fr.forcing_density[j])}
-            for c in COMPONENTS:
-                sel = fr.sel(component=c).isel(tone=j)
-                tone[c] = {k: float(sel[k]) for k in ("chi_amplitude", "chi_amplitude_stderr",
-                                                      "chi_amplitude_ci_low",
-                                                      "chi_amplitude_ci_high", "phase",
-                                                      "phase_stderr", "phase_ci_low",
-                                                      "phase_ci_high")}
-            tones.append(tone)
-        out["lockin"] = {"n_blocks": n_blocks_lockin, "tones": tones}
-    else:
-        spec = spontaneous_spectrum(ds, n_blocks=n_blocks_spectrum,
-                                    segment_periods=segment_periods)
-        out["spectrum"] = {k: (v.item() if isinstance(v, np.generic) else v)
-                           for k, v in spec.attrs.items()
-                           if not isinstance(v, np.ndarray)}
-    return out

@@ -14,16 +14,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from granwaves.config import ConfigError
-
-
-class ModelInputError(ConfigError):
-    """Invalid input to the continuum model. `problems` lists one message per bad key."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = list(problems)
-        ValueError.__init__(self, "invalid continuum-model input:\n  - "
-                            + "\n  - ".join(self.problems))
+from granwaves.errors import ModelInputError
 
 
 def require(name: str, value, allowed: str, ok: bool) -> None:

@@ -13,9 +13,10 @@ import xarray as xr
 
 from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.continuum.forced import standing_wave_frequency
-from granwaves.datasets.model import rheology_of
-from granwaves.datasets.runs import in_group
-from granwaves.pipeline.sweep import parse_path, path_without
+from granwaves.datasets.cf import in_group, swept_values
+from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA_STAR_BUDGET
+from granwaves.datasets.rheology_fit import rheology_of
+from granwaves.points import point_path
 
 #: The paper's statements (its text and Fig. 2-3 captions), for the comparison column.
 PAPER = {
@@ -31,8 +32,6 @@ PAPER = {
     "insensitive": "insensitive to e and to the spring constants",
     "g": "about 2 at every phi",
 }
-#: The study's error budget (config/config.yaml): omega* and forced amplitudes.
-OMEGA_STAR_BUDGET, AMPLITUDE_BUDGET = 0.05, 0.10
 #: A fitted g below this is the fit's lower bound (g >= 0), not a measured value.
 G_AT_BOUND = 1e-6
 
@@ -93,12 +92,10 @@ def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -
     return rows
 
 
-def variant_rows(spontaneous: xr.Dataset, group: str, reference: dict) -> list[tuple]:
-    """omega*/gamma_dot of the Fig. 1c variants and of the reference run, with their spread."""
-    keep = in_group(spontaneous, group)
-    paths = [str(p) for p in spontaneous["run"].values]
-    for j, path in enumerate(paths):
-        keep[j] |= parse_path(path) == reference
+def variant_rows(spontaneous: xr.Dataset, group: str, reference_run: str) -> list[tuple]:
+    """omega*/gamma_dot of the Fig. 1c variants and of the reference run (its run path),
+    with their spread."""
+    keep = in_group(spontaneous, group) | (spontaneous["run"].values == reference_run)
     sel = spontaneous.isel(run=keep)
     rows = []
     for j in range(sel.sizes["run"]):
@@ -116,8 +113,10 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference: dict) -> list[t
 
 
 def _series_names(forced: xr.Dataset) -> np.ndarray:
-    """Each forced point's series: its run path without the omega_ratio part [point]."""
-    return np.array([path_without(str(p), "omega_ratio") for p in forced["run"].values])
+    """Each forced point's series [point]: the canonical text of its run's swept values
+    without omega_ratio (the runs of one series differ only in their tones)."""
+    return np.array([point_path({k: v for k, v in p.items() if k != "omega_ratio"})
+                     for p in swept_values(forced)])
 
 
 def resonance_rows(forced: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
@@ -155,40 +154,46 @@ def g_rows(continuum: xr.Dataset) -> list[tuple]:
     return rows
 
 
-def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset) -> list[tuple]:
-    """The error budget checked: omega*'s relative standard error per spontaneous run, the
-    largest relative |chi_z| error per forced series (config/config.yaml sizes them)."""
+def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
+                omega_star_budget: float = DEFAULT_OMEGA_STAR_BUDGET,
+                amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> list[tuple]:
+    """The error budget checked: omega*'s relative standard error per spontaneous run against
+    omega_star_budget, the largest relative |chi_z| error per forced series against
+    amplitude_budget (config error_budget; config/config.yaml sizes the runs for them)."""
     rows = []
     for j in range(spontaneous.sizes["run"]):
         run = spontaneous.isel(run=j)
         rel = float(run["omega_star_stderr"]) / float(run["omega_star"])
         rows.append((f"{run['run'].item()}: omega* relative error", f"{rel:.1%}",
-                     f"<= {OMEGA_STAR_BUDGET:.0%}"))
+                     f"<= {omega_star_budget:.0%}"))
     rel = forced["chi_amplitude_z_stderr"].values / forced["chi_amplitude_z"].values
     series = _series_names(forced)
     for name in np.unique(series):
         rows.append((f"{name}: largest \\|chi_z\\| relative error",
-                     f"{np.max(rel[series == name]):.1%}", f"<= {AMPLITUDE_BUDGET:.0%}"))
+                     f"{np.max(rel[series == name]):.1%}", f"<= {amplitude_budget:.0%}"))
     return rows
 
 
 def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: xr.Dataset,
                         continuum: xr.Dataset, rheology_group: str, variants_group: str,
-                        reference: dict) -> str:
-    """The comparison tables as Markdown, one section per claim of the paper."""
+                        reference_run: str,
+                        omega_star_budget: float = DEFAULT_OMEGA_STAR_BUDGET,
+                        amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> str:
+    """The comparison tables as Markdown, one section per claim of the paper.
+    reference_run: the run path of the Fig. 1 reference; the budgets: relative errors."""
     sections = [
         ("Rheology fits (Eqs. 2-3) and the omega* power law", "quantity", "paper",
          rheology_rows(rheology, spontaneous, rheology_group)),
         ("omega* against the no-free-parameter prediction", "run", "model (fitted rheology)",
          prediction_rows(rheology, spontaneous, rheology_group)),
         ("omega* over e, kappa_n, kappa_t (Fig. 1c)", "run", "paper",
-         variant_rows(spontaneous, variants_group, reference)),
+         variant_rows(spontaneous, variants_group, reference_run)),
         ("Forced resonance (phase of u_hat_z crossing zero)", "series", "paper; model",
          resonance_rows(forced, continuum)),
         ("Bulk viscosity g fitted to |chi_z| near the resonance", "phi", "paper",
          g_rows(continuum)),
         ("Error budget", "run", "target (config/config.yaml)",
-         budget_rows(spontaneous, forced)),
+         budget_rows(spontaneous, forced, omega_star_budget, amplitude_budget)),
     ]
     lines = ["# granwaves study against the paper's claims", "",
              f"From {spontaneous.attrs.get('git_commit', '?')[:7]} datasets "
@@ -202,10 +207,12 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
 
 
 def write_comparison(datasets: Sequence[xr.Dataset], output: str, rheology_group: str,
-                     variants_group: str, reference: dict) -> None:
-    """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically."""
+                     variants_group: str, reference_run: str, **budgets: float) -> None:
+    """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically;
+    budgets: omega_star_budget, amplitude_budget (comparison_markdown)."""
     from granwaves.io import atomic_path
 
-    text = comparison_markdown(*datasets, rheology_group, variants_group, reference)
+    text = comparison_markdown(*datasets, rheology_group, variants_group, reference_run,
+                               **budgets)
     with atomic_path(output) as tmp:
         tmp.write_text(text)

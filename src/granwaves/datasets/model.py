@@ -1,8 +1,6 @@
-"""Datasets derived from the reduced ones: rheology fits, the continuum model at the fitted
-rheology, and the signals that Fig. 1 and the Fig. 2 insets draw (SPEC §4-§6).
-
-Fits use the measured bulk phi and the bulk shear rate; the paper's earlier values are never
-an input. A parameter the fit cannot identify is stored as NaN with the fit's message.
+"""continuum.nc: the continuum model at the fitted rheology (docs/continuum.md): resonance
+curves for the configured g values, g fitted to the forced runs' |chi_z| near the model's
+resonance, and the no-free-parameter frequencies of Fig. 2a.
 """
 
 from __future__ import annotations
@@ -12,102 +10,32 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from granwaves.analysis.rheology import fit_friction, fit_omega_exponent, fit_pressure
 from granwaves.continuum.fit import fit_bulk_viscosity
 from granwaves.continuum.forced import (
     frequency_prediction,
     resonance_curves,
     standing_wave_frequency,
 )
-from granwaves.continuum.rheology_law import Rheology
-from granwaves.datasets.runs import TRACE_STRAIN, ReduceError, finish, in_group, var
+from granwaves.datasets.cf import finish, var
+from granwaves.datasets.defaults import (
+    DEFAULT_G_VALUES,
+    DEFAULT_N_OMEGA,
+    DEFAULT_OMEGA_RATIO_RANGE,
+)
+from granwaves.datasets.rheology_fit import rheology_of
 
 # DEM points used by the g fit: omega within this factor of the model's resonance.
 G_FIT_WINDOW = (0.7, 1.4)
-N_PHI_GRID = 200
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
 N_PREDICTION = 25
 PHI_MARGIN = 0.005
-# What labels a Fig. 1c curve.
-LABEL_KEYS = ("kappa_n", "kappa_t", "restitution", "phi_bulk")
-
-
-def _fit_vars(fit, units: dict, prefix: str = "") -> dict:
-    out = {}
-    for name in fit.names:
-        value, err = fit.values[name], fit.stderr[name]
-        out[prefix + name] = var((), np.nan if value is None else value, units[name],
-                                 f"fitted {name}", fit_message=fit.message)
-        out[prefix + name + "_stderr"] = var((), np.nan if err is None else err, units[name],
-                                             f"standard error of {name}")
-    return out
-
-
-def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
-    """results/datasets/rheology.nc: f(phi), mu(phi) and omega*(phi_c - phi) fits.
-
-    Scalars phi_c, b (Eq. 2), mu_c, delta_mu, a (Eq. 3), the omega* prefactor and exponent,
-    each with its standard error; the mean FWHM/omega*; and the fitted curves on a phi grid.
-    """
-    sel = spontaneous.isel(run=in_group(spontaneous, group))
-    if sel.sizes["run"] == 0:
-        raise ReduceError(f"rheology.group: {group!r} holds no spontaneous run; allowed: "
-                          f"a sweep group name of the spontaneous study")
-    phi = sel["phi_bulk"].values
-    pf = fit_pressure(phi, sel["reduced_pressure"].values,
-                      sel["reduced_pressure_stderr"].values)
-    mf = fit_friction(phi, sel["mu"].values, pf, sel["mu_stderr"].values)
-    # the exponent from one estimator only: runs whose omega* another estimator stood in
-    # for (the chosen one undefined there) are left out, and named
-    chosen = spontaneous.attrs["omega_star_estimator"]
-    same = sel["omega_star_estimator"].values == chosen
-    of = fit_omega_exponent(phi[same], sel["omega_star"].values[same],
-                            sel["omega_star_stderr"].values[same], pf)
-    data = {**_fit_vars(pf, {"phi_c": "1", "b": "1"}),
-            **_fit_vars(mf, {"mu_c": "1", "delta_mu": "1", "a": "1"}),
-            **_fit_vars(of, {"prefactor": "1", "exponent": "1"}, "omega_star_")}
-    ratio = sel["fwhm_over_omega_star"].values[same]
-    data["fwhm_over_omega_star_mean"] = var((), float(np.mean(ratio)), "1",
-                                            "mean FWHM / omega* over the runs of the omega* "
-                                            "fit")
-    data["fwhm_over_omega_star_stderr"] = var((), float(np.std(ratio, ddof=1)
-                                                        / np.sqrt(ratio.size)), "1",
-                                              "standard error of that mean")
-    data["phi_fitted"] = var("fitted_run", phi, "1", "measured bulk phi of the fitted runs")
-    coords = {"fitted_run": ("fitted_run", sel["run"].values,
-                             {"units": "1", "long_name": "spontaneous run path"})}
-    if pf.all_identifiable:
-        phi_c, b = pf.values["phi_c"], pf.values["b"]
-        grid = np.linspace(phi.min() - 0.01, min(phi.max() + 0.01, phi_c - 1e-3), N_PHI_GRID)
-        coords["phi_grid"] = ("phi_grid", grid, {"units": "1", "long_name": "phi"})
-        data["f_fit"] = var("phi_grid", b**2 / (phi_c - grid) ** 2, "1",
-                            "fitted f(phi) = b^2 / (phi_c - phi)^2")
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce rheology",
-                  fitted_group=group, pressure_fit=pf.message, friction_fit=mf.message,
-                  omega_fit=of.message, omega_fit_estimator=chosen,
-                  omega_fit_left_out=", ".join(
-                      f"{r} ({e})" for r, e in zip(sel["run"].values[~same],
-                                                  sel["omega_star_estimator"].values[~same],
-                                                  strict=True)) or "none")
-
-
-def rheology_of(rheology: xr.Dataset, g: float = 0.0) -> Rheology:
-    """The continuum model's Rheology at the fitted parameters; ReduceError naming any
-    parameter the fits could not identify."""
-    names = ("phi_c", "a", "b", "mu_c", "delta_mu")
-    values = {n: float(rheology[n]) for n in names}
-    missing = [n for n, v in values.items() if not np.isfinite(v)]
-    if missing:
-        raise ReduceError(f"rheology: {missing} not identified "
-                          f"({rheology.attrs.get('friction_fit', '')}); allowed: a phi range "
-                          "that identifies every parameter of Eqs. 2-3")
-    return Rheology(g=g, **values)
 
 
 def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.Dataset,
-                     g_values: Sequence[float], omega_ratio_range=(0.2, 2.6),
-                     n_omega: int = 200) -> xr.Dataset:
+                     g_values: Sequence[float] = DEFAULT_G_VALUES,
+                     omega_ratio_range: tuple[float, float] = DEFAULT_OMEGA_RATIO_RANGE,
+                     n_omega: int = DEFAULT_N_OMEGA) -> xr.Dataset:
     """results/datasets/continuum.nc: the model at the fitted rheology.
 
     For each target phi of the forced study (the model at its runs' mean measured phi_bulk,
@@ -194,51 +122,3 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce continuum",
                   gap_height=gap, **{f"rheology_{k}": float(v) for k, v in
                                      vars(law).items() if k != "g"})
-
-
-def reduce_signals(reference: xr.Dataset, reference_path: str, spontaneous: xr.Dataset,
-                   group: str) -> xr.Dataset:
-    """results/datasets/signals.nc: the reference run's snapshot and u_hat_z(t) trace (in
-    sqrt(P/rho) over gamma_dot t), the autocorrelations of the reference plus `group`
-    (Fig. 1c) and every run's spectrum with its Gaussian fit (Fig. 2 insets)."""
-    pressure = float(reference.attrs["pressure"])
-    rate = float(reference.attrs["shear_rate_nominal"])
-    strain = reference["strain"].values
-    keep = strain <= strain[0] + TRACE_STRAIN
-    u = reference["u_hat_z"].sel(mode=1).values[keep] / np.sqrt(pressure)
-    chosen = in_group(spontaneous, group) | (spontaneous["run"].values == reference_path)
-    sub = spontaneous.isel(run=chosen)
-    data = {
-        "grain_x": var("grain", reference["grain_x"].values, "d", "free grain centre x"),
-        "grain_z": var("grain", reference["grain_z"].values, "d", "free grain centre z"),
-        "grain_diameter": var("grain", reference["grain_diameter"].values, "d",
-                              "free grain diameter"),
-        "wall_x": var("wall_grain", reference["wall_x"].values, "d", "wall grain centre x"),
-        "wall_z": var("wall_grain", reference["wall_z"].values, "d", "wall grain centre z"),
-        "wall_diameter": var("wall_grain", reference["wall_diameter"].values, "d",
-                             "wall grain diameter"),
-        "u_hat_z": var("trace_strain", u, "sqrt(P/rho)",
-                       "u_hat_z(t): projection of u_z on sin(pi z/H)"),
-        "autocorrelation": var(("c_run", "strain_lag"), sub["autocorrelation"].values, "1",
-                               "normalised autocorrelation C of u_hat_z"),
-        "psd": var(("run", "frequency"), spontaneous["psd"].values,
-                   spontaneous["psd"].attrs["units"], "PSD D(omega) of u_hat_z"),
-        "psd_gaussian_fit": var(("run", "frequency"), spontaneous["psd_gaussian_fit"].values,
-                                spontaneous["psd"].attrs["units"], "Gaussian fit of D"),
-    }
-    coords = {
-        "trace_strain": ("trace_strain", strain[keep] - strain[0],
-                         {"units": "1", "long_name": "gamma_dot t (nominal)"}),
-        "strain_lag": spontaneous["strain_lag"],
-        "frequency": spontaneous["frequency"],
-        "run": spontaneous["run"],
-        "c_run": ("c_run", sub["run"].values, {"units": "1", "long_name": "run path"}),
-        **{f"c_{k}": ("c_run", sub[k].values, dict(sub[k].attrs)) for k in LABEL_KEYS},
-    }
-    attrs = {"reference_run": reference_path,
-             "cell_length": float(reference.attrs["cell_length"]),
-             "gap_height": float(reference.attrs["gap_height"]), "pressure": pressure,
-             "shear_rate_nominal": rate, "phi_bulk": float(reference.attrs["phi_bulk"]),
-             "inertial_number": float(reference.attrs["inertial_number"])}
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce signals",
-                  **attrs)

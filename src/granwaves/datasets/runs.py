@@ -1,7 +1,8 @@
-"""Datasets from run files and their analyses (SPEC §1, §6): what the figures read.
+"""spontaneous.nc and forced.nc from the runs' analysis files and the manifest that names
+each run (docs/workflow.md, "Datasets"): what the fits, the model and the figures read.
 
 Every builder returns an xarray Dataset whose variables and coordinates all carry `units`
-and `long_name` (CF style; `finish` adds Conventions, history and provenance and refuses a
+and `long_name` (CF style; cf.finish adds Conventions, history and provenance and refuses a
 variable without them). Frequencies and stresses are also given in the paper's units:
 omega / gamma_dot (bulk shear rate), P / (rho d^2 gamma_dot^2), and for the forced response
 omega d sqrt(rho/P) and |chi| sqrt(rho P) / d (velocity per force density, in units of
@@ -11,7 +12,6 @@ sqrt(P/rho) per P/d). Code units: rho = d = 1.
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -19,20 +19,12 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.lockin import linearity_check
-from granwaves.analysis.series import AnalysisError
-from granwaves.analysis.summary import forced_response, spontaneous_spectrum, steady_state
-from granwaves.io import provenance_attrs
-from granwaves.pipeline.resolve import (
-    DEFAULT_ESTIMATOR,
-    OMEGA_STAR_ESTIMATORS,
-    OMEGA_STAR_FALLBACK,
-)
-from granwaves.pipeline.sweep import parse_path, path_without
+from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
+from granwaves.errors import DatasetError
+from granwaves.points import point_path
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
-# Strain shown by Fig. 1b.
-TRACE_STRAIN = 60.0
 RUN_ATTRS = {  # run-file attribute -> (units, long_name)
     "phi_bulk": ("1", "measured bulk area fraction (central half of the gap)"),
     "phi_global": ("1", "global area fraction"),
@@ -55,116 +47,28 @@ PARAMETER_UNITS = {"n_grains": "1", "phi": "1", "kn": "rho d^2 gamma_dot^2", "kt
 
 # A p-value below this says the response depends on the forcing amplitude (not linear).
 LINEARITY_SIGNIFICANCE = 0.01
-# What each dataset must hold as finite numbers for a finished workflow (workflow-check).
-DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bulk"),
-                "forced": ("response_z", "phase_z", "response_x"),
-                "rheology": ("phi_c", "b", "mu_c"),
-                "continuum": ("amplitude", "omega_resonance"),
-                "signals": ("u_hat_z", "autocorrelation", "grain_x")}
-
-
-class ReduceError(ValueError):
-    """Inputs that cannot be reduced; the message names the run and what is missing."""
-
-
-def var(dims, values, units: str, long_name: str, **attrs):
-    """A (dims, values, attrs) triple with the CF attributes every variable carries."""
-    return (dims, values, {"units": units, "long_name": long_name, **attrs})
-
-
-def finish(ds: xr.Dataset, history: str, **attrs) -> xr.Dataset:
-    """Add Conventions/history/provenance; refuse any variable or coordinate lacking
-    `units` or `long_name`."""
-    missing = [n for n in list(ds.data_vars) + list(ds.coords)
-               if not {"units", "long_name"} <= set(ds[n].attrs)]
-    if missing:
-        raise ReduceError(f"variables without units/long_name: {missing}; allowed: every "
-                          "variable and coordinate has both (CF)")
-    ds.attrs.update({**provenance_attrs(), "history": history, **attrs})
-    return ds
-
-
-def omega_star_name(estimator: str) -> str:
-    if estimator not in OMEGA_STAR_ESTIMATORS:
-        raise ReduceError(f"omega_star estimator: {estimator!r}; allowed: one of "
-                          f"{list(OMEGA_STAR_ESTIMATORS)}")
-    return OMEGA_STAR_ESTIMATORS[estimator]
-
-
-# ---------------------------------------------------------------------- one run
-def analyse_run(ds: xr.Dataset, segment_periods: float | Sequence[float] | None = None,
-                n_blocks: int = 4) -> xr.Dataset:
-    """The analysis file of one run: spectrum (spontaneous; Welch segments of
-    segment_periods periods of omega*, n_blocks blocks for the errors) or lock-in (forced),
-    with the steady-state P, tau, mu and their block errors as attributes.
-
-    segment_periods None: analysis.spectra.SEGMENT_PERIODS, shortened where a block cannot
-    hold enough segments of it (the slow oscillation of a loose flow). A list is tried in
-    order until the peak fits succeed: the Gaussian fit refuses a ragged peak at some segment
-    lengths and not at others (a test-cell run at phi 0.77 failed at 16 and 24 periods,
-    fitted at 20 and 32). The length used is stored (setting_welch_nperseg) and the refusals
-    in `spectrum_refusals`. Where every length is refused, the default length is used with
-    the failed peak fits as NaN (reasons in `peak_fit_status`): the ACF's omega* does not
-    need them, and one fragile fit must not stop a study (paper cell, phi 0.74: a peak of
-    4 bins at the longest segments 4 blocks of 300 strain hold).
-    """
-    forced = "forcing_angular_frequency" in ds and ds["forcing_angular_frequency"].size > 0
-    if forced:
-        out = forced_response(ds)
-    else:
-        out, refusals = None, []
-        tries = [None] if segment_periods is None else np.atleast_1d(segment_periods)
-        for periods in tries:
-            periods = None if periods is None else float(periods)
-            try:
-                out = spontaneous_spectrum(ds, n_blocks=n_blocks, segment_periods=periods)
-                break
-            except AnalysisError as err:
-                label = "default" if periods is None else f"{periods:g}"
-                refusals.append(f"segment_periods={label}: {err}")
-        if out is None:
-            out = spontaneous_spectrum(ds, n_blocks=n_blocks, require_peak_fits=False)
-        out.attrs["spectrum_refusals"] = "; ".join(refusals) or "none"
-    steady = steady_state(ds)
-    for key in ("pressure", "shear_stress", "mu"):
-        out.attrs.update(steady[key].as_dict(key))
-    out.attrs.update({k: ds.attrs[k] for k in RUN_ATTRS if k in ds.attrs})
-    out.attrs.update({k: ds.attrs[k] for k in ("config_json", "gap_height", "cell_length")
-                      if k in ds.attrs})
-    return out
-
-
-def analysis_omega_star(analysis: xr.Dataset,
-                        estimator: str = DEFAULT_ESTIMATOR) -> tuple[float, float, str]:
-    """(omega*, its standard error) [rad per code time] of a spontaneous run's analysis
-    file, and the estimator that gave them: `estimator`, or where it is undefined (NaN) the
-    first defined one of OMEGA_STAR_FALLBACK (NaN and `estimator` if none is)."""
-    for name in (estimator, *(e for e in OMEGA_STAR_FALLBACK if e != estimator)):
-        value = float(analysis.attrs[omega_star_name(name)])
-        if np.isfinite(value):
-            return value, float(analysis.attrs[f"{omega_star_name(name)}_stderr"]), name
-    return math.nan, math.nan, estimator
-
-
 # ---------------------------------------------------------------------- helpers
-def _manifest(files: Sequence, manifest: Sequence[Mapping]) -> list[tuple[str, str]]:
+def _manifest(files: Sequence, manifest: Sequence[Mapping], forced: bool = False
+              ) -> list[dict]:
+    """The manifest's entries, one per analysis file: {path, groups, point} and, for forced
+    runs, {forcing}: the run's swept values, carried as data from the workflow's plan."""
     if not manifest or len(files) != len(manifest):
-        raise ReduceError(f"manifest: {len(manifest)} runs for {len(files)} analysis files; "
-                          "allowed: one {path, groups} per file, in the same order")
-    return [(m["path"], ",".join(m["groups"])) for m in manifest]
+        raise DatasetError(f"manifest: {len(manifest)} runs for {len(files)} analysis "
+                           "files; allowed: one {path, groups, point} per file, in the same "
+                           "order")
+    need = ("path", "groups", "point") + (("forcing",) if forced else ())
+    for i, entry in enumerate(manifest):
+        missing = [k for k in need if k not in entry]
+        if missing:
+            raise DatasetError(f"manifest[{i}]: {missing} missing; allowed: entries with "
+                               f"{list(need)} (granwaves.pipeline's manifest)")
+    return [dict(m) for m in manifest]
 
 
-def _open(file: str | Path) -> xr.Dataset:
-    file = Path(file)
-    if not file.exists():
-        raise ReduceError(f"{file}: missing; allowed: the workflow's run and analysis files")
-    with xr.open_dataset(file) as ds:
-        return ds.load()
-
-
-def _parameter_coords(paths: Sequence[str], dim: str, configs: Sequence[dict]) -> dict:
-    """One coordinate per swept key (union over paths), valued from each run's config."""
-    keys = sorted({k for p in paths for k in parse_path(p)} - {"omega_ratio"})
+def _parameter_coords(points: Sequence[Mapping], dim: str, configs: Sequence[dict]) -> dict:
+    """One coordinate per swept key (union over the points, and phi always), valued from
+    each run's config; omega_ratio, a list per run, is a variable of its own (forced.nc)."""
+    keys = sorted({k for p in points for k in p} - {"omega_ratio"} | {"phi"})
     coords = {}
     for key in keys:
         values = [c.get(key) for c in configs]
@@ -184,28 +88,42 @@ def _interp_rows(xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], grid: np.nd
 
 
 # ---------------------------------------------------------------------- spontaneous
-def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
-                       estimator: str = DEFAULT_ESTIMATOR) -> xr.Dataset:
-    """results/datasets/spontaneous.nc: one entry per spontaneous run (dim `run`), from
-    the runs' analysis files and the manifest [{path, groups}] in the same order.
+def _study_estimator(files: Sequence, analyses: Sequence[xr.Dataset]) -> str:
+    """The omega* estimator every analysis was asked for (per_run.analyse_run), the same for
+    all; DatasetError naming the files otherwise."""
+    asked = {}
+    for file, a in zip(files, analyses, strict=True):
+        if "omega_star_requested" not in a.attrs:
+            raise DatasetError(f"{file}: no omega_star; allowed: an analysis file written by "
+                               "`granwaves analyse` (analyse the run again)")
+        asked.setdefault(str(a.attrs["omega_star_requested"]), []).append(str(file))
+    if len(asked) > 1:
+        raise DatasetError(f"omega_star_requested: {sorted(asked)} in {asked}; allowed: one "
+                           "estimator for every run of a study (analyse them again)")
+    return next(iter(asked))
 
-    Scalars with block standard errors (omega* from each estimator, FWHM, P, mu), the
-    measured run scalars, the swept parameters, and the autocorrelations C(gamma_dot tau)
-    [run, strain_lag] and spectra D(omega) with their Gaussian fits [run, frequency] on
-    common axes (frequency = omega / nominal shear rate).
+
+def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
+                       ) -> xr.Dataset:
+    """results/datasets/spontaneous.nc: one entry per spontaneous run (dim `run`), from
+    the runs' analysis files and the manifest [{path, groups, point}] in the same order.
+
+    Scalars with block standard errors (the study's omega* and each estimator's, FWHM, P,
+    mu), the measured run scalars, the swept parameters, and the autocorrelations
+    C(gamma_dot tau) [run, strain_lag] and spectra D(omega) with their Gaussian fits
+    [run, frequency] on common axes (frequency = omega / nominal shear rate).
     """
     entries = _manifest(files, manifest)
-    paths = [p for p, _ in entries]
-    analyses = [_open(f) for f in files]
+    analyses = [open_dataset(f) for f in files]
+    estimator = _study_estimator(files, analyses)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     data: dict = {}
 
     def scalar(name):
         return np.array([float(a.attrs[name]) for a in analyses])
 
-    omega, omega_err, used = zip(*(analysis_omega_star(a, estimator) for a in analyses),
-                                 strict=True)
-    omega, omega_err = np.array(omega), np.array(omega_err)
+    omega, omega_err = scalar("omega_star"), scalar("omega_star_stderr")
+    used = [str(a.attrs["omega_star_estimator"]) for a in analyses]
 
     rate = scalar("shear_rate_bulk")
     nominal = scalar("shear_rate_nominal")
@@ -260,23 +178,20 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping],
             omegas, [a[name].values * n for a, n in zip(analyses, nominal, strict=True)],
             freq), "(d gamma_dot)^2 / gamma_dot", f"{long}, per unit omega/gamma_dot")
     coords = {
-        "run": ("run", np.asarray(paths), {"units": "1", "long_name": "run path "
-                                           "(key~value under results/runs/spontaneous)"}),
-        "group": ("run", np.asarray([g for _, g in entries]),
+        "run": ("run", np.asarray([e["path"] for e in entries]),
+                {"units": "1", "long_name": "run path (key~value under "
+                                            "results/runs/spontaneous)"}),
+        "group": ("run", np.asarray([",".join(e["groups"]) for e in entries]),
                   {"units": "1", "long_name": "sweep groups holding the run"}),
+        "swept_values": swept_coord("run", [e["point"] for e in entries]),
         "strain_lag": ("strain_lag", lag, {"units": "1",
                                            "long_name": "gamma_dot tau (nominal shear rate)"}),
         "frequency": ("frequency", freq, {"units": "1",
                                           "long_name": "omega / gamma_dot (nominal)"}),
-        **_parameter_coords(paths, "run", configs),
+        **_parameter_coords([e["point"] for e in entries], "run", configs),
     }
     ds = xr.Dataset(data, coords=coords)
     return finish(ds, "granwaves workflow-reduce spontaneous", omega_star_estimator=estimator)
-
-
-def in_group(ds: xr.Dataset, group: str) -> np.ndarray:
-    """Boolean mask [run] of the runs that belong to sweep group `group`."""
-    return np.array([group in str(g).split(",") for g in ds["group"].values])
 
 
 # ---------------------------------------------------------------------- forced
@@ -287,18 +202,19 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
     units and in the paper's (rho, P, d), the tone's omega (code, / gamma_dot, d sqrt(rho/P),
     / omega* of the reference), its force density in P/d, and the run's scalars.
     """
-    entries = _manifest(files, manifest)
+    entries = _manifest(files, manifest, forced=True)
     rows: dict[str, list] = {}
-    paths, groups, configs = [], [], []
-    for file, (path, group) in zip(files, entries, strict=True):
-        a = _open(file)
+    paths, groups, points, configs = [], [], [], []
+    for file, entry in zip(files, entries, strict=True):
+        a = open_dataset(file)
         config = json.loads(a.attrs["config_json"])
-        ratios = parse_path(path).get("omega_ratio")
+        ratios = entry["forcing"].get("omega_ratio")
         ratios = ratios if isinstance(ratios, list) else [ratios]
         n_tone = a.sizes["tone"]
         if len(ratios) != n_tone:
-            raise ReduceError(f"{path}: {n_tone} tones in the analysis but omega_ratio "
-                              f"{ratios!r} in its path; allowed: one tone per omega_ratio")
+            raise DatasetError(f"{entry['path']}: {n_tone} tones in the analysis but "
+                               f"omega_ratio {ratios!r} in its plan; allowed: one tone per "
+                               "omega_ratio")
         p = float(a.attrs["pressure"])
         rate = float(a.attrs["shear_rate_bulk"])
         omega = a["angular_frequency"].values
@@ -320,9 +236,10 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
             cols[key] = np.full(n_tone, float(a.attrs[key]))
         for k, v in cols.items():
             rows.setdefault(k, []).append(np.asarray(v, dtype=float))
-        paths += [path] * n_tone
-        groups += [group] * n_tone
-        configs += [{**config, **parse_path(path)}] * n_tone
+        paths += [entry["path"]] * n_tone
+        groups += [",".join(entry["groups"])] * n_tone
+        points += [entry["point"]] * n_tone
+        configs += [{**config, **entry["forcing"]}] * n_tone
     col = {k: np.concatenate(v) for k, v in rows.items()}
     data = {
         "omega_code": var("point", col["omega_code"], "rad per code time",
@@ -360,23 +277,25 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
                                              "(key~value under results/runs/forced)"}),
         "group": ("point", np.asarray(groups), {"units": "1",
                                                 "long_name": "sweep groups holding the run"}),
-        **_parameter_coords(paths, "point", configs),
+        "swept_values": swept_coord("point", points),
+        **_parameter_coords(points, "point", configs),
     }
     ds = xr.Dataset(data, coords=coords)
-    ds = ds.merge(_linearity(paths, col))
+    ds = ds.merge(_linearity(points, col))
     return finish(ds, "granwaves workflow-reduce forced")
 
 
-def _linearity(paths: Sequence[str], col: Mapping[str, np.ndarray]) -> xr.Dataset:
-    """Linearity of the z response (SPEC §4): for each tone measured at several forcing
-    amplitudes (runs whose paths differ only by forcing_amplitude), the chi-square test of
-    analysis.lockin.linearity_check on the complex chi = A / F (dim `linearity_test`)."""
+def _linearity(points: Sequence[Mapping], col: Mapping[str, np.ndarray]) -> xr.Dataset:
+    """Linearity of the z response (docs/analysis.md): for each tone measured at several
+    forcing amplitudes (runs whose points differ only by forcing_amplitude), the chi-square
+    test of analysis.lockin.linearity_check on the complex chi = A / F (dim
+    `linearity_test`)."""
     def key(i):
-        return (path_without(paths[i], "forcing_amplitude"),
-                round(float(col["omega_ratio"][i]), 9))
+        rest = {k: v for k, v in points[i].items() if k != "forcing_amplitude"}
+        return point_path(rest), round(float(col["omega_ratio"][i]), 9)
 
     sets: dict = {}
-    for i in range(len(paths)):
+    for i in range(len(points)):
         sets.setdefault(key(i), []).append(i)
     sets = {k: v for k, v in sets.items() if len(v) >= 2}
     out = {n: [] for n in ("p_value", "chi2", "dof", "max_deviation_in_stderr")}

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from granwaves.datasets.cf import in_group
 from granwaves.figures.common import metadata_of, save, subplots
-from granwaves.datasets.runs import in_group
 
 
 def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", **_) -> None:

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from granwaves.datasets.cf import swept_values
 from granwaves.figures.common import metadata_of, save, subplots
+from granwaves.points import PAIR_SEP, canonical
 
 MARKERS = "osD^v<>phX*"
 LINESTYLES = ("-", ":", "-.", "--")
@@ -14,9 +16,10 @@ LINESTYLES = ("-", ":", "-.", "--")
 PHI_MATCH = 1e-6
 
 
-def _variant(run: str) -> str:
-    """The run's path without its tones and phi: what tells the symbols apart."""
-    keep = [p for p in run.split("/") if not p.startswith(("omega_ratio~", "phi~"))]
+def _variant(point: dict) -> str:
+    """The run's swept values but its tones and phi: what tells the symbols apart."""
+    keep = [f"{k}{PAIR_SEP}{canonical(v, k)}" for k, v in sorted(point.items())
+            if k not in ("omega_ratio", "phi")]
     return ", ".join(keep) or "reference"
 
 
@@ -31,7 +34,8 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
     phi_bulk = float(pts["phi_bulk"].mean())
     i_phi = int(np.argmin(np.abs(co["phi"].values - phi)))
     fig, axes = subplots(2, 2, figsize=(11, 7.5), sharex=True)
-    variants = sorted(set(_variant(r) for r in pts["run"].values))
+    labels = np.array([_variant(p) for p in swept_values(pts)])
+    variants = sorted(set(labels))
     for col, comp in enumerate(("z", "x")):
         amp_ax, ph_ax = axes[0, col], axes[1, col]
         for j, g in enumerate(co["g"].values):
@@ -46,8 +50,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
             ph_ax.plot(omega, co["phase"].sel(component=comp).values[i_phi, j], style,
                        color="C0")
         for k, v in enumerate(variants):
-            sel = np.array([_variant(r) == v for r in pts["run"].values])
-            p = pts.isel(point=sel)
+            p = pts.isel(point=labels == v)
             kw = {"fmt": MARKERS[k % len(MARKERS)], "ms": 5, "capsize": 2,
                   "color": f"C{k + 1}", "mfc": "none"}
             amp_ax.errorbar(p["omega_paper"].values, p[f"response_{comp}"].values,

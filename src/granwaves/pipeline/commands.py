@@ -1,7 +1,8 @@
-"""`granwaves workflow-*`: the subcommands the Snakemake rules call (rules stay thin).
+"""`granwaves workflow-*`: the subcommands the Snakemake rules call (rules stay thin). Each
+wires files to a function of granwaves.pipeline or granwaves.datasets; the analyse job is
+`granwaves analyse` itself (granwaves.analysis.commands).
 
     workflow-config    resolved run config (YAML) of one job; forced tones from the reference
-    workflow-analyse   analysis file of one run (spectrum or lock-in, steady state)
     workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
     workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
@@ -15,42 +16,46 @@ from __future__ import annotations
 import json
 import sys
 
+from granwaves.datasets.defaults import (
+    DEFAULT_AMPLITUDE_BUDGET,
+    DEFAULT_G_VALUES,
+    DEFAULT_N_OMEGA,
+    DEFAULT_OMEGA_RATIO_RANGE,
+    DEFAULT_OMEGA_STAR_BUDGET,
+)
+from granwaves.errors import DatasetError
+
 
 def register(sub) -> None:
     p = sub.add_parser("workflow-config", help="write the resolved config of one run")
     p.add_argument("--values", required=True, help="run parameters as JSON")
     p.add_argument("--forcing", help="forcing axes as JSON (forced runs)")
     p.add_argument("--reference", help="spontaneous reference run file (forced runs)")
-    p.add_argument("--reference-analysis", help="its analysis file (forced runs)")
-    p.add_argument("--estimator", default="gaussian_peak",
-                   help="omega* estimator that scales omega_ratio")
+    p.add_argument("--reference-analysis", help="its analysis file, whose omega* scales "
+                   "omega_ratio (forced runs)")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_config)
-
-    p = sub.add_parser("workflow-analyse", help="analysis file of one run")
-    p.add_argument("run")
-    p.add_argument("--segment-periods", type=float, nargs="+", default=None,
-                   help="Welch segment lengths in periods of omega*, tried in order")
-    p.add_argument("--blocks", type=int, default=4, help="blocks of the spectrum errors")
-    p.add_argument("-o", "--output", required=True)
-    p.set_defaults(func=_analyse)
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
                                     "continuum"])
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced)")
-    p.add_argument("--manifest", help="JSON list of {path, groups} (spontaneous, forced)")
-    p.add_argument("--estimator", default="gaussian_peak",
-                   help="omega* estimator the datasets call omega_star")
+    p.add_argument("--manifest", help="JSON list of {path, groups, point[, forcing]}, one per "
+                   "analysis file (spontaneous, forced)")
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")
     p.add_argument("--rheology", help="rheology.nc")
     p.add_argument("--reference", help="reference run file (signals)")
     p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
     p.add_argument("--group", help="sweep group (rheology, signals)")
-    p.add_argument("--g-values", type=float, nargs="+", default=[2.0, 0.0])
-    p.add_argument("--omega-ratio-range", type=float, nargs=2, default=[0.2, 2.6])
-    p.add_argument("--n-omega", type=int, default=200)
+    p.add_argument("--g-values", type=float, nargs="+", default=list(DEFAULT_G_VALUES),
+                   help="g of the model curves (continuum)")
+    p.add_argument("--omega-ratio-min", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[0],
+                   help="lowest frequency of the model curves [pi c / H] (continuum)")
+    p.add_argument("--omega-ratio-max", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[1],
+                   help="highest frequency of the model curves [pi c / H] (continuum)")
+    p.add_argument("--n-omega", type=int, default=DEFAULT_N_OMEGA,
+                   help="points along that axis (continuum)")
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_reduce)
 
@@ -77,8 +82,12 @@ def register(sub) -> None:
         p.add_argument(f"--{name}", required=True, help=f"{name}.nc")
     p.add_argument("--rheology-group", required=True, help="sweep group of the phi scan")
     p.add_argument("--variants-group", required=True, help="sweep group of Fig. 1c")
-    p.add_argument("--reference", required=True,
-                   help='JSON values of the reference run over the base, e.g. {"phi": 0.78}')
+    p.add_argument("--reference-run", required=True,
+                   help="run path of the Fig. 1 reference run (under results/runs/spontaneous)")
+    p.add_argument("--omega-star-budget", type=float, default=DEFAULT_OMEGA_STAR_BUDGET,
+                   help="target relative error of omega* per run")
+    p.add_argument("--amplitude-budget", type=float, default=DEFAULT_AMPLITUDE_BUDGET,
+                   help="target relative error of |chi_z| per forced series")
     p.add_argument("-o", "--output", required=True, help="comparison.md")
     p.set_defaults(func=_compare)
 
@@ -93,10 +102,9 @@ def register(sub) -> None:
 
 
 def _open(path):
-    import xarray as xr
+    from granwaves.datasets.cf import open_dataset
 
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return open_dataset(path)
 
 
 def _config(args) -> int:
@@ -107,14 +115,16 @@ def _config(args) -> int:
 
     values = json.loads(args.values)
     if args.forcing:
-        from granwaves.datasets.runs import analysis_omega_star
-
-        ref = _open(args.reference)
-        omega_star, _, used = analysis_omega_star(_open(args.reference_analysis),
-                                                  args.estimator)
-        if used != args.estimator:
-            print(f"{args.output}: the reference's omega* by {used} ({args.estimator} is "
-                  "undefined for it: see its analysis file)", file=sys.stderr)
+        ref, analysis = _open(args.reference), _open(args.reference_analysis)
+        if "omega_star" not in analysis.attrs:
+            raise DatasetError(f"{args.reference_analysis}: no omega_star; allowed: the "
+                               "analysis file of a spontaneous run (granwaves analyse)")
+        omega_star = float(analysis.attrs["omega_star"])
+        used, asked = (analysis.attrs[k] for k in ("omega_star_estimator",
+                                                   "omega_star_requested"))
+        if used != asked:
+            print(f"{args.output}: the reference's omega* by {used} ({asked} is undefined "
+                  "for it: see its analysis file)", file=sys.stderr)
         cfg = forced_run_config(values, json.loads(args.forcing),
                                 pressure=float(ref.attrs["pressure"]),
                                 number_density=float(ref.attrs["number_density"]),
@@ -131,63 +141,45 @@ def _config(args) -> int:
     return 0
 
 
-def _refusal(command: str, err: Exception) -> int:
-    """A clear one-line refusal (analysis and reduce errors name what is wrong)."""
-    print(f"granwaves {command}: {err}", file=sys.stderr)
-    return 2
-
-
-def _analyse(args) -> int:
-    from granwaves.analysis.series import AnalysisError
-    from granwaves.io import write_netcdf
-    from granwaves.datasets.runs import analyse_run
-
-    options = {} if args.segment_periods is None else {"segment_periods": args.segment_periods}
-    try:
-        out = analyse_run(_open(args.run), n_blocks=args.blocks, **options)
-    except AnalysisError as err:
-        return _refusal(f"workflow-analyse {args.run}", err)
-    out.attrs["history"] = f"granwaves workflow-analyse {args.run}"
-    write_netcdf(out, args.output)
-    return 0
+def _needs(args, *names) -> None:
+    """DatasetError naming the options this kind of workflow-reduce needs and lacks."""
+    missing = [f"--{n.replace('_', '-')}" for n in names if getattr(args, n) is None]
+    if missing:
+        raise DatasetError(f"workflow-reduce {args.kind}: {missing} missing; allowed: "
+                           f"{', '.join(f'--{n}' for n in names)} all given")
 
 
 def _reduce(args) -> int:
-    from granwaves.analysis.series import AnalysisError
-    from granwaves.datasets.runs import ReduceError
-
-    try:
-        return _reduce_one(args)
-    except (AnalysisError, ReduceError) as err:
-        return _refusal(f"workflow-reduce {args.kind}", err)
-
-
-def _reduce_one(args) -> int:
+    from granwaves.datasets import model, rheology_fit, runs, signals
     from granwaves.io import write_netcdf
-    from granwaves.datasets import model as derived, runs as reduce
 
-    if args.kind == "spontaneous":
-        ds = reduce.reduce_spontaneous(args.analyses, json.loads(args.manifest), args.estimator)
-    elif args.kind == "forced":
-        ds = reduce.reduce_forced(args.analyses, json.loads(args.manifest))
+    if args.kind in ("spontaneous", "forced"):
+        _needs(args, "analyses", "manifest")
+        reduce = runs.reduce_spontaneous if args.kind == "spontaneous" else runs.reduce_forced
+        ds = reduce(args.analyses, json.loads(args.manifest))
     elif args.kind == "rheology":
-        ds = derived.reduce_rheology(_open(args.spontaneous), args.group)
+        _needs(args, "spontaneous", "group")
+        ds = rheology_fit.reduce_rheology(_open(args.spontaneous), args.group)
     elif args.kind == "signals":
-        ds = derived.reduce_signals(_open(args.reference), args.reference_path,
+        _needs(args, "reference", "reference_path", "spontaneous", "group")
+        ds = signals.reduce_signals(_open(args.reference), args.reference_path,
                                     _open(args.spontaneous), args.group)
     else:
-        ds = derived.reduce_continuum(_open(args.rheology), _open(args.spontaneous),
-                                      _open(args.forced), args.g_values,
-                                      tuple(args.omega_ratio_range), args.n_omega)
+        _needs(args, "rheology", "spontaneous", "forced")
+        ds = model.reduce_continuum(_open(args.rheology), _open(args.spontaneous),
+                                    _open(args.forced), args.g_values,
+                                    (args.omega_ratio_min, args.omega_ratio_max),
+                                    args.n_omega)
     write_netcdf(ds, args.output)
     return 0
 
 
 def _figure(args) -> int:
     import importlib
+    from pathlib import Path
 
     module = importlib.import_module(f"granwaves.figures.fig{args.number}")
-    datasets = {p.rsplit("/", 1)[-1].removesuffix(".nc"): _open(p) for p in args.datasets}
+    datasets = {Path(p).stem: _open(p) for p in args.datasets}
     module.draw(datasets, pdf=args.pdf, png=args.png, dpi=args.dpi, phi=args.fig3_phi)
     return 0
 
@@ -236,7 +228,8 @@ def _compare(args) -> int:
     datasets = [_open(f) for f in (args.spontaneous, args.rheology, args.forced,
                                    args.continuum)]
     write_comparison(datasets, args.output, args.rheology_group, args.variants_group,
-                     json.loads(args.reference))
+                     args.reference_run, omega_star_budget=args.omega_star_budget,
+                     amplitude_budget=args.amplitude_budget)
     return 0
 
 
@@ -257,7 +250,7 @@ def _check(args) -> int:
 
     import numpy as np
 
-    from granwaves.datasets.runs import DATASET_KEYS
+    from granwaves.datasets.cf import DATASET_KEYS
 
     root, problems = Path(args.results), []
     for name, keys in DATASET_KEYS.items():

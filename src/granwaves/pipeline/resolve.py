@@ -1,4 +1,4 @@
-"""From the workflow config to one validated run per job (SPEC §1, §7).
+"""From the workflow config to one validated run per job (docs/workflow.md).
 
 `plan(config)` expands every study into `Run`s at DAG time and validates each with
 `RunConfig.from_dict`, so a bad value stops the workflow before any job, naming the key.
@@ -16,30 +16,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from granwaves.config import TONE_DIRECTIONS, ConfigError, RunConfig, Tone
-from granwaves.pipeline.sweep import (
-    SweepError,
-    expand_group,
-    normalise,
-    point_path,
-    reduce_point,
-)
+from granwaves.config import TONE_DIRECTIONS, RunConfig, Tone
+from granwaves.errors import ConfigError, GranwavesError, PlanError
+from granwaves.pipeline.sweep import expand_group, reduce_point
+from granwaves.points import normalise, point_path
 
 STUDIES = ("spontaneous", "forced")
-
-# Which omega* the datasets call `omega_star` (config analysis.omega_star_estimator; all
-# three are kept under the analysis' own names).
-OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
-                         "autocorrelation": "omega_star_autocorrelation",
-                         "damped_oscillator": "omega0_oscillator"}
-DEFAULT_ESTIMATOR = "gaussian_peak"
-# Where the chosen estimator is undefined for a run, the first defined one of this order
-# stands in, and the datasets say so (omega_star_estimator): near jamming the peak is
-# overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,
-# so no first maximum; the Gaussian PSD peak sits closest to the ACF's maximum where both
-# exist (0-8 % below it in the paper study, the oscillator's omega_0 4-16 %).
-OMEGA_STAR_FALLBACK = ("autocorrelation", "gaussian_peak", "damped_oscillator")
-DEFAULT_SPECTRUM_BLOCKS = 4
 
 # Forcing axes of the forced study (not RunConfig fields: resolved at job time).
 FORCING_AXES = {
@@ -68,22 +50,15 @@ RUNTIME_FLOOR_MINUTES = 10
 PREPARATION_STRAIN = 10.0
 
 
-class PlanError(ValueError):
-    """A workflow config that cannot be turned into runs; one message per problem."""
-
-    def __init__(self, problems: list[str]):
-        self.problems = list(problems)
-        super().__init__("invalid workflow configuration:\n  - " + "\n  - ".join(problems))
-
-
 @dataclass(frozen=True)
 class Run:
     """One run = one job = one file results/runs/<study>/<path>/run.nc."""
 
     study: str
-    path: str
+    path: str                         # point_path(point)
     values: dict[str, Any]            # RunConfig fields (forcing excluded for forced runs)
     groups: tuple[str, ...]           # names of the sweep groups that hold this point
+    point: dict[str, Any] = field(default_factory=dict)     # the swept values its path names
     forcing: dict[str, Any] = field(default_factory=dict)   # FORCING_AXES values
     reference: str | None = None      # path of the spontaneous reference (forced runs)
 
@@ -112,8 +87,8 @@ def plan(config: Mapping[str, Any]) -> list[Run]:
     for study in [s for s in STUDIES if s in studies]:
         try:
             _plan_study(config, study, runs)
-        except (SweepError, ConfigError, PlanError) as err:
-            problems += getattr(err, "problems", [str(err)])
+        except GranwavesError as err:
+            problems += err.problems
     if problems:
         raise PlanError(problems)
     return list(runs.values())
@@ -146,8 +121,10 @@ def _plan_study(config, study, runs) -> None:
                 ref_values = _run_values({**spont_base, **ref_point})
                 _validate(f"{where} (its spontaneous reference)", ref_values, {},
                           "spontaneous")
-                _add(runs, Run("spontaneous", reference, ref_values, ("reference",)))
-            _add(runs, Run(study, point_path(point), run_values, (name,), forcing, reference))
+                _add(runs, Run("spontaneous", reference, ref_values, ("reference",),
+                               ref_point))
+            _add(runs, Run(study, point_path(point), run_values, (name,), point, forcing,
+                           reference))
 
 
 def _run_values(full: Mapping[str, Any]) -> dict[str, Any]:

@@ -1,0 +1,21 @@
+"""The per-run analysis' defaults and the omega* estimators' names, in a module without
+imports, so that the command line and the workflow's DAG read them without loading numpy.
+
+`granwaves analyse`, the workflow's analyse job (config `analysis`) and per_run.analyse_run
+all default to these.
+"""
+
+# The omega* estimators by name (config analysis.omega_star_estimator) -> the attribute of
+# the analysis file that holds each one's value (all three are always kept).
+OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
+                         "autocorrelation": "omega_star_autocorrelation",
+                         "damped_oscillator": "omega0_oscillator"}
+DEFAULT_ESTIMATOR = "gaussian_peak"
+# Where the chosen estimator is undefined for a run, the first defined one of this order
+# stands in, and the analysis says so (omega_star_estimator): near jamming the peak is
+# overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,
+# so no first maximum; the Gaussian PSD peak sits closest to the ACF's maximum where both
+# exist (0-8 % below it in the paper study, the oscillator's omega_0 4-16 %).
+OMEGA_STAR_FALLBACK = ("autocorrelation", "gaussian_peak", "damped_oscillator")
+DEFAULT_SPECTRUM_BLOCKS = 4      # blocks of the spectrum's error bars
+DEFAULT_LOCKIN_BLOCKS = 8        # blocks of the lock-in's error bars

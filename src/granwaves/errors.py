@@ -1,0 +1,82 @@
+"""The errors granwaves raises for input it refuses, in one place.
+
+    GranwavesError          base: the `granwaves` command line catches it, prints one line
+    ├── ConfigError         run parameters (granwaves.config.RunConfig)
+    ├── ModelInputError     input of the continuum model (granwaves.continuum)
+    ├── AnalysisError       run files and signals the analysis refuses (granwaves.analysis)
+    ├── SweepError          sweep axes and their values (granwaves.pipeline.sweep)
+    ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
+    ├── StaleRunError       a run on disk that is not the run planned at its path
+    └── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
+
+Each message names the key, the value and what is allowed. An error holds one message per
+problem (`problems`), so that a config with three bad keys says all three at once. They are
+ValueErrors: every one is a refusal of a value. A simulation that fails on valid input
+(granwaves.engine's BlowUpError) is not one of them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+class GranwavesError(ValueError):
+    """Input granwaves refuses. problems: one message per bad key (a str is one problem)."""
+
+    #: What the problems are about, printed before the list (none: the message alone).
+    heading: str | None = None
+
+    def __init__(self, problems: str | Sequence[str]):
+        self.problems = [problems] if isinstance(problems, str) else [str(p) for p in problems]
+        if self.heading is None:
+            text = "; ".join(self.problems)
+        else:
+            text = f"{self.heading}:\n  - " + "\n  - ".join(self.problems)
+        super().__init__(text)
+
+    def one_line(self) -> str:
+        """The message on one line (heading: problem; problem), for the command line."""
+        body = "; ".join(self.problems)
+        return body if self.heading is None else f"{self.heading}: {body}"
+
+
+class ConfigError(GranwavesError):
+    """Invalid run parameters."""
+
+    heading = "invalid run configuration"
+
+
+class ModelInputError(GranwavesError):
+    """Invalid input to the continuum model."""
+
+    heading = "invalid continuum-model input"
+
+
+class AnalysisError(GranwavesError):
+    """A run file or signal the analysis refuses."""
+
+
+class SweepError(GranwavesError):
+    """A sweep axis or value that cannot be expanded or named in a path."""
+
+
+class PlanError(GranwavesError):
+    """A workflow config that cannot be turned into runs, or a planned run that disagrees
+    with the one already on disk."""
+
+    heading = "invalid workflow configuration"
+
+
+class DatasetError(GranwavesError):
+    """Analyses or datasets that cannot be reduced; the message names the run and what is
+    missing."""
+
+
+class StaleRunError(GranwavesError):
+    """Runs on disk whose recorded config differs from what the plan now wants at their
+    paths (granwaves.pipeline.recorded)."""
+
+    heading = ("runs on disk differ from the runs the config now plans at their paths (a "
+               "path names values relative to its study's base: docs/workflow.md); move "
+               "each folder named aside to keep it, or delete it to rerun it, or restore the "
+               "config it was made with")
