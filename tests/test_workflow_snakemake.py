@@ -201,7 +201,7 @@ fi
 
 
 def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
-    """SPEC §7 / issue 7 item 3: the sweep goes on; Snakemake reports the one failed job."""
+    """A blown-up run fails alone: the sweep goes on; Snakemake reports the one failed job."""
     wd = tmp_path / "wf"
     shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
     (wd / "bin" / "granwaves").write_text(FAKE_BLOWUP)

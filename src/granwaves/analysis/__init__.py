@@ -8,8 +8,11 @@ docs/run-file.md; nothing here knows the engine's internals.
     spectra.py   autocorrelation, Welch PSD, Gaussian and damped-oscillator peak fits
     lockin.py    lock-in amplifier at one or several forcing tones, linearity check
     rheology.py  fits of f(phi), mu(phi) and of the omega* exponent, identifiability
-    summary.py   the same on run Datasets: summarise_run, spontaneous_spectrum, forced_response,
+    summary.py   the same on run Datasets: steady_state, spontaneous_spectrum, forced_response,
                  forced_linearity
+    per_run.py   the one analysis of a run file (granwaves analyse, the workflow's analyse
+                 job): segment retries, NaN fallback, the study's omega* estimator
+    defaults.py  its defaults and the omega* estimators' names (no imports)
     synthetic.py noise-driven damped oscillator with an exact spectrum (tests, checks)
     commands.py  `granwaves analyse RUN.nc`
 """

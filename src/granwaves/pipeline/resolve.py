@@ -197,7 +197,7 @@ def _validate(where: str, run_values: dict, forcing: dict, study: str) -> None:
 def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any], *,
                       pressure: float, number_density: float, omega_star: float,
                       cell_length: float) -> RunConfig:
-    """The forced run's RunConfig: one tone per omega_ratio (SPEC §2, §4), in the cell of
+    """The forced run's RunConfig: one tone per omega_ratio (docs/workflow.md), in the cell of
     its reference.
 
     pressure: P of the reference run [rho d gamma_dot^2 in code units, force per length];
