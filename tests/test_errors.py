@@ -8,7 +8,8 @@ import pytest
 from granwaves import errors
 from granwaves.cli import main
 
-SIBLINGS = (errors.ConfigError, errors.ModelInputError, errors.AnalysisError,
+SIBLINGS = (errors.ConfigError, errors.ModelInputError, errors.ContractError,
+            errors.AnalysisError,
             errors.SweepError, errors.PlanError, errors.StaleRunError, errors.DatasetError)
 
 

@@ -3,6 +3,7 @@
     GranwavesError          base: the `granwaves` command line catches it, prints one line
     ├── ConfigError         run parameters (granwaves.config.RunConfig)
     ├── ModelInputError     input of the continuum model (granwaves.continuum)
+    ├── ContractError       a file, or values to build one, not as granwaves.runfile declares
     ├── AnalysisError       run files and signals the analysis refuses (granwaves.analysis)
     ├── SweepError          sweep axes and their values (granwaves.pipeline.sweep)
     ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
@@ -50,6 +51,11 @@ class ModelInputError(GranwavesError):
     """Invalid input to the continuum model."""
 
     heading = "invalid continuum-model input"
+
+
+class ContractError(GranwavesError):
+    """A file, or the values given to build one, that do not match the contract
+    (granwaves.runfile)."""
 
 
 class AnalysisError(GranwavesError):

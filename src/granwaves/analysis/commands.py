@@ -7,6 +7,8 @@ from __future__ import annotations
 import json
 import sys
 
+from granwaves.runfile import SPECTRUM_ESTIMATES
+
 
 def register(sub) -> None:
     from granwaves.analysis.defaults import (
@@ -85,8 +87,7 @@ def format_summary(s: dict) -> str:
         lines.append(f"  omega* by {sp['omega_star_estimator']}{stand_in}: "
                      f"{sp['omega_star_over_shear_rate_bulk']:.4g} +- "
                      f"{sp['omega_star_over_shear_rate_bulk_stderr']:.2g} gd")
-        for prefix in ("omega_star_autocorrelation", "omega_peak_gaussian", "fwhm_gaussian",
-                       "omega0_oscillator", "quality_oscillator", "fwhm_oscillator"):
+        for prefix in (q.name for q in SPECTRUM_ESTIMATES):
             est = {k: sp[f"{prefix}_{k}"] for k in ("stderr", "ci_high", "confidence",
                                                      "n_blocks")}
             est["value"] = sp[prefix]

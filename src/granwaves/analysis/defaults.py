@@ -1,16 +1,19 @@
-"""The per-run analysis' defaults and the omega* estimators' names, in a module without
-imports, so that the command line and the workflow's DAG read them without loading numpy.
+"""The per-run analysis' defaults and the omega* estimators' names, without numpy (this
+module imports only the pure-Python contract, granwaves.runfile), so that the command line
+and the workflow's DAG read them cheaply.
 
 `granwaves analyse`, the workflow's analyse job (config `analysis`) and per_run.analyse_run
 all default to these.
 """
 
+from granwaves.runfile import DEFAULT_ESTIMATOR, ESTIMATORS
+
 # The omega* estimators by name (config analysis.omega_star_estimator) -> the attribute of
 # the analysis file that holds each one's value (all three are always kept).
-OMEGA_STAR_ESTIMATORS = {"gaussian_peak": "omega_peak_gaussian",
-                         "autocorrelation": "omega_star_autocorrelation",
-                         "damped_oscillator": "omega0_oscillator"}
-DEFAULT_ESTIMATOR = "gaussian_peak"
+OMEGA_STAR_ESTIMATORS = {e.name: e.variable for e in ESTIMATORS}
+# DEFAULT_ESTIMATOR (the contract's) is the omega* of a config that names none.
+__all__ = ["DEFAULT_ESTIMATOR", "OMEGA_STAR_ESTIMATORS", "OMEGA_STAR_FALLBACK",
+           "DEFAULT_SPECTRUM_BLOCKS", "DEFAULT_LOCKIN_BLOCKS"]
 # Where the chosen estimator is undefined for a run, the first defined one of this order
 # stands in, and the analysis says so (omega_star_estimator): near jamming the peak is
 # overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,

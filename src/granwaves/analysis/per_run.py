@@ -31,11 +31,11 @@ from granwaves.analysis.defaults import (
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import (
     COMPONENTS,
-    RUN_SCALARS,
     forced_response,
     spontaneous_spectrum,
     steady_state,
 )
+from granwaves.runfile import RUN_SCALARS
 
 STEADY_KEYS = ("pressure", "shear_stress", "mu")
 # Attributes of the run file the analysis file keeps, beside RUN_SCALARS.

@@ -17,6 +17,7 @@ import xarray as xr
 
 from granwaves.errors import DatasetError
 from granwaves.io import provenance_attrs
+from granwaves.runfile import SWEPT_VALUES_LONG_NAME
 
 # What each dataset must hold as finite numbers for a finished workflow (workflow-check).
 DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bulk"),
@@ -61,8 +62,7 @@ def in_group(ds: xr.Dataset, group: str) -> np.ndarray:
 def swept_coord(dim: str, points) -> tuple:
     """The `swept_values` coordinate along `dim` from one point {key: value} per entry."""
     return (dim, np.asarray([json.dumps(p, sort_keys=True) for p in points]),
-            {"units": "1", "long_name": "the run's swept values (its point), JSON "
-                                        "{key: value}; its run path names the same"})
+            {"units": "1", "long_name": SWEPT_VALUES_LONG_NAME})
 
 
 def swept_values(ds: xr.Dataset) -> list[dict]:

@@ -7,11 +7,10 @@ import numpy as np
 import xarray as xr
 
 from granwaves.datasets.cf import finish, in_group, var
+from granwaves.runfile import SIGNAL_LABEL_KEYS as LABEL_KEYS
 
 # Strain shown by Fig. 1b.
 TRACE_STRAIN = 60.0
-# What labels a Fig. 1c curve.
-LABEL_KEYS = ("kappa_n", "kappa_t", "restitution", "phi_bulk")
 
 
 def reduce_signals(reference: xr.Dataset, reference_path: str, spontaneous: xr.Dataset,
