@@ -217,6 +217,26 @@ def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
         assert (root / run.study / run.path / "run.nc").exists() != needs_failed, run.path
 
 
+FIGURE_DPI = 60
+MIN_FIGURE_BYTES = 5_000
+
+
+def _check_figure(number: int) -> None:
+    """results/figures/fig<number>: a PDF and a PNG image, with the title and the datasets'
+    provenance in the PNG's metadata (this checks the drawing, not results)."""
+    import json
+
+    from PIL import Image
+
+    pdf, png = (Path(f"results/figures/fig{number}.{ext}") for ext in ("pdf", "png"))
+    assert pdf.read_bytes().startswith(b"%PDF") and pdf.stat().st_size > MIN_FIGURE_BYTES
+    with Image.open(png) as img:
+        assert img.size[0] > 300 and img.size[1] > 200
+        meta = img.info
+    assert meta["Title"] == f"granwaves Fig. {number}"
+    assert all("git_commit" in attrs for attrs in json.loads(meta["Subject"]).values())
+
+
 def _replay_config() -> dict:
     """tests/synthetic_runs.py's study as a workflow config, analysed as config/config.yaml
     analyses the paper study (its omega* estimator), with short records and small figures."""
@@ -225,7 +245,7 @@ def _replay_config() -> dict:
     cfg["analysis"] = {"omega_star_estimator": syn.PRODUCTION_ESTIMATOR,
                        "segment_periods": [2.0, syn.SEGMENT_PERIODS]}
     cfg["continuum"].update(n_omega=30)
-    cfg["figures"]["dpi"] = 30
+    cfg["figures"]["dpi"] = FIGURE_DPI
     cfg["error_budget"] = {"omega_star": 0.04, "forced_amplitude": 0.2}
     return cfg
 
@@ -256,15 +276,19 @@ def test_every_workflow_command_runs_through_the_real_cli(workdir, tmp_path, mon
             syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
         else:
             assert main(argv) == 0, (argv, capsys.readouterr().err[-2000:])
-    main(["workflow-estimate", str(wd / "config" / "replay.yaml")])
+    for command in ("workflow-estimate", "workflow-progress"):
+        assert main([command, str(wd / "config" / "replay.yaml")]) == 0
     assert main(["workflow-check", "results"]) == 0
+    for number in (1, 2, 3):
+        _check_figure(number)
     Path("results/figures/fig3.pdf").unlink()
     assert main(["workflow-check", "results"]) == 1
     assert "fig3.pdf: missing or empty" in capsys.readouterr().err
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     workflow_commands = {c for c in sub.choices if c.startswith("workflow-")}
-    used = {a[0] for a in argvs} | {"workflow-check", "workflow-estimate"}
+    used = {a[0] for a in argvs} | {"workflow-check", "workflow-estimate",
+                                    "workflow-progress"}
     assert workflow_commands <= used and "analyse" in used
 
     import xarray as xr

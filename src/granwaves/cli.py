@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "granwaves.engine.commands",
     "granwaves.analysis.commands",
     "granwaves.pipeline.commands",
+    "granwaves.progress",
 )
 REFUSED = 2   # exit status of refused input (argparse's own usage errors exit 2 as well)
 

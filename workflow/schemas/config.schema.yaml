@@ -1,10 +1,10 @@
 # Schema of the workflow config (config/config.yaml), validated at load time by
 # snakemake.utils.validate. The run parameters (run_defaults, study bases) refer to
 # run.schema.json, which is generated from granwaves.config.RunConfig (`granwaves schema`;
-# tests/test_pipeline_sweep.py fails if the two differ). Sweep axes are checked per
-# resolved run with RunConfig.from_dict when the DAG is built (granwaves.pipeline.resolve).
+# the test `test_generated_run_schema_is_current` fails if the two differ). Sweep axes are
+# checked per resolved run with RunConfig.from_dict when the DAG is built.
 # A `default` below is the value a key left out gets: the package's own (the rules pass only
-# the keys that are set; tests/test_pipeline_sweep.py keeps these in step with the package).
+# the keys that are set; `test_schema_defaults_are_the_packages` keeps them in step).
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: granwaves workflow configuration
 type: object
