@@ -143,10 +143,11 @@ def _config(args) -> int:
 
 def _needs(args, *names) -> None:
     """DatasetError naming the options this kind of workflow-reduce needs and lacks."""
-    missing = [f"--{n.replace('_', '-')}" for n in names if getattr(args, n) is None]
+    flags = {n: "--" + n.replace("_", "-") for n in names}
+    missing = [flags[n] for n in names if getattr(args, n) is None]
     if missing:
         raise DatasetError(f"workflow-reduce {args.kind}: {missing} missing; allowed: "
-                           f"{', '.join(f'--{n}' for n in names)} all given")
+                           f"{', '.join(flags.values())} all given")
 
 
 def _reduce(args) -> int:
