@@ -62,7 +62,7 @@ _PHI_MISSED = "PHI TARGET MISSED"
 
 def planner():
     """The workflow planner (plan, cpu_seconds, NS_PER_PARTICLE_STEP): its one import here."""
-    from granwaves.workflow import resolve
+    from granwaves.pipeline import resolve
 
     return resolve
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from granwaves.config import TONE_DIRECTIONS, RunConfig
+from granwaves.errors import ContractError
 
 # ---------------------------------------------------------------------- records
 
@@ -404,10 +405,18 @@ def _params(dim: str) -> tuple[Entry, ...]:
                  for k, u in PARAMETER_UNITS.items() if k != "omega_ratio")
 
 
+#: The long name of the datasets' `swept_values` coordinate (granwaves.datasets.cf).
+SWEPT_VALUES_LONG_NAME = ("the run's swept values (its point), JSON {key: value}; its run "
+                          "path names the same")
+
+
 def _run_coords(study: str, dim: str) -> tuple[Entry, ...]:
     return (_e("run", dim, "1", f"run path (key~value under results/runs/{study})",
                "the run's folder under results/runs/" + study),
             _e("group", dim, "1", "sweep groups holding the run", "comma-separated"),
+            _e("swept_values", dim, "1", SWEPT_VALUES_LONG_NAME,
+               "the swept values that name the run, from the workflow's plan (datasets "
+               "read them, never the path)"),
             *_params(dim))
 
 
@@ -676,10 +685,6 @@ def _check_selections() -> None:
 _check_selections()
 
 # ---------------------------------------------------------------------- use
-
-
-class ContractError(ValueError):
-    """A file, or the values given to build one, that do not match the contract."""
 
 
 def run_dataset(variables: Mapping[str, Any], attrs: Mapping[str, Any]):

@@ -29,7 +29,6 @@ rule run_config_forced:
     params:
         values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
         forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
-        estimator=ANALYSIS["omega_star_estimator"],
     log:
         "logs/run_config/forced/{path}.log",
     localrule: True
@@ -38,7 +37,7 @@ rule run_config_forced:
     shell:
         "granwaves workflow-config --values {params.values} --forcing {params.forcing}"
         " --reference {input.reference} --reference-analysis {input.reference_analysis}"
-        " --estimator {params.estimator} -o {output} 2> {log}"
+        " -o {output} 2> {log}"
 
 
 rule simulate:
@@ -80,4 +79,4 @@ rule analyse:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-analyse {input.run} {params.options} -o {output} > {log} 2>&1"
+        "granwaves analyse {input.run} {params.options} -o {output} > {log} 2>&1"

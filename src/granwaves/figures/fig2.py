@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from granwaves.datasets.cf import in_group
 from granwaves.figures.common import metadata_of, save, subplots
 from granwaves.runfile import ESTIMATOR_BY_NAME
-from granwaves.workflow.reduce import in_group
 
 
 def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", **_) -> None:
