@@ -98,7 +98,7 @@ def test_bulk_shear_rate_is_the_central_slope():
 @pytest.mark.parametrize("override, key, allowed", [
     ("phi=0.95", "phi", "< 0.9"),
     ("phi=0.0", "phi", "> 0.0"),
-    ("restitution=0.0", "restitution", "> 0.0"),
+    ("restitution=0.0", "restitution", ">= 0.001"),
     ("restitution=1.5", "restitution", "<= 1.0"),
     ("dt=0.01", "dt", f"dt <= {MAX_DT_FRACTION} t_c"),
     ("kn=-1.0", "kn", "> 0.0"),

@@ -7,10 +7,19 @@ names the step, the strain, the grains and the likely cause (docs/engine.md, "Re
 
 from __future__ import annotations
 
+import signal
+
 from granwaves.engine.contacts import ESCAPED, KE_JUMP, NOT_FINITE, OK, OVERFLOW, OVERLAP_BLOWUP
 from granwaves.engine.integrate import KE_JUMP_FACTOR, run_chunk
 from granwaves.engine.records import Fault
 from granwaves.engine.state import State, grow_pairs
+
+
+#: Signals held while the numba loop runs. A Python handler that raises while numba boxes the
+#: loop's returned records (a stop request from the terminal or the scheduler) crashes the
+#: process with SIGSEGV; held, the signal is delivered as soon as the chunk has returned,
+#: where raising is safe (chunks last well under a second).
+HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 class BlowUpError(RuntimeError):
@@ -24,9 +33,13 @@ def advance(state: State, n_steps: int, shear_rate: float, t_c: float) -> None:
     """
     target = state.counters.step + n_steps
     while state.counters.step < target:
-        status, state.counters, fault = run_chunk(
-            target - state.counters.step, state.grains, state.pairs, state.tones,
-            state.record, state.params, state.counters)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+        try:
+            status, state.counters, fault = run_chunk(
+                target - state.counters.step, state.grains, state.pairs, state.tones,
+                state.record, state.params, state.counters)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
         if status == OK:
             continue
         if status == OVERFLOW:
