@@ -1,5 +1,5 @@
 """Lock-in amplifier: convention, coverage of its 95 % intervals at SNR 0.3, two tones
-without cross-talk, linearity check, bad input (issue 3 items 1 and 3)."""
+without cross-talk, linearity check, bad input (docs/analysis.md, "Validation")."""
 
 import numpy as np
 import pytest
@@ -8,8 +8,9 @@ from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError
 
 EXACT_ATOL = 1e-9
-N_TRIALS = 200                 # issue 3: >= 100 seeded trials
-COVERAGE_RANGE = (0.88, 0.99)  # issue 3: the 95 % intervals contain the truth this often
+N_TRIALS = 200                 # docs/analysis.md, "Validation": >= 100 seeded trials
+COVERAGE_RANGE = (0.88, 0.99)  # docs/analysis.md, "Validation": the 95 % intervals contain the
+                               # truth this often
 SNR = 0.3                      # tone amplitude / noise rms
 CROSSTALK_SIGMAS = 0.1         # change of tone 1 when tone 2 is added, in stderr of tone 1
 DT = 0.05

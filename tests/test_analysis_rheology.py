@@ -1,4 +1,4 @@
-"""Rheology fits on synthetic data with known parameters (issue 3 items 1 and 3).
+"""Rheology fits on synthetic data with known parameters (docs/analysis.md, "Validation").
 
 The generating values are the paper's earlier 2D ones (used here only as a synthetic truth):
 phi_c = 0.817, b = 0.33, delta_mu = 0.57, a = 0.36, and mu_c = 0.28 (not given by the paper).
@@ -19,7 +19,7 @@ from granwaves.analysis.series import AnalysisError
 
 TRUTH = {"phi_c": 0.817, "b": 0.33, "mu_c": 0.28, "delta_mu": 0.57, "a": 0.36}
 EXPONENT, PREFACTOR = -1.5, 2.0
-WITHIN_STDERR = 3.0          # issue 3: within three reported standard errors
+WITHIN_STDERR = 3.0          # docs/analysis.md, "Validation": within three reported standard errors
 P_NOISE, MU_NOISE, OMEGA_NOISE = 0.03, 0.005, 0.05   # relative, absolute, relative
 N_SEEDS = 60
 COVERAGE_2SIGMA_MIN = 0.85   # |fit - truth| < 2 stderr in >= this fraction of the seeds

@@ -1,4 +1,5 @@
-"""Spontaneous-oscillation estimators on a noise-driven damped oscillator (issue 3 item 1).
+"""Spontaneous-oscillation estimators on a noise-driven damped oscillator (docs/analysis.md,
+"Validation").
 
 The exact targets are computed here from the oscillator's analytic autocorrelation and
 spectrum, independently of the package: for Q = 2 the autocorrelation's first maximum and
@@ -22,8 +23,8 @@ from granwaves.analysis.spectra import (
 )
 from granwaves.analysis.synthetic import damped_oscillator_noise
 
-OMEGA_RTOL = 0.03        # issue 3: omega* and spectral peak within 3 %
-FWHM_RTOL = 0.15         # issue 3: FWHM within 15 %
+OMEGA_RTOL = 0.03        # docs/analysis.md, "Validation": omega* and spectral peak within 3 %
+FWHM_RTOL = 0.15         # docs/analysis.md, "Validation": FWHM within 15 %
 QUALITY_RTOL = 0.15
 ERROR_BAR_SIGMAS = 5.0   # |estimate - exact| within this many block standard errors ...
 DHO_SYSTEMATIC_RTOL = 0.005  # ... plus, for the oscillator fit, its ~0.15 % bias (Hann window

@@ -1,4 +1,5 @@
-"""The closed forms near jamming against the full dispersion relation (issue 4, item 1).
+"""The closed forms near jamming against the full dispersion relation (docs/continuum.md,
+"Asymptotics near phi_c").
 
 Each formula is compared at phi_c - phi = 0.02, 0.005, 0.001, in the regime where it is meant
 to hold: quality factors, phase speed and polarisations at fixed omega / gamma_dot = 1, the

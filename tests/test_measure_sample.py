@@ -1,4 +1,5 @@
-"""Mode projections and grain samples on synthetic fields with known answers (SPEC §3)."""
+"""Mode projections and grain samples on synthetic fields with known answers (docs/model.md,
+"Mode projections")."""
 
 import math
 
@@ -44,7 +45,8 @@ def test_projection_of_a_sine_field_gives_its_amplitude(mode, amp):
 
 def test_linear_shear_profile_does_not_project_on_odd_modes():
     """u_x = gdot (z - H/2) is odd about the centre: its projections on sin(n pi z/H) vanish
-    for n odd (SPEC §3: no profile subtracted); checked on a mirror-symmetric grain set."""
+    for n odd (docs/model.md, "Mode projections": no profile subtracted); checked on a
+    mirror-symmetric grain set."""
     gap = 40.0
     pos, mass = _grains(gap=gap)
     pos = np.vstack([pos, np.column_stack([pos[:, 0], gap - pos[:, 1]])])

@@ -1,4 +1,4 @@
-"""Run parameters: the one schema (SPEC §7) used by the API, the CLI and the workflow.
+"""Run parameters: the one schema (docs/workflow.md) used by the API, the CLI and the workflow.
 
 Code units: grain density rho = 1 (2D, mass per area), mean diameter d = 1, time as set
 by `shear_rate` (the nominal V/H). Every field below carries its unit, its bounds and a
@@ -49,7 +49,7 @@ MIN_RESTITUTION = 1.0e-3
 @dataclass(frozen=True)
 class Tone:
     """One forcing tone: f_i = amplitude sin(angular_frequency t) sin(pi z_i / H) along
-    `direction`, on every free grain (z from the bottom wall line, SPEC §2).
+    `direction`, on every free grain (z from the bottom wall line, docs/model.md, "Conventions").
 
     amplitude: force per grain [rho d^3 gamma_dot^2 in code units, i.e. m d / t^2];
     angular_frequency: [rad per code time unit].

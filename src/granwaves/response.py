@@ -1,4 +1,5 @@
-"""The one response convention of SPEC §4, shared by the DEM lock-in and the continuum model.
+"""The one response convention of docs/model.md, "Conventions", shared by the DEM lock-in and the
+continuum model.
 
 A velocity response to a forcing F sin(omega t) is written
     u_hat(t) = |chi| F sin(omega t + alpha),

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The workflow on a real Slurm (issue 8): install Debian's slurm-wlm + munge, start a
+# The workflow on a real Slurm (docs/workflow.md, cluster recipe): install Debian's slurm-wlm + munge, start a
 # single-node cluster on 127.0.0.1, run the test config through Snakemake's SLURM executor,
 # check its outputs against a local run of the same config, prove from Slurm's own job
 # record that the jobs ran under Slurm, and stop the daemons this script started.
@@ -7,9 +7,9 @@
 #   tests/slurm/run.sh              the project's workflow (config/test.yaml, profiles/slurm)
 #   tests/slurm/run.sh --throwaway  a tiny fan-out/gather Snakefile (checks the cluster only)
 #
-# Needs root (apt-get, daemons, /etc/slurm). Facts it relies on: ../shared/notes/
-# slurm-on-localhost.md (config at the compiled-in /etc/slurm/slurm.conf, squeue as status
-# command, MinJobAge >= 120 s, --slurm-no-account, a short first status check).
+# Needs root (apt-get, daemons, /etc/slurm). Facts it relies on, checked on Debian's
+# slurm-wlm: the config at the compiled-in /etc/slurm/slurm.conf, squeue as status command,
+# MinJobAge >= 120 s, --slurm-no-account, a short first status check.
 # Environment: GRANWAVES_VENV (default: <repo>/.venv), SLURM_TEST_TIMEOUT (s, default 1800),
 # SLURM_TEST_KEEP=1 keeps the scratch folder, SLURM_TEST_OVERTIME (minutes a job may run past
 # the runtime its rule requested, default 0: enforced as on a real cluster; UNLIMITED on a

@@ -1,4 +1,5 @@
-"""Analysis of run records (SPEC §4): spectra, lock-in, rheology fits, run summaries.
+"""Analysis of run records (docs/model.md, "Analysis"): spectra, lock-in, rheology fits, run
+summaries.
 
 Pure functions on numpy arrays (time, signal) and on run Datasets as described in
 docs/run-file.md; nothing here knows the engine's internals.

@@ -1,4 +1,5 @@
-"""Lock-in amplifier for the forced response (SPEC §4), one or several tones per record.
+"""Lock-in amplifier for the forced response (docs/model.md, "Forced response and lock-in"), one or
+several tones per record.
 
 For each tone omega_j and each block, the complex amplitude A_j with u(t) ~ Re[A_j
 exp(i omega_j t)] is measured over the largest integer number of periods of omega_j that fits

@@ -1,4 +1,5 @@
-"""Local-rheology fits (paper Eqs. 2-3, SPEC §4) and the exponent of omega*(phi_c - phi).
+"""Local-rheology fits (paper Eqs. 2-3, docs/model.md, "Rheology fits") and the exponent of
+omega*(phi_c - phi).
 
     f(phi)  = P / (rho d^2 gamma_dot^2) = b^2 / (phi_c - phi)^2            (Eq. 2)
     mu(phi) = mu_c + delta_mu / (1 + a b / (phi_c - phi))                  (Eq. 3)

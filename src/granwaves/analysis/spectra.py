@@ -1,4 +1,5 @@
-"""Spontaneous oscillations (SPEC §4): autocorrelation, Welch PSD and fits of its peak.
+"""Spontaneous oscillations (docs/model.md, "Analysis"): autocorrelation, Welch PSD and fits of its
+peak.
 
 Three estimators of the spontaneous angular frequency, each named where it is reported:
   "autocorrelation_first_maximum"  the paper's: omega* = 2 pi / tau_1, tau_1 the first maximum

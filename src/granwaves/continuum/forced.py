@@ -8,7 +8,7 @@ t)], the boundary-value problem
     phi (i omega I + N) u - C u'' = -i F sin(pi z / H) e_direction,   u(0) = u(H) = 0
 
 is solved by Chebyshev collocation. The projection u_hat = (2 / H) int_0^H u sin(pi z / H) dz
-(the DEM's normalisation for a uniform density, SPEC §3) goes through
+(the DEM's normalisation for a uniform density, docs/model.md, "Mode projections") goes through
 granwaves.response.response_from_complex_amplitude, so that amplitude and phase follow the
 DEM lock-in's convention u_hat(t) = |chi| F sin(omega t + alpha).
 

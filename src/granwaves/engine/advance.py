@@ -14,7 +14,6 @@ from granwaves.engine.integrate import KE_JUMP_FACTOR, run_chunk
 from granwaves.engine.records import Fault
 from granwaves.engine.state import State, grow_pairs
 
-
 #: Signals held while the numba loop runs. A Python handler that raises while numba boxes the
 #: loop's returned records (a stop request from the terminal or the scheduler) crashes the
 #: process with SIGSEGV; held, the signal is delivered as soon as the chunk has returned,
