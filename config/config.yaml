@@ -49,9 +49,10 @@
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3
 # (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
 # grains the paper allows are the cheapest).
-# Cost (`granwaves workflow-estimate config/config.yaml`, 20 ns per particle-step):
-# 0.66 CPU-hours spontaneous (10 runs) + 0.87 CPU-hours forced (32 runs) = 1.53 CPU-hours,
-# ~0.8 h with -j2 (two jobs side by side each run at 22-23 ns on an idle 2-core machine);
+# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the 22.7 ns
+# per particle-step two jobs side by side each get on an idle 2-core machine):
+# 0.71 CPU-hours spontaneous (10 runs) + 0.93 CPU-hours forced (32 runs) = 1.64 CPU-hours,
+# ~0.82 h with -j2;
 # 6.1 CPU-hours at the earlier time step of 0.02 t_c (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 

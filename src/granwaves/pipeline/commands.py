@@ -8,7 +8,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
-    workflow-estimate  CPU time of a workflow config, per study
+    workflow-estimate  CPU time of a workflow config, per run and per study
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ def register(sub) -> None:
     p.add_argument("results", nargs="?", default="results")
     p.set_defaults(func=_check)
 
-    p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config")
+    p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config, per run and in all")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
     p.set_defaults(func=_estimate)
 
@@ -188,10 +188,13 @@ def _figure(args) -> int:
 def _estimate(args) -> int:
     import yaml
 
-    from granwaves.pipeline.resolve import cpu_seconds, plan
+    from granwaves.pipeline.resolve import NS_PER_PARTICLE_STEP, cpu_seconds, plan
 
     with open(args.config) as fh:
         runs = plan(yaml.safe_load(fh))
+    print(f"{'run':<64} {'CPU-hours':>9}")
+    for run in runs:
+        print(f"{run.study + '/' + run.path:<64} {cpu_seconds(run.config) / 3600:9.3f}")
     totals: dict[str, float] = {}
     for run in runs:
         totals[run.study] = totals.get(run.study, 0.0) + cpu_seconds(run.config)
@@ -200,7 +203,8 @@ def _estimate(args) -> int:
         print(f"{study:<12} {n:3d} runs  {seconds / 3600:7.2f} CPU-hours")
     total = sum(totals.values())
     print(f"{'total':<12} {len(runs):3d} runs  {total / 3600:7.2f} CPU-hours, "
-          f"{total / 7200:.2f} h wall with -j2")
+          f"{total / 7200:.2f} h wall with -j2 (at {NS_PER_PARTICLE_STEP:g} ns per "
+          "particle-step, the rate of two runs side by side on an idle 2-core machine)")
     return 0
 
 

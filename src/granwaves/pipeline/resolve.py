@@ -40,9 +40,10 @@ DEFAULT_PATH_KEYS = ("phi",)
 RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_modes",
                "profile_bin_width", "checkpoint_every_strain", "threads")
 
-# Engine cost (engine-performance notes: ~20 ns per particle-step on one core) with a margin
-# for preparation, measurements and I/O, used for the job's runtime request only.
-NS_PER_PARTICLE_STEP = 20.0
+# Cost of a study run per free-grain step [ns]: two paper-cell runs side by side on an idle
+# 2-core machine (`snakemake -j2`) each reported 22.4-22.9 ns in their progress lines, the
+# rate of one run alone (BENCHMARKS.md, "Workflow"). Runtime requests add RUNTIME_MARGIN.
+NS_PER_PARTICLE_STEP = 22.7
 RUNTIME_MARGIN = 2.0
 # A scheduler kills a job at its runtime request: short runs also pay a cold numba compile
 # (up to ~20 s) and a busy node, which a pure steps x grains estimate misses.
@@ -226,12 +227,11 @@ def total_strain(cfg: RunConfig) -> float:
 
 
 def cpu_seconds(cfg: RunConfig) -> float:
-    """Expected CPU time of a run [s]: steps x (free + wall grains) x cost per particle-step
-    (the forcing does not change the time step, so a forced run's values suffice)."""
+    """Expected CPU time of a run [s]: steps x free grains x NS_PER_PARTICLE_STEP (the engine
+    counts free grains; the forcing does not change the time step, so a forced run's values
+    suffice)."""
     steps = total_strain(cfg) / (cfg.shear_rate * cfg.time_step)
-    length = cfg.free_grain_area / (cfg.phi * cfg.gap_height)
-    particles = cfg.n_grains + 2.0 * length / cfg.wall_grain_diameter
-    return steps * particles * NS_PER_PARTICLE_STEP * 1e-9
+    return steps * cfg.n_grains * NS_PER_PARTICLE_STEP * 1e-9
 
 
 def runtime_minutes(cfg: RunConfig) -> int:
