@@ -96,7 +96,8 @@ def register(sub) -> None:
     p.add_argument("results", nargs="?", default="results")
     p.set_defaults(func=_check)
 
-    p = sub.add_parser("workflow-estimate", help="CPU time of a workflow config, per run and in all")
+    p = sub.add_parser("workflow-estimate",
+                       help="CPU time of a workflow config, per run and in all")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
     p.set_defaults(func=_estimate)
 
