@@ -1,16 +1,21 @@
 """Verlet neighbour list with a skin, built through a cell list (numba).
 
+The cell list is counting-sorted: the grains of each cell lie together, in descending id,
+with copies of their positions and radii, so that the scan of a neighbouring cell reads
+contiguous memory and stops at the first id <= i (each free pair is listed once, j > i).
+
 The list is flat, one entry per pair, grouped by rows: the pairs of free grain i are the
 entries nbr_start[i] <= p < nbr_start[i + 1] of pair_i (= i), nbr (the neighbour id j: free
 grains j > i, and every wall grain within reach), hist (the tangential displacement xi of
 the pair) and gam (its normal damping gamma_n). The force loop runs over the pairs in one
 loop (contacts.py); the row offsets serve the rebuild and the sort. A rebuild keeps the
-history of every pair that survives by looking the neighbour id up in the old row, so
-contacts do not notice a rebuild (test_engine_neighbours.py). The list stays valid while no
-two grains that can meet have moved by more than the skin relative to each other: integrate.py
-rebuilds when 2 * (largest displacement less the walls' shear flow u(z) t) + (V / H)
-(2 r_max + skin) t exceeds it, the second term bounding how far u(z) moves two grains apart
-whose heights differ by what a contact allows.
+history (and the damping, which depends on the two masses only) of every pair that
+survives by looking the neighbour id up in the old row, so contacts do not notice a rebuild
+(test_engine_neighbours.py). The list stays valid while no two grains that can meet have
+moved by more than the skin relative to each other: integrate.py rebuilds when
+2 * (largest displacement less the walls' shear flow u(z) t) + (V / H) (2 r_max + skin) t
+exceeds it, the second term bounding how far u(z) moves two grains apart whose heights
+differ by what a contact allows.
 """
 
 from __future__ import annotations
@@ -50,10 +55,11 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
     cwx = length / ncx
     z_lo = -cell
     ncz = int((gap + 2.0 * cell) / cell) + 1
-    head = np.full(ncx * ncz, -1, np.int64)
-    nxt = np.empty(n_total, np.int64)
+    n_cells = ncx * ncz
+    cell_of = np.empty(n_total, np.int64)
     cx_of = np.empty(n_total, np.int64)
     cz_of = np.empty(n_total, np.int64)
+    cell_start = np.zeros(n_cells + 1, np.int64)
     for k in range(n_total):
         x = pos[k, 0]
         z = pos[k, 1]
@@ -68,8 +74,24 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
         cx_of[k] = cx
         cz_of[k] = cz
         c = cz * ncx + cx
-        nxt[k] = head[c]
-        head[c] = k
+        cell_of[k] = c
+        cell_start[c + 1] += 1
+    for c in range(n_cells):
+        cell_start[c + 1] += cell_start[c]
+    # the grains of each cell in descending id, with their x, z, r beside them
+    fill = cell_start[:n_cells].copy()
+    member = np.empty(n_total, np.int64)
+    member_x = np.empty(n_total)
+    member_z = np.empty(n_total)
+    member_r = np.empty(n_total)
+    for k in range(n_total - 1, -1, -1):
+        c = cell_of[k]
+        m = fill[c]
+        member[m] = k
+        member_x[m] = pos[k, 0]
+        member_z[m] = pos[k, 1]
+        member_r[m] = rad[k]
+        fill[c] = m + 1
     dcx_lo, dcx_hi = (-1, 2) if ncx > 1 else (0, 1)
     old_start = nbr_start.copy()
     n_old = old_start[n_free]
@@ -89,35 +111,40 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
                 continue
             for dcx in range(dcx_lo, dcx_hi):
                 cx = (cx_of[i] + dcx) % ncx
-                j = head[cz * ncx + cx]
-                while j >= 0:
-                    if j > i:  # free pairs once (j > i); wall grains have ids >= n_free
-                        dx = minimum_image(pos[j, 0] - xi, length)
-                        dz = pos[j, 1] - zi
-                        reach = ri + rad[j] + skin
-                        if dx * dx + dz * dz < reach * reach:
-                            if count == capacity:  # restore the old list for a retry
-                                nbr_start[:] = old_start
-                                pair_i[:n_old] = old_rows
-                                nbr[:n_old] = old_ids
-                                hist[:n_old] = old_hist
-                                gam[:n_old] = old_gam
-                                return OVERFLOW, i
-                            h = 0.0
-                            for s in range(old_start[i], old_start[i + 1]):
-                                if old_ids[s] == j:
-                                    h = old_hist[s]
-                                    break
+                c = cz * ncx + cx
+                for m in range(cell_start[c], cell_start[c + 1]):
+                    j = member[m]
+                    if j <= i:  # descending ids: the rest of the cell is <= i too
+                        break
+                    dx = minimum_image(member_x[m] - xi, length)
+                    dz = member_z[m] - zi
+                    reach = ri + member_r[m] + skin
+                    if dx * dx + dz * dz < reach * reach:
+                        if count == capacity:  # restore the old list for a retry
+                            nbr_start[:] = old_start
+                            pair_i[:n_old] = old_rows
+                            nbr[:n_old] = old_ids
+                            hist[:n_old] = old_hist
+                            gam[:n_old] = old_gam
+                            return OVERFLOW, i
+                        old = -1
+                        for s in range(old_start[i], old_start[i + 1]):
+                            if old_ids[s] == j:
+                                old = s
+                                break
+                        pair_i[count] = i
+                        nbr[count] = j
+                        if old >= 0:  # a listed pair keeps its history and damping
+                            hist[count] = old_hist[old]
+                            gam[count] = old_gam[old]
+                        else:
                             if j < n_free:
                                 m_red = mass[i] * mass[j] / (mass[i] + mass[j])
                             else:
                                 m_red = mass[i]
-                            pair_i[count] = i
-                            nbr[count] = j
-                            hist[count] = h
+                            hist[count] = 0.0
                             gam[count] = damping_scale * math.sqrt(m_red)
-                            count += 1
-                    j = nxt[j]
+                        count += 1
         pos_build[i, 0] = xi
         pos_build[i, 1] = zi
     nbr_start[n_free] = count
