@@ -171,6 +171,7 @@ def run_mix(n_grains: int, kn: float, transient: float, record: float,
         write_netcdf(ds, os.path.join(folder, "run.nc"))
         cpu["run file (write_netcdf)"] = time.process_time() - c1
         total_cpu, total_wall = time.process_time() - c0, time.perf_counter() - w0
+        peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     finally:
         for name, func in originals.items():
             setattr(run, name, func)
@@ -193,7 +194,7 @@ def run_mix(n_grains: int, kn: float, transient: float, record: float,
     return {"cfg": cfg, "total_cpu": total_cpu, "total_wall": total_wall, "cpu": cpu,
             "loop_cpu": loop_cpu, "phases": phases, "t_rebuild": t_rebuild,
             "t_sample": t_sample, "particle_steps": sched.total_steps * n_grains,
-            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "peak_rss_mb": peak_rss_mb,
             "kappa_n": ds.attrs["kappa_n"], "contacts": float(ds["n_contacts"].mean())}
 
 

@@ -195,11 +195,13 @@ def _correct_length(cfg: RunConfig, sched: Schedule, state: State) -> None:
 
 
 class _Progress:
-    """Progress lines: phase, strain done, steps/s, ns per particle-step, time left."""
+    """Progress lines: phase, strain done, steps/s, ns per particle-step in wall time and in
+    the process's CPU time (the two part when other jobs share the cores), time left."""
 
     def __init__(self, stream, every, sched: Schedule, n_grains: int):
         self.stream, self.every, self.sched, self.n = stream, every, sched, n_grains
         self.t0 = self.t_last = time.perf_counter()
+        self.cpu0 = time.process_time()
         self.step0 = None
 
     def update(self, state: State, phase: str) -> None:
@@ -208,17 +210,19 @@ class _Progress:
         if self.step0 is None:
             self.step0 = step
             self.t0 = now
+            self.cpu0 = time.process_time()
             return
         if self.stream is None or now - self.t_last < self.every:
             return
         self.t_last = now
         rate = (step - self.step0) / max(now - self.t0, 1e-9)
+        cpu_ns = 1e9 * (time.process_time() - self.cpu0) / max((step - self.step0) * self.n, 1)
         total = self.sched.total_steps
         left = (total - step) / rate if rate > 0 else math.inf
         spsn = self.sched.steps_per_strain
         print(f"granwaves simulate: {phase}, strain {step / spsn:.2f} of {total / spsn:.2f} "
               f"({100 * step / total:.1f} %), {rate:.0f} steps/s "
-              f"({1e9 / (rate * self.n):.1f} ns/particle-step), "
+              f"({1e9 / (rate * self.n):.1f} ns/particle-step, {cpu_ns:.1f} CPU), "
               f"time left {_hms(left)}", file=self.stream, flush=True)
 
     def finish(self, state: State) -> None:
