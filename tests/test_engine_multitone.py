@@ -36,9 +36,10 @@ CELL = {"n_grains": 2000, "gap_height": 40.0, "phi": 0.78, "kn": 1.0e5, "restitu
 # the number density n.
 REFERENCE = {**CELL, "record_strain": 20.0, "forcing": []}
 # Force density of one tone [P/d]; a force per grain f = FORCE_DENSITY P / n (d = 1), as
-# the workflow converts its forcing_amplitude. Strong for a small lock-in error over 300
-# strain (the study's forced runs use 0.0144 per tone with three tones).
-FORCE_DENSITY = 0.04
+# the workflow converts its forcing_amplitude: the paper's F_z^ref ~ 0.025 P/d. Not
+# stronger: the study found the response near resonance already amplitude-dependent at
+# 0.0288 P/d per tone (README, linearity), and a single tone of F must stay linear here.
+FORCE_DENSITY = 0.025
 # Below, near and above the resonance (omega* ~ 3.3 for this cell in the paper study's
 # runs); incommensurate.
 OMEGAS = (1.8, 3.6, 6.0)
