@@ -33,8 +33,8 @@ DT_FRACTIONS = (0.02, 0.04, 0.06, 0.08, 0.12, 0.16, 0.25)
 
 
 def collide(e: float, dt_fraction: float, d1: float, d2: float, wall: bool,
-            phase: float) -> tuple[float, float, float]:
-    """(measured e, measured t_c, clamped-law t_c) of one head-on collision at approach
+            phase: float) -> tuple[float, float, float, float]:
+    """(measured e, measured t_c, clamped-law t_c, dt) of one head-on collision at approach
     speed 1, at the time step of a study with diameter_min = D_MIN and this dt_fraction."""
     cfg = RunConfig.from_dict({"kn": KN, "restitution": e, "dt_fraction": dt_fraction,
                                "diameter_min": D_MIN, "diameter_max": D_MAX,
@@ -80,7 +80,7 @@ def collide(e: float, dt_fraction: float, d1: float, d2: float, wall: bool,
     if t_off is None:
         raise RuntimeError(f"contact never ended (dt_fraction {dt_fraction}, d {d1}, {d2})")
     advance(st, 5, cfg.shear_rate, t_c)
-    return -v_rel() / v_before, (t_off - t_on) * dt, t_c
+    return -v_rel() / v_before, (t_off - t_on) * dt, t_c, dt
 
 
 def table(restitutions: tuple[float, ...]) -> str:
@@ -94,9 +94,7 @@ def table(restitutions: tuple[float, ...]) -> str:
                                  for p in range(N_PHASES)])
                 e_rel = runs[:, 0] / e - 1.0
                 tc_rel = runs[:, 1].mean() / runs[0, 2] - 1.0
-                dt = RunConfig.from_dict({"kn": KN, "restitution": e, "dt_fraction": f,
-                                          "diameter_min": D_MIN}).time_step
-                lines.append(f"| {e:g} | {f:g} | {name} | {runs[0, 2] / dt:.1f} | "
+                lines.append(f"| {e:g} | {f:g} | {name} | {runs[0, 2] / runs[0, 3]:.1f} | "
                              f"{e_rel.mean():+.3f} | {np.abs(e_rel).max():.3f} | "
                              f"{tc_rel:+.3f} |")
     return "\n".join(lines)
