@@ -51,8 +51,8 @@
 # grains the paper allows are the cheapest).
 # Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the 22.7 ns
 # per particle-step two jobs side by side each get on an idle 2-core machine):
-# 0.71 CPU-hours spontaneous (10 runs) + 0.93 CPU-hours forced (32 runs) = 1.64 CPU-hours,
-# ~0.82 h with -j2;
+# 1.14 CPU-hours spontaneous (36 runs) + 0.41 CPU-hours forced (36 runs) = 1.56 CPU-hours,
+# ~0.78 h with -j2 (replicas of every condition, H = 80 runs);
 # 6.1 CPU-hours at the earlier time step of 0.02 t_c (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
@@ -73,73 +73,107 @@ run_defaults:                 # every run (RunConfig fields, code units rho = d 
                               # layers form (L is fed back from 50 to 90)
   samples_per_strain: 50.0    # Nyquist 157 rad/strain >> omega* (< 20)
   checkpoint_every_strain: 20.0
+  n_modes: 4                  # the dispersion relation over modes n = 1..4
+
+path_keys: [phi, seed]        # every run path names its phi and its replica
 
 studies:
   spontaneous:
     base:
-      record_strain: 800.0    # omega* error <= 4 % at every phi (budget above)
+      record_strain: 150.0    # per replica: 3 x 150 strain per condition (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
         axes:
           phi: [0.77, 0.78]
+          seed: &replicas [1, 2, 3]   # independent packings of each condition
       - name: phi_scan        # kappa_n ~ 2e3 (P ~ 25 at kn 1e5 gave kappa_n 4e3)
         axes:
           phi: [0.76]
           kn: [5.0e+4]
-      - name: phi_scan        # the slowest oscillation (omega* ~ 1.3): 4 blocks of 300 strain;
-        axes:                 # the bulk settles slowest here (still +0.006 at strain 200)
+          seed: *replicas
+      - name: phi_scan        # the slowest oscillation (omega* ~ 1.3); the bulk compacts for
+        axes:                 # ~200 strain: L is fed back from 125 to 225
           phi: [0.74]
           kn: [3.0e+4]
-          transient_strain: [200.0]
-          record_strain: [1200.0]
+          transient_strain: [250.0]
+          record_strain: [300.0]
+          seed: *replicas
       - name: phi_scan        # near jamming: stiffer grains keep kappa_n ~ 2e3
         axes:
           phi: [0.79]
           kn: [3.0e+5]
+          seed: *replicas
       - name: phi_scan
         axes:
           phi: [0.80]
           kn: [6.0e+5]
+          seed: *replicas
       - name: variants        # Fig. 1c: (kappa_n, kappa_t, e) at phi ~ 0.78
         axes:
           phi: [0.78]
           restitution: [0.1, 0.9]
+          seed: *replicas
       - name: variants
         axes:
           phi: [0.78]
           kn: [5.0e+5]
+          seed: *replicas
       - name: variants
         axes:
           phi: [0.78]
           kt_ratio: [1.0]
+          seed: *replicas
+      - name: wide_gap        # H = 80 d (same L/H): the reference condition and the lowest
+        axes:                 # phi; mode 1 is twice as slow, so twice the record
+          phi: [0.78]
+          n_grains: [8000]
+          gap_height: [80.0]
+          record_strain: [240.0]
+          seed: *replicas
+      - name: wide_gap
+        axes:
+          phi: [0.74]
+          kn: [3.0e+4]
+          n_grains: [8000]
+          gap_height: [80.0]
+          transient_strain: [220.0]
+          record_strain: [480.0]
+          seed: *replicas
 
   forced:
     base:
-      record_strain: 300.0    # amplitudes <= 10 % (budget above)
-      transient_strain: 60.0  # the reference's L, fixed: no feedback to wait for
+      record_strain: 100.0    # amplitudes <= 10 % (budget above)
+      transient_strain: 40.0  # the reference's L, fixed: no feedback to wait for
       forcing_amplitude: 0.0144  # per tone: three tones with the power of one of the
                                  # paper's F_z^ref ~ 0.025 P/d (0.025 / sqrt 3; README)
       forcing_direction: z
     sweeps:
-      - name: variants        # Fig. 3: e, kn and forcing amplitude at phi ~ 0.78
+      - name: variants        # Fig. 3's reference series (e = 0.5), three replicas
         axes:
           phi: [0.78]
-          restitution: [0.1, 0.5, 0.9]
+          seed: *replicas
           omega_ratio: &tones
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
+      - name: variants        # e and kn at phi ~ 0.78
+        axes:
+          phi: [0.78]
+          restitution: [0.1, 0.9]
+          omega_ratio: *tones
       - name: variants
         axes:
           phi: [0.78]
           kn: [5.0e+5]
           omega_ratio: *tones
-      - name: variants
+      - name: variants        # linearity: chi must not depend on F (the tones near resonance)
         axes:
           phi: [0.78]
-          forcing_amplitude: [0.0072, 0.0288]   # linearity: chi must not depend on F
-          omega_ratio: *tones
+          forcing_amplitude: [0.0072, 0.0288]
+          omega_ratio:
+            - [0.40, 0.97, 1.61]
+            - [0.55, 1.09, 1.83]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
@@ -152,13 +186,12 @@ studies:
           omega_ratio: *tones
 
 analysis:
-  omega_star_estimator: autocorrelation  # the paper's: first maximum of the ACF
-  spectrum_blocks: 4          # blocks of the errors: jackknife for the ACF's omega*, block
-                              # spread for the spectral estimators (Student-t, 3 dof)
-  # Welch segment lengths [periods of omega*] tried in order until the Gaussian fit of the
-  # PSD peak converges (paper cell, phi 0.76: 28 did not fit the blocks, 24 did not
-  # converge, 32 fitted); lengths that do not fit 4 per block are skipped.
-  segment_periods: [28, 24, 32, 20, 36, 16, 40]
+  omega_star_estimator: damped_oscillator  # omega_0 of the peak fit: the study's frequency
+                                           # (the paper's ACF maximum is kept beside it)
+  spectrum_blocks: 2          # per replica; the replicas give the scatter between runs
+  # Welch segment lengths [periods of omega*] tried in order until the peak fits converge;
+  # lengths that do not fit 4 per block are skipped.
+  segment_periods: [28, 24, 20, 16, 12, 10]
 
 rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)

@@ -315,6 +315,10 @@ def summary_lines(statuses: Sequence[RunStatus]) -> list[str]:
     return lines
 
 
+# Slack on `since` for a log written just after the start (a kernel tick is <= 10 ms).
+MTIME_SLACK_S = 0.05
+
+
 class Watcher:
     """Progress, notable log lines and the end summary of a workflow, from a thread.
 
@@ -338,7 +342,8 @@ class Watcher:
         self.jobs, self.scheduled = jobs, scheduled
         self.runs = planned_runs(self.config)
         self.default_ns = default_ns_per_particle_step()
-        self.since = time.time()
+        # file mtimes come from the kernel's coarse clock, up to a tick behind time.time()
+        self.since = time.time() - MTIME_SLACK_S
         # lines already in the logs were shown by an earlier invocation: only new ones
         self.seen = {r.key: len(self._log_lines(r)) for r in self.runs}
         self.statuses = self._statuses()

@@ -20,9 +20,14 @@ rule run_config_spontaneous:
 
 rule run_config_forced:
     input:
-        reference=lambda w: run_file("spontaneous", RUNS[("forced", w.path)].reference),
-        reference_analysis=lambda w: run_file(
-            "spontaneous", RUNS[("forced", w.path)].reference, "analysis.nc"
+        # ancient: the tones are placed once; a later re-analysis of the reference (a new
+        # analysis version) does not move them, nor rerun the forced run (the run file
+        # records the tones it was given; docs/workflow.md, "Forced runs")
+        reference=lambda w: ancient(
+            run_file("spontaneous", RUNS[("forced", w.path)].reference)
+        ),
+        reference_analysis=lambda w: ancient(
+            run_file("spontaneous", RUNS[("forced", w.path)].reference, "analysis.nc")
         ),
     output:
         "results/runs/forced/{path}/config.yaml",
