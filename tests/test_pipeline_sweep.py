@@ -103,3 +103,13 @@ def test_schema_defaults_are_the_packages():
     assert default("continuum", "n_omega") == datasets.DEFAULT_N_OMEGA
     assert default("error_budget", "omega_star") == datasets.DEFAULT_OMEGA_STAR_BUDGET
     assert default("error_budget", "forced_amplitude") == datasets.DEFAULT_AMPLITUDE_BUDGET
+
+
+def test_replicas_of_a_condition_are_grouped_by_everything_but_the_seed():
+    from granwaves.points import condition_path, group_replicas
+
+    points = [{"phi": 0.78, "seed": 1}, {"phi": 0.8, "seed": 1}, {"phi": 0.78, "seed": 2},
+              {"phi": 0.78, "restitution": 0.1, "seed": 1}, {"phi": 0.780, "seed": 3}]
+    assert group_replicas(points) == {"phi~0.78": [0, 2, 4], "phi~0.8": [1],
+                                      "phi~0.78/restitution~0.1": [3]}
+    assert condition_path({"seed": 2}) == "base"

@@ -14,7 +14,7 @@ the datasets and figures, always built from the point (data), never parsed back 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from granwaves.errors import SweepError
@@ -82,3 +82,29 @@ def point_path(point: Mapping[str, Any]) -> str:
     if not point:
         return BASE_DIR
     return "/".join(f"{k}{PAIR_SEP}{canonical(point[k], k)}" for k in sorted(point))
+
+
+# ------------------------------------------------------------------ replicas and conditions
+#: The key of the replica axis: runs that differ only by their seed are independent
+#: replicas (different packings) of one physical condition.
+REPLICA_KEY = "seed"
+
+
+def condition_point(point: Mapping[str, Any]) -> dict[str, Any]:
+    """The point of a run's condition: its point without the replica key."""
+    return {k: v for k, v in point.items() if k != REPLICA_KEY}
+
+
+def condition_path(point: Mapping[str, Any]) -> str:
+    """The condition's canonical text (point_path of condition_point): the label of the
+    replicas' pooled values in the datasets."""
+    return point_path(condition_point(point))
+
+
+def group_replicas(points: Sequence[Mapping[str, Any]]) -> dict[str, list[int]]:
+    """{condition path: indices into `points` of its replicas}, conditions in order of first
+    appearance, indices in order."""
+    groups: dict[str, list[int]] = {}
+    for i, point in enumerate(points):
+        groups.setdefault(condition_path(point), []).append(i)
+    return groups
