@@ -51,8 +51,8 @@
 # grains the paper allows are the cheapest).
 # Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the 22.7 ns
 # per particle-step two jobs side by side each get on an idle 2-core machine):
-# 1.14 CPU-hours spontaneous (36 runs) + 0.41 CPU-hours forced (36 runs) = 1.56 CPU-hours,
-# ~0.78 h with -j2 (replicas of every condition, H = 80 runs);
+# 1.01 CPU-hours spontaneous (35 runs) + 0.31 CPU-hours forced (31 runs) = 1.33 CPU-hours,
+# ~0.66 h with -j2 (replicas of every condition, H = 80 runs);
 # 6.1 CPU-hours at the earlier time step of 0.02 t_c (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
@@ -128,7 +128,7 @@ studies:
           phi: [0.78]
           n_grains: [8000]
           gap_height: [80.0]
-          record_strain: [240.0]
+          record_strain: [200.0]
           seed: *replicas
       - name: wide_gap
         axes:
@@ -138,11 +138,11 @@ studies:
           gap_height: [80.0]
           transient_strain: [220.0]
           record_strain: [480.0]
-          seed: *replicas
+          seed: [1, 2]        # the study's most expensive runs (0.15 CPU-hours each)
 
   forced:
     base:
-      record_strain: 100.0    # amplitudes <= 10 % (budget above)
+      record_strain: 80.0     # amplitudes <= 10 % (budget above)
       transient_strain: 40.0  # the reference's L, fixed: no feedback to wait for
       forcing_amplitude: 0.0144  # per tone: three tones with the power of one of the
                                  # paper's F_z^ref ~ 0.025 P/d (0.025 / sqrt 3; README)
@@ -151,17 +151,21 @@ studies:
       - name: variants        # Fig. 3's reference series (e = 0.5), three replicas
         axes:
           phi: [0.78]
+          record_strain: [100.0]
           seed: *replicas
-          omega_ratio: &tones
+          omega_ratio: &tones_reference
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
-      - name: variants        # e and kn at phi ~ 0.78
-        axes:
+      - name: variants        # e and kn at phi ~ 0.78; the other series have three runs of
+        axes:                 # tones (9 from 0.55 to 2.35 omega*, 5 in the g fit's window)
           phi: [0.78]
           restitution: [0.1, 0.9]
-          omega_ratio: *tones
+          omega_ratio: &tones
+            - [0.55, 1.09, 1.83]
+            - [0.70, 1.21, 2.07]
+            - [0.84, 1.35, 2.35]
       - name: variants
         axes:
           phi: [0.78]
