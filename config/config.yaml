@@ -138,6 +138,11 @@ studies:
           gap_height: [80.0]
           transient_strain: [220.0]
           record_strain: [480.0]
+          max_overlap: [0.2]  # the walls move twice as fast as at H = 40: seed 1 met a
+                              # 0.101 d overlap (smaller grain) at strain 325, at the
+                              # same step again on resume; a linear contact integrates such
+                              # a collision as any other (t_c does not depend on the impact
+                              # speed), the bound only guards against blow-ups
           seed: [1, 2]        # the study's most expensive runs (0.15 CPU-hours each)
 
   forced:
