@@ -106,7 +106,7 @@ def test_planned_particle_steps_are_the_planners_cost():
     planned = resolve.plan(config)
     assert [r.key for r in runs] == [f"{r.study}/{r.path}" for r in planned]
     for run, p in zip(runs, planned, strict=True):
-        assert run.particle_steps * resolve.NS_PER_PARTICLE_STEP * 1e-9 == pytest.approx(
+        assert run.particle_steps * run.planned_ns * 1e-9 == pytest.approx(
             resolve.cpu_seconds(p.config))
         assert run.steps_per_strain == pytest.approx(
             make_schedule(p.config).steps_per_strain)

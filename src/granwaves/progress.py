@@ -61,7 +61,8 @@ _PHI_MISSED = "PHI TARGET MISSED"
 
 
 def planner():
-    """The workflow planner (plan, cpu_seconds, NS_PER_PARTICLE_STEP): its one import here."""
+    """The workflow planner (plan, particle_steps, ns_per_particle_step): its one import
+    here."""
     from granwaves.pipeline import resolve
 
     return resolve
@@ -73,8 +74,9 @@ class PlannedRun:
 
     study: str
     path: str
-    particle_steps: float     # planned steps x (free + wall grains), preparation included
+    particle_steps: float     # planned steps x free grains, preparation included
     steps_per_strain: float   # 1 / (shear_rate dt)
+    planned_ns: float = 0.0   # the planner's cost per particle-step of this run [ns]
 
     @property
     def key(self) -> str:
@@ -87,15 +89,17 @@ def planned_runs(config: Mapping[str, Any]) -> list[PlannedRun]:
     runs = []
     for run in resolve.plan(config):
         cfg = run.config  # a forced run's values without tones: the same time step and cost
-        runs.append(PlannedRun(run.study, run.path,
-                               resolve.cpu_seconds(cfg) / (resolve.NS_PER_PARTICLE_STEP * 1e-9),
-                               1.0 / (cfg.shear_rate * cfg.time_step)))
+        runs.append(PlannedRun(run.study, run.path, resolve.particle_steps(cfg),
+                               1.0 / (cfg.shear_rate * cfg.time_step),
+                               resolve.ns_per_particle_step(cfg)))
     return runs
 
 
-def default_ns_per_particle_step() -> float:
-    """The planner's cost per particle-step [ns], for runs before any is measured."""
-    return float(planner().NS_PER_PARTICLE_STEP)
+def default_ns_per_particle_step(runs: Sequence[PlannedRun]) -> float:
+    """The planner's cost per particle-step [ns] of `runs` (weighted by their particle-steps),
+    for runs before any is measured."""
+    steps = sum(r.particle_steps for r in runs)
+    return sum(r.particle_steps * r.planned_ns for r in runs) / steps if steps > 0 else 0.0
 
 
 @dataclass(frozen=True)
@@ -341,7 +345,7 @@ class Watcher:
         keys (study/path) of the runs this invocation simulates (None: every run not done)."""
         self.jobs, self.scheduled = jobs, scheduled
         self.runs = planned_runs(self.config)
-        self.default_ns = default_ns_per_particle_step()
+        self.default_ns = default_ns_per_particle_step(self.runs)
         # file mtimes come from the kernel's coarse clock, up to a tick behind time.time()
         self.since = time.time() - MTIME_SLACK_S
         # lines already in the logs were shown by an earlier invocation: only new ones
@@ -452,6 +456,6 @@ def _progress_command(args) -> int:
     logs = LogReader(args.log_files or LOG_FILES)
     statuses = [read_status(r, logs, args.run_file, now=now) for r in runs]
     print(progress_line(study_progress(statuses, args.jobs, now,
-                                       default_ns_per_particle_step()), now))
+                                       default_ns_per_particle_step(runs)), now))
     print("\n".join(summary_lines(statuses)))
     return 0

@@ -189,7 +189,7 @@ def _figure(args) -> int:
 def _estimate(args) -> int:
     import yaml
 
-    from granwaves.pipeline.resolve import NS_PER_PARTICLE_STEP, cpu_seconds, plan
+    from granwaves.pipeline.resolve import cpu_seconds, ns_per_particle_step, particle_steps, plan
 
     with open(args.config) as fh:
         runs = plan(yaml.safe_load(fh))
@@ -203,9 +203,11 @@ def _estimate(args) -> int:
         n = sum(r.study == study for r in runs)
         print(f"{study:<12} {n:3d} runs  {seconds / 3600:7.2f} CPU-hours")
     total = sum(totals.values())
+    steps = sum(particle_steps(r.config) for r in runs)
+    mean_ns = sum(particle_steps(r.config) * ns_per_particle_step(r.config) for r in runs) / steps
     print(f"{'total':<12} {len(runs):3d} runs  {total / 3600:7.2f} CPU-hours, "
-          f"{total / 7200:.2f} h wall with -j2 (at {NS_PER_PARTICLE_STEP:g} ns per "
-          "particle-step, the rate of two runs side by side on an idle 2-core machine)")
+          f"{total / 7200:.2f} h wall with -j2 (at {mean_ns:.1f} ns per particle-step on "
+          "average, the measured rate of two runs side by side on a 2-core machine)")
     return 0
 
 

@@ -40,10 +40,17 @@ DEFAULT_PATH_KEYS = ("phi",)
 RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_modes",
                "profile_bin_width", "checkpoint_every_strain", "threads")
 
-# Cost of a study run per free-grain step [ns]: two paper-cell runs side by side on an idle
-# 2-core machine (`snakemake -j2`) each reported 22.4-22.9 ns in their progress lines, the
-# rate of one run alone (BENCHMARKS.md, "Workflow"). Runtime requests add RUNTIME_MARGIN.
-NS_PER_PARTICLE_STEP = 22.7
+# Cost of a study run per free-grain step [ns]: the CPU time of one of two runs side by side
+# on a 2-core machine (`snakemake -j2`), measured on the studies' own runs (BENCHMARKS.md,
+# "Workflow"). It grows with the time step, as a fraction of the lightest pair's t_c: the
+# grains move farther per step, so the neighbour list is rebuilt more often (22.7 ns at
+# dt_fraction 0.02; 32 ns at 0.08, the median of the reference study's 2000-grain runs,
+# 29.5-34.6 over kn 3e4-6e5); linear in between, flat outside.
+NS_BY_DT_FRACTION = ((0.02, 22.7), (0.08, 32.0))
+# ... and with the number of grains (the engine's N scaling, BENCHMARKS.md: 500 grains 0.95x
+# the 2000-grain rate; the reference study's 8000-grain runs 1.22x its 2000-grain runs at the
+# same kn), interpolated in log N, flat outside.
+NS_FACTOR_BY_GRAINS = ((500, 0.95), (2000, 1.0), (8000, 1.22))
 RUNTIME_MARGIN = 2.0
 # A scheduler kills a job at its runtime request: short runs also pay a cold numba compile
 # (up to ~20 s) and a busy node, which a pure steps x grains estimate misses.
@@ -226,12 +233,35 @@ def total_strain(cfg: RunConfig) -> float:
     return PREPARATION_STRAIN + cfg.transient_strain + cfg.record_strain
 
 
+def particle_steps(cfg: RunConfig) -> float:
+    """Planned steps x free grains of a run (preparation, transient and record; the engine
+    counts free grains)."""
+    return total_strain(cfg) / (cfg.shear_rate * cfg.time_step) * cfg.n_grains
+
+
+def _interpolate(x: float, table: Sequence[tuple[float, float]]) -> float:
+    """Piecewise-linear y(x) through the (x, y) rows of `table` (x increasing), flat
+    outside (pure Python: the DAG imports this module)."""
+    if x <= table[0][0]:
+        return table[0][1]
+    for (x0, y0), (x1, y1) in zip(table, table[1:]):
+        if x <= x1:
+            return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    return table[-1][1]
+
+
+def ns_per_particle_step(cfg: RunConfig) -> float:
+    """Expected cost of a run per free-grain step [ns] (NS_BY_DT_FRACTION x
+    NS_FACTOR_BY_GRAINS, the latter in log N)."""
+    rate = _interpolate(cfg.time_step / cfg.contact_duration, NS_BY_DT_FRACTION)
+    log_factors = [(math.log(n), f) for n, f in NS_FACTOR_BY_GRAINS]
+    return rate * _interpolate(math.log(cfg.n_grains), log_factors)
+
+
 def cpu_seconds(cfg: RunConfig) -> float:
-    """Expected CPU time of a run [s]: steps x free grains x NS_PER_PARTICLE_STEP (the engine
-    counts free grains; the forcing does not change the time step, so a forced run's values
-    suffice)."""
-    steps = total_strain(cfg) / (cfg.shear_rate * cfg.time_step)
-    return steps * cfg.n_grains * NS_PER_PARTICLE_STEP * 1e-9
+    """Expected CPU time of a run [s]: particle_steps x ns_per_particle_step (the forcing does
+    not change the time step, so a forced run's values suffice)."""
+    return particle_steps(cfg) * ns_per_particle_step(cfg) * 1e-9
 
 
 def runtime_minutes(cfg: RunConfig) -> int:
