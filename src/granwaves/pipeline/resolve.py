@@ -244,7 +244,7 @@ def _interpolate(x: float, table: Sequence[tuple[float, float]]) -> float:
     outside (pure Python: the DAG imports this module)."""
     if x <= table[0][0]:
         return table[0][1]
-    for (x0, y0), (x1, y1) in zip(table, table[1:]):
+    for (x0, y0), (x1, y1) in zip(table, table[1:], strict=False):
         if x <= x1:
             return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
     return table[-1][1]
