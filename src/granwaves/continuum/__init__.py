@@ -9,5 +9,7 @@ d gamma_dot and force densities in rho d gamma_dot^2.
 - dispersion:   transverse and sagittal plane waves, omega(k) and k(omega);
 - asymptotics:  the paper's closed forms near phi_c (and the corrected ones);
 - forced:       the forced response between no-slip walls, resonance curves;
+- base_state:   the forced response and the free modes on a measured base state (profiles of
+                phi and shear rate, wall slip), per run;
 - fit:          the fit of the bulk viscosity g to measured resonance amplitudes.
 """
