@@ -594,7 +594,7 @@ def predict_run_on_base_state(run: xr.Dataset, rheology: Rheology, n_modes: int 
     uniform = uniform_base_state(rheology, base.phi_reference, base.gap)
     measured = mode_prediction(rheology, base, n_modes, resolution, slip_model)
     coarse = free_modes(rheology, base, n_modes, (3 * resolution) // 4, slip_model)
-    fine = free_modes(rheology, base, n_modes, resolution, slip_model)
+    fine = measured["omega_mode"] * (1 + 0.5j / measured["quality_mode"])
     both = np.isfinite(fine) & np.isfinite(coarse)
     change = float(np.max(np.abs(fine[both] - coarse[both]) / np.abs(fine[both]),
                           initial=0.0))
