@@ -62,7 +62,11 @@ def _in_range(f, draw):
         hi_i = math.floor(hi) if hi is not None else INT_LIMIT
         if m["exclusive_minimum"] is not None and lo_i == lo:
             lo_i += 1
-        return draw(st.integers(lo_i, min(hi_i, lo_i + 10_000)))
+        value = draw(st.integers(lo_i, min(hi_i, lo_i + 10_000)))
+        form = draw(st.sampled_from(["int", "int", "float", "str"]))
+        if form == "float":
+            return float(value)
+        return draw(st.sampled_from([str(value), f"{value:.15e}"])) if form == "str" else value
     exclude_min = m["exclusive_minimum"] is not None
     if f.name == "restitution":
         lo, exclude_min = MIN_RESTITUTION, False
@@ -115,9 +119,9 @@ def _wrong_type(f, draw):
     candidates = [WRONG_CONTAINERS] if kind == "str" else [WRONG_CONTAINERS, NOT_NUMBERS]
     if kind != "float | None":
         candidates.append(st.none())
-    if kind == "int":  # floats and numeric strings are not ints
+    if kind == "int":  # a number with a fractional part is no int, in any notation
         candidates += [st.integers(-10**6, 10**6).map(lambda i: i + 0.5),
-                       st.sampled_from(["3", "2000", "1e3", 2.0, 2000.0])]
+                       st.sampled_from(["2.5", "1.5e0", 2.25, 1999.5])]
     if kind in ("float", "float | None"):  # a non-finite number is not a value
         candidates.append(st.sampled_from([math.nan, math.inf, -math.inf, "nan", "inf"]))
     if kind == "str":
@@ -245,10 +249,11 @@ def _names(problem: str, key) -> bool:
 
 
 def _coerced(f, value):
-    """The value RunConfig holds for an accepted given value (numbers as floats)."""
-    if value is None or _kind(f) in ("int", "str"):
+    """The value RunConfig holds for an accepted given value (numbers as floats, or ints
+    where an int belongs)."""
+    if value is None or _kind(f) == "str":
         return value
-    return float(value)
+    return int(float(value)) if _kind(f) == "int" else float(value)
 
 
 # ---------------------------------------------------------------------- property 1

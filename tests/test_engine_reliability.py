@@ -180,6 +180,23 @@ def test_checkpoint_of_another_state_layout_is_not_resumed(tmp_path, monkeypatch
     assert "state layout" in caplog.text
 
 
+def test_checkpoint_of_a_changed_config_is_discarded_with_a_warning_saying_why(tmp_path,
+                                                                               caplog):
+    from engine_states import hand_made
+
+    from granwaves.engine import checkpoint
+
+    cfg = RunConfig.from_dict(SMALL)
+    path = tmp_path / "run.ckpt.npz"
+    checkpoint.save_checkpoint(hand_made(cfg, [2.0], [6.0], [1.0]), cfg.to_json(), path)
+    changed = cfg.replace(restitution=0.7)
+    with caplog.at_level("WARNING", logger="granwaves.engine"):
+        assert load_checkpoint(path, changed.to_json()) is None
+    assert len(caplog.records) == 1
+    assert (f"checkpoint {path} is of another config (restitution {cfg.restitution!r} there, "
+            "0.7 now): not resumed, the run starts over") == caplog.records[0].getMessage()
+
+
 def test_checkpoint_restores_every_record_field(tmp_path):
     """Every field of every record comes back equal, of the same dtype and shape (arrays) or
     the same Python type (Params, Counters: a changed type would compile the loop anew)."""

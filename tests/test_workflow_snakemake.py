@@ -147,20 +147,54 @@ def test_figure_code_change_reruns_only_figures(complete):
     module.write_text(module.read_text() + "\n")
     jobs = scheduled(complete)
     assert set(jobs) == {"figure", "all"} and jobs["figure"] == 1
+    shared = complete / "src/granwaves/figures/common.py"   # the figures' shared style
+    time.sleep(1.1)
+    shared.write_text(shared.read_text() + "\n")
+    assert scheduled(complete) == {"figure": 3, "all": 1}
 
 
 @pytest.mark.parametrize("edit, names", [
-    (lambda c: c["studies"]["spontaneous"]["sweeps"][0]["axes"].update(phii=[0.7]), "phii"),
-    (lambda c: c["run_defaults"].update(kn="stiff"), "kn"),
+    (lambda c: c["studies"]["spontaneous"]["sweeps"][0]["axes"].update(phii=[0.7]),
+     "phii: unknown key (given 0.7) (did you mean 'phi'?)"),
+    (lambda c: c["run_defaults"].update(kn="stiff"), "run_defaults.kn: 'stiff'"),
     (lambda c: c["studies"]["spontaneous"]["sweeps"][0]["axes"].update(phi=[1.2]), "phi"),
-    (lambda c: c.update(figurs={}), "figurs"),
+    (lambda c: c.update(figurs={}), "figurs: unknown key (given {}) (did you mean 'figures'?)"),
+    (lambda c: c["run_defaults"].update(restitutoin=c["run_defaults"].pop("restitution")),
+     "run_defaults.restitutoin: unknown key (given 0.5) (did you mean 'restitution'?)"),
 ])
 def test_bad_config_stops_before_any_job(workdir, edit, names):
+    """A mistake in the config: a few lines naming the key, not the whole schema."""
     cfg = variant_config(workdir, "bad.yaml", edit)
     res = smk(workdir, "-n", config=cfg)
+    out = res.stdout + res.stderr
     assert res.returncode != 0
-    assert names in res.stdout + res.stderr
-    assert "Job stats" not in res.stdout + res.stderr
+    assert names in out and len(out.splitlines()) < 10, out
+    assert "Job stats" not in out
+
+
+def test_numbers_in_any_notation_plan_the_same_jobs(workdir):
+    """`kn: 2e5` (a string to Snakemake's YAML 1.1) in run_defaults and as an axis value is
+    the same number as 2.0e+5 and 200000."""
+    text = (workdir / "config" / "test.yaml").read_text()
+    assert "kn: 2.0e+5" in text
+    (workdir / "config" / "notation.yaml").write_text(text.replace("kn: 2.0e+5", "kn: 2e5"))
+    (workdir / "config" / "plain.yaml").write_text(text.replace("kn: 2.0e+5", "kn: 200000"))
+    assert scheduled(workdir, "config/notation.yaml") == scheduled(workdir) \
+        == scheduled(workdir, "config/plain.yaml")
+
+
+def test_broken_default_config_names_its_file_and_line(workdir, tmp_path):
+    wd = tmp_path / "wf"
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
+    config = wd / "config" / "config.yaml"
+    config.write_text(config.read_text() + "oops: [1, 2\n")
+    env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}"}
+    res = subprocess.run([SNAKEMAKE, "-n"], cwd=wd, env=env, capture_output=True, text=True,
+                         timeout=TIMEOUT_S)
+    out = res.stdout + res.stderr
+    lines = len(config.read_text().splitlines())
+    assert res.returncode != 0
+    assert f"config/config.yaml, line {lines + 1}, column 1: not valid YAML" in out, out
 
 
 def test_a_run_made_with_other_defaults_is_refused_before_any_job(complete):

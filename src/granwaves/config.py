@@ -274,17 +274,20 @@ _TYPES = {"int": int, "float": float, "str": str, "float | None": float}
 
 
 def _coerce(f: dataclasses.Field, value: Any) -> Any:
-    """Type-check one value (ints are accepted where floats belong, not the reverse)."""
+    """Type-check one value: a number in any notation (int, float, numeric string) where a
+    float belongs; where an int belongs, one without a fractional part."""
     if f.name == "forcing":
         return _coerce_forcing(value)
     kind = f.type if isinstance(f.type, str) else f.type.__name__
     if kind == "float | None" and value is None:
         return None
     want = _TYPES[kind]
-    if want is float and isinstance(value, str):
-        # YAML 1.1 (PyYAML) reads 1e6 (no dot) as a string: accept numeric literals.
+    if want in (int, float) and isinstance(value, str):
+        # a number spelt as a string (JSON, a dict built by hand) is that number
         with contextlib.suppress(ValueError):
             value = float(value)
+    if want is int and isinstance(value, float) and value.is_integer():
+        value = int(value)   # 8e3 grains are 8000 grains: a number in any notation
     ok = (isinstance(value, want) or (want is float and isinstance(value, int))) and not (
         isinstance(value, bool))
     if not ok:
@@ -383,16 +386,16 @@ def json_schema() -> dict[str, Any]:
 
 
 def load_yaml(path: str, overrides: list[str] | None = None) -> RunConfig:
-    """Read a YAML run config and apply `key=value` overrides (values parsed as YAML)."""
-    import yaml
+    """Read a YAML run config and apply `key=value` overrides (values parsed as YAML), both
+    through granwaves.yamlfile (numbers in any notation; a bad file is one line)."""
+    from granwaves.yamlfile import parse_yaml, read_yaml
 
-    with open(path) as fh:
-        values = yaml.safe_load(fh) or {}
+    values = read_yaml(path, "run configuration") or {}
     if not isinstance(values, dict):
         raise ConfigError([f"{path}: the file must hold a mapping of run parameters"])
     for item in overrides or []:
         key, sep, raw = item.partition("=")
         if not sep or not key:
             raise ConfigError([f"--set {item!r}: allowed form is key=value"])
-        values[key.strip()] = yaml.safe_load(raw)
+        values[key.strip()] = parse_yaml(raw, f"--set {item!r}")
     return RunConfig.from_dict(values)

@@ -12,7 +12,8 @@ def register(sub) -> None:
     p.set_defaults(func=_schema)
     p = sub.add_parser("check", help="validate a run config and print it fully resolved")
     p.add_argument("config", help="YAML run configuration")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one parameter (value parsed as YAML); repeatable")
     p.set_defaults(func=_check)
     p = sub.add_parser("contract", help="print the run file's and the datasets' contract "
                        "(granwaves.runfile) as docs/run-file.md")

@@ -8,7 +8,8 @@
     ├── SweepError          sweep axes and their values (granwaves.pipeline.sweep)
     ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
     ├── StaleRunError       a run on disk that is not the run planned at its path
-    └── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
+    ├── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
+    └── InputFileError      a file given that is missing, unreadable or not of its kind
 
 Each message names the key, the value and what is allowed. An error holds one message per
 problem (`problems`), so that a config with three bad keys says all three at once. They are
@@ -27,8 +28,11 @@ class GranwavesError(ValueError):
     #: What the problems are about, printed before the list (none: the message alone).
     heading: str | None = None
 
-    def __init__(self, problems: str | Sequence[str]):
+    def __init__(self, problems: str | Sequence[str], heading: str | None = None):
+        """heading: in place of the class's (e.g. to name the file the problems are in)."""
         self.problems = [problems] if isinstance(problems, str) else [str(p) for p in problems]
+        if heading is not None:
+            self.heading = heading
         if self.heading is None:
             text = "; ".join(self.problems)
         else:
@@ -86,3 +90,9 @@ class StaleRunError(GranwavesError):
                "path names values relative to its study's base: docs/workflow.md); move "
                "each folder named aside to keep it, or delete it to rerun it, or restore the "
                "config it was made with")
+
+
+class InputFileError(GranwavesError):
+    """A file given on the command line or in a config that is missing, cannot be read, or
+    is not the kind of file asked for (not YAML, not netCDF, a run config where a workflow
+    config belongs); the message names the file (and the line, for YAML)."""

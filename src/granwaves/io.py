@@ -55,6 +55,26 @@ def write_netcdf(dataset, path: str | os.PathLike) -> None:
         dataset.to_netcdf(tmp, engine="netcdf4")
 
 
+def read_netcdf(path: str | os.PathLike, what: str = "netCDF file"):
+    """The xarray Dataset in the netCDF file `path`, loaded into memory; InputFileError naming
+    the file if it is missing or not netCDF (xarray's own message for a file no engine reads
+    suggests installing IO backends, which would not help). what: the file asked for."""
+    import xarray as xr
+
+    from granwaves.errors import InputFileError
+
+    if not Path(path).is_file():
+        raise InputFileError(f"{path}: no such file; allowed: a {what}")
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except ValueError:  # no engine recognises the file
+        raise InputFileError(f"{path}: not a netCDF file; allowed: a {what}") from None
+    except OSError as err:  # an engine recognised it but cannot read it (e.g. truncated)
+        raise InputFileError(f"{path}: not a readable netCDF file ({err}); allowed: a "
+                             f"{what}") from None
+
+
 def git_commit() -> str:
     """The commit of the source tree granwaves runs from ('unknown' outside a git checkout)."""
     here = Path(__file__).resolve().parent

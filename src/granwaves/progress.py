@@ -22,7 +22,6 @@ and ends with it, whether the workflow runs from `make reproduce` or `snakemake 
 
 from __future__ import annotations
 
-import heapq
 import math
 import re
 import sys
@@ -61,7 +60,8 @@ _PHI_MISSED = "PHI TARGET MISSED"
 
 
 def planner():
-    """The workflow planner (plan, cpu_seconds, NS_PER_PARTICLE_STEP): its one import here."""
+    """The workflow planner (plan, cpu_seconds, NS_PER_PARTICLE_STEP, wall_seconds): its one
+    import here."""
     from granwaves.pipeline import resolve
 
     return resolve
@@ -261,10 +261,6 @@ def study_progress(statuses: Sequence[RunStatus], jobs: int, now: float,
             running_left.append(total - done)
         elif not s.done:
             pending.append(total - done)
-    slots = running_left + [0.0] * max(0, jobs - len(running_left))
-    heapq.heapify(slots)
-    for cost in pending:
-        heapq.heappush(slots, heapq.heappop(slots) + cost)
     return StudyProgress(
         runs_total=len(statuses), runs_done=sum(s.done for s in statuses),
         runs_running=len(running_left),
@@ -272,7 +268,7 @@ def study_progress(statuses: Sequence[RunStatus], jobs: int, now: float,
         cpu_hours_done=done_s / 3600.0,
         cpu_hours_left=left_s / 3600.0, ns_per_particle_step=rate * 1e9,
         runs_measured=sum(m is not None for m in measured), jobs=jobs,
-        end_time=now + max(slots))
+        end_time=now + planner().wall_seconds(pending, jobs, running_left))
 
 
 def progress_line(p: StudyProgress, now: float) -> str:
@@ -440,14 +436,10 @@ def register(sub) -> None:
 
 
 def _progress_command(args) -> int:
-    import yaml
+    from granwaves.pipeline.workflow_config import naming_file, read_workflow_config
 
-    try:
-        with open(args.config) as fh:
-            runs = planned_runs(yaml.safe_load(fh))
-    except (OSError, yaml.YAMLError, ValueError) as err:  # PlanError is a ValueError
-        print(f"granwaves workflow-progress: {args.config}: {err}", file=sys.stderr)
-        return 2
+    with naming_file(args.config):
+        runs = planned_runs(read_workflow_config(args.config))
     now = time.time()
     logs = LogReader(args.log_files or LOG_FILES)
     statuses = [read_status(r, logs, args.run_file, now=now) for r in runs]

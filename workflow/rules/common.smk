@@ -24,8 +24,10 @@ from granwaves.pipeline.resolve import (  # noqa: E402
     reference_path,
     runtime_minutes,
 )
+from granwaves.pipeline.workflow_config import prepare_workflow_config  # noqa: E402
 
 
+prepare_workflow_config(config, error=WorkflowError)  # numbers in any notation; short errors
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 RUN_ROOT = "results/runs"
 try:
@@ -57,7 +59,8 @@ DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
 TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv",
           "results/tables/comparison.md"]
 FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
-FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
+FIGURE_MODULES = {n: [f"src/granwaves/figures/{m}.py" for m in (f"fig{n}", "common")]
+                  for n in (1, 2, 3)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
 if ("spontaneous", REFERENCE_PATH) not in RUNS:
     raise WorkflowError(f"figures.reference: {config['figures']['reference']!r} is no "

@@ -5,7 +5,6 @@ so a run analysed by hand and by the workflow gives the same numbers."""
 from __future__ import annotations
 
 import json
-import sys
 
 from granwaves.runfile import SPECTRUM_ESTIMATES
 
@@ -38,17 +37,10 @@ def register(sub) -> None:
 
 
 def _analyse(args) -> int:
-    import xarray as xr
-
     from granwaves.analysis.per_run import analyse_run, summarise
-    from granwaves.io import write_netcdf
+    from granwaves.io import read_netcdf, write_netcdf
 
-    try:
-        with xr.open_dataset(args.run) as ds:
-            run = ds.load()
-    except OSError as err:
-        print(f"granwaves analyse: {args.run}: {err}", file=sys.stderr)
-        return 2
+    run = read_netcdf(args.run, "run file (granwaves simulate, docs/run-file.md)")
     analysis = analyse_run(run, estimator=args.estimator, segment_periods=args.segment_periods,
                            n_blocks=args.blocks, n_blocks_lockin=args.lockin_blocks)
     summary = summarise(analysis)

@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from granwaves.errors import DatasetError
-from granwaves.io import provenance_attrs
+from granwaves.io import provenance_attrs, read_netcdf
 from granwaves.runfile import SWEPT_VALUES_LONG_NAME
 
 # What each dataset must hold as finite numbers for a finished workflow (workflow-check).
@@ -45,13 +45,13 @@ def finish(ds: xr.Dataset, history: str, **attrs) -> xr.Dataset:
 
 
 def open_dataset(file: str | Path) -> xr.Dataset:
-    """The file's Dataset, loaded; DatasetError naming it if it is missing."""
+    """The file's Dataset, loaded; DatasetError naming it if it is missing (InputFileError if
+    it is not netCDF)."""
     file = Path(file)
     if not file.exists():
         raise DatasetError(f"{file}: missing; allowed: the workflow's run, analysis and "
                            "dataset files")
-    with xr.open_dataset(file) as ds:
-        return ds.load()
+    return read_netcdf(file, "run, analysis or dataset file of the workflow")
 
 
 def in_group(ds: xr.Dataset, group: str) -> np.ndarray:

@@ -42,12 +42,15 @@ def save_checkpoint(state: State, config_json: str, path: str | os.PathLike) -> 
 
 def load_checkpoint(path: str | os.PathLike, config_json: str) -> State | None:
     """The State saved at `path`, or None if there is none, it belongs to another config or
-    it has another state layout (logged: the run starts over)."""
+    it has another state layout (both logged as a warning: the run starts over)."""
     path = Path(path)
     if not path.exists():
         return None
     with np.load(path, allow_pickle=False) as data:
-        if str(data[_CONFIG]) != config_json:
+        saved = str(data[_CONFIG])
+        if saved != config_json:
+            log.warning("checkpoint %s is of another config (%s): not resumed, the run starts "
+                        "over", path, config_changes(saved, config_json))
             return None
         layout = int(data[_LAYOUT]) if _LAYOUT in data.files else 1
         if layout != STATE_LAYOUT:
@@ -61,3 +64,13 @@ def load_checkpoint(path: str | os.PathLike, config_json: str) -> State | None:
                                                 for key in cls._fields})
         meta = json.loads(str(data[_META]))
     return State(**records, meta=meta)
+
+
+def config_changes(saved_json: str, config_json: str, most: int = 4) -> str:
+    """The keys whose values differ between two resolved configs (JSON), e.g.
+    'kn 100000.0 there, 200000.0 now', the first `most` of them."""
+    saved, now = json.loads(saved_json), json.loads(config_json)
+    keys = [k for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]
+    text = ", ".join(f"{k} {saved.get(k)!r} there, {now.get(k)!r} now" for k in keys[:most])
+    more = f" and {len(keys) - most} more" if len(keys) > most else ""
+    return (text + more) or "written differently"

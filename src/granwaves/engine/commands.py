@@ -43,19 +43,19 @@ def _raise_terminated(signum, frame):
 
 
 def _simulate(args) -> int:
+    from granwaves.config import load_yaml
+
+    cfg = load_yaml(args.config, args.set)  # a bad config: one line, before the run starts
     signal.signal(signal.SIGTERM, _raise_terminated)
     print(f"granwaves simulate: start {args.config} -> {args.output} at "
           f"{time.strftime('%Y-%m-%d %H:%M:%S')}", file=sys.stderr, flush=True)
-    cfg = None
     try:
-        from granwaves.config import load_yaml
         from granwaves.engine.advance import BlowUpError
         from granwaves.engine.run import simulate
         from granwaves.io import write_netcdf
 
         logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s",
                             stream=sys.stderr)
-        cfg = load_yaml(args.config, args.set)
         ckpt = checkpoint_path(args.output)
         try:
             ds = simulate(cfg, checkpoint=str(ckpt), progress=sys.stderr,
@@ -78,14 +78,11 @@ def _simulate(args) -> int:
 def _stopped_line(args, cfg, signum: signal.Signals) -> str:
     """One line: the signal, the checkpoint kept (its strain of the run's total) or none, and
     the command that resumes."""
-    from granwaves.config import load_yaml
     from granwaves.engine.checkpoint import load_checkpoint
     from granwaves.engine.schedule import make_schedule
 
     command = shlex.join(["granwaves", "simulate", args.config, "-o", args.output,
                           *[a for item in args.set for a in ("--set", item)]])
-    if cfg is None:  # stopped before it was read: read it now
-        cfg = load_yaml(args.config, args.set)
     ckpt = checkpoint_path(args.output)
     state = load_checkpoint(ckpt, cfg.to_json())
     if state is None:

@@ -8,7 +8,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
-    workflow-estimate  CPU time of a workflow config, per run and per study
+    workflow-estimate  CPU time of a workflow config, per run and per study, and wall time
 """
 
 from __future__ import annotations
@@ -33,12 +33,12 @@ def register(sub) -> None:
     p.add_argument("--reference", help="spontaneous reference run file (forced runs)")
     p.add_argument("--reference-analysis", help="its analysis file, whose omega* scales "
                    "omega_ratio (forced runs)")
-    p.add_argument("-o", "--output", required=True)
+    p.add_argument("-o", "--output", required=True, help="run config to write (YAML)")
     p.set_defaults(func=_config)
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
-                                    "continuum"])
+                                    "continuum"], help="the dataset to assemble")
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced)")
     p.add_argument("--manifest", help="JSON list of {path, groups, point[, forcing]}, one per "
                    "analysis file (spontaneous, forced)")
@@ -56,24 +56,26 @@ def register(sub) -> None:
                    help="highest frequency of the model curves [pi c / H] (continuum)")
     p.add_argument("--n-omega", type=int, default=DEFAULT_N_OMEGA,
                    help="points along that axis (continuum)")
-    p.add_argument("-o", "--output", required=True)
+    p.add_argument("-o", "--output", required=True, help="dataset to write (netCDF)")
     p.set_defaults(func=_reduce)
 
     p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2 or 3 from datasets")
-    p.add_argument("number", type=int, choices=[1, 2, 3])
+    p.add_argument("number", type=int, choices=[1, 2, 3], help="the paper's figure number")
     p.add_argument("--datasets", nargs="+", required=True, help="netCDF datasets it reads")
-    p.add_argument("--dpi", type=int, default=150)
-    p.add_argument("--fig3-phi", type=float, default=0.78)
-    p.add_argument("--pdf", required=True)
-    p.add_argument("--png", required=True)
+    p.add_argument("--dpi", type=int, default=150,
+                   help="resolution of the PNG [dots per inch] (default 150)")
+    p.add_argument("--fig3-phi", type=float, default=0.78,
+                   help="Fig. 3: the volume fraction whose forced runs it draws (default 0.78)")
+    p.add_argument("--pdf", required=True, help="PDF file to write")
+    p.add_argument("--png", required=True, help="PNG file to write")
     p.set_defaults(func=_figure)
 
     p = sub.add_parser("workflow-tables", help="rheology fit and run parameter tables (CSV)")
     p.add_argument("--rheology", required=True, help="rheology.nc")
     p.add_argument("--analyses", nargs="+", required=True, help="analysis files of all runs")
     p.add_argument("--runs-root", required=True, help="folder the run paths are relative to")
-    p.add_argument("--fit-csv", required=True)
-    p.add_argument("--runs-csv", required=True)
+    p.add_argument("--fit-csv", required=True, help="table of the rheology fit to write")
+    p.add_argument("--runs-csv", required=True, help="table of every run's parameters to write")
     p.set_defaults(func=_tables)
 
     p = sub.add_parser("workflow-compare", help="the study beside the paper's claims "
@@ -93,12 +95,18 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-check", help="the five datasets and three figures of a "
                        "finished workflow exist and hold finite numbers")
-    p.add_argument("results", nargs="?", default="results")
+    p.add_argument("results", nargs="?", default="results",
+                   help="the workflow's results folder (default results)")
     p.set_defaults(func=_check)
 
     p = sub.add_parser("workflow-estimate",
-                       help="CPU time of a workflow config, per run and in all")
+                       help="CPU time of a workflow config, per run and in all, and the wall "
+                       "time with -j JOBS")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
+    p.add_argument("-j", "--jobs", type=int, default=2,
+                   help="runs at a time, one core each, as snakemake -j (default 2)")
+    p.add_argument("--summary", action="store_true",
+                   help="only the lines per study and in all (no line per run)")
     p.set_defaults(func=_estimate)
 
 
@@ -187,25 +195,16 @@ def _figure(args) -> int:
 
 
 def _estimate(args) -> int:
-    import yaml
+    from granwaves.pipeline.resolve import cost_lines, cpu_seconds, plan
+    from granwaves.pipeline.workflow_config import naming_file, read_workflow_config
 
-    from granwaves.pipeline.resolve import NS_PER_PARTICLE_STEP, cpu_seconds, plan
-
-    with open(args.config) as fh:
-        runs = plan(yaml.safe_load(fh))
-    print(f"{'run':<64} {'CPU-hours':>9}")
-    for run in runs:
-        print(f"{run.study + '/' + run.path:<64} {cpu_seconds(run.config) / 3600:9.3f}")
-    totals: dict[str, float] = {}
-    for run in runs:
-        totals[run.study] = totals.get(run.study, 0.0) + cpu_seconds(run.config)
-    for study, seconds in totals.items():
-        n = sum(r.study == study for r in runs)
-        print(f"{study:<12} {n:3d} runs  {seconds / 3600:7.2f} CPU-hours")
-    total = sum(totals.values())
-    print(f"{'total':<12} {len(runs):3d} runs  {total / 3600:7.2f} CPU-hours, "
-          f"{total / 7200:.2f} h wall with -j2 (at {NS_PER_PARTICLE_STEP:g} ns per "
-          "particle-step, the rate of two runs side by side on an idle 2-core machine)")
+    with naming_file(args.config):
+        runs = plan(read_workflow_config(args.config))
+    if not args.summary:
+        print(f"{'run':<64} {'CPU-hours':>9}")
+        for run in runs:
+            print(f"{run.study + '/' + run.path:<64} {cpu_seconds(run.config) / 3600:9.3f}")
+    print("\n".join(cost_lines(runs, args.jobs)))
     return 0
 
 

@@ -11,6 +11,7 @@ amplitude given in P/d into a force per grain and whose omega* scales `omega_rat
 from __future__ import annotations
 
 import dataclasses
+import heapq
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -232,6 +233,35 @@ def cpu_seconds(cfg: RunConfig) -> float:
     suffice)."""
     steps = total_strain(cfg) / (cfg.shear_rate * cfg.time_step)
     return steps * cfg.n_grains * NS_PER_PARTICLE_STEP * 1e-9
+
+
+def wall_seconds(costs: Sequence[float], jobs: int, busy: Sequence[float] = ()) -> float:
+    """Expected wall time [s] of runs costing `costs` [CPU s each, one core each], started in
+    order, each in the first of `jobs` slots to free up, as Snakemake starts jobs with -j
+    jobs; `busy`: seconds left to runs already running, each in a slot of its own (so at
+    least that many slots)."""
+    slots = list(busy) + [0.0] * max(0, jobs - len(busy))
+    heapq.heapify(slots)
+    for cost in costs:
+        heapq.heappush(slots, heapq.heappop(slots) + cost)
+    return max(slots, default=0.0)
+
+
+def cost_lines(runs: Sequence[Run], jobs: int) -> list[str]:
+    """The cost of a plan: one line per study and one for the whole plan, with the
+    expected wall time with `jobs` runs at a time (wall_seconds, in plan order)."""
+    if jobs < 1:
+        raise PlanError([f"jobs: {jobs!r}; allowed: an integer >= 1 (runs at a time)"])
+    seconds = [cpu_seconds(r.config) for r in runs]
+    lines = []
+    for study in dict.fromkeys(r.study for r in runs):
+        mine = [s for s, r in zip(seconds, runs, strict=True) if r.study == study]
+        lines.append(f"{study:<12} {len(mine):3d} runs  {sum(mine) / 3600:7.2f} CPU-hours")
+    lines.append(f"{'total':<12} {len(runs):3d} runs  {sum(seconds) / 3600:7.2f} CPU-hours, "
+                 f"{wall_seconds(seconds, jobs) / 3600:.2f} h wall with -j{jobs} (at "
+                 f"{NS_PER_PARTICLE_STEP:g} ns per particle-step, the rate each of two runs "
+                 "side by side measured on an idle 2-core machine)")
+    return lines
 
 
 def runtime_minutes(cfg: RunConfig) -> int:
