@@ -61,7 +61,7 @@ def prepare_workflow_config(config: dict[str, Any], schema: Path = SCHEMA,
                             error: type[Exception] = PlanError) -> dict[str, Any]:
     """`config` with its numbers in any notation made numbers (in place), checked against
     `schema`: one line per problem, raised as `error` (PlanError; the workflow passes
-    Snakemake's WorkflowError, which Snakemake prints without a traceback)."""
+    Snakemake's WorkflowError, whose message Snakemake prints as it is)."""
     numbers_in_any_notation(config)
     problems = schema_problems(config, schema)
     if problems:
