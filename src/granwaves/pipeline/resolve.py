@@ -45,13 +45,13 @@ RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_mod
 # on a 2-core machine (`snakemake -j2`), measured on the studies' own runs (BENCHMARKS.md,
 # "Workflow"). It grows with the time step, as a fraction of the lightest pair's t_c: the
 # grains move farther per step, so the neighbour list is rebuilt more often (22.7 ns at
-# dt_fraction 0.02; 32 ns at 0.08, the median of the reference study's 2000-grain runs,
-# 29.5-34.6 over kn 3e4-6e5); linear in between, flat outside.
-NS_BY_DT_FRACTION = ((0.02, 22.7), (0.08, 32.0))
+# dt_fraction 0.02; 34.6 ns at 0.08, the median of the reference study's 61 runs of 2000
+# grains, 24.1-38.5 over kn 3e4-6e5); linear in between, flat outside.
+NS_BY_DT_FRACTION = ((0.02, 22.7), (0.08, 34.6))
 # ... and with the number of grains (the engine's N scaling, BENCHMARKS.md: 500 grains 0.95x
-# the 2000-grain rate; the reference study's 8000-grain runs 1.22x its 2000-grain runs at the
-# same kn), interpolated in log N, flat outside.
-NS_FACTOR_BY_GRAINS = ((500, 0.95), (2000, 1.0), (8000, 1.22))
+# the 2000-grain rate; the reference study's 8000-grain runs, 40.5-41.6 ns, 1.18x), in log N,
+# flat outside.
+NS_FACTOR_BY_GRAINS = ((500, 0.95), (2000, 1.0), (8000, 1.18))
 RUNTIME_MARGIN = 2.0
 # A scheduler kills a job at its runtime request: short runs also pay a cold numba compile
 # (up to ~20 s) and a busy node, which a pure steps x grains estimate misses.
