@@ -197,8 +197,8 @@ rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)
 
 error_budget:                 # the targets above, checked in results/tables/comparison.md
-  omega_star: 0.05            # relative standard error of omega* per spontaneous run
-  forced_amplitude: 0.10      # relative standard error of |chi_z| per forced series
+  omega0: 0.05                # relative standard error of the pooled omega_0 per condition
+  forced_amplitude: 0.10      # relative standard error of |chi_z| per forced point
 
 continuum:
   g_values: [2.0, 0.0]        # model lines of Fig. 3 (solid, dotted)

@@ -170,11 +170,14 @@ SYNTHETIC_CONFIG = {
     "studies": {
         "spontaneous": {"base": {"record_strain": 1500.0}, "sweeps": [
             {"name": "phi_scan", "axes": {"phi": [0.72, 0.74, 0.76, 0.78, 0.80]}},
+            # replicas (seeds 1-3) of one condition: the reduce pools them
+            {"name": "phi_scan", "axes": {"phi": [0.76], "seed": [2, 3]}},
             {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}}]},
         "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [
             {"name": "variants", "axes": {"phi": [0.78], "forcing_amplitude": [0.05, 0.1],
                                           "omega_ratio": [[0.6, 1.3], [1.0]]}},
-            {"name": "g_fit", "axes": {"phi": [0.76], "omega_ratio": [[0.8, 1.2]]}}]},
+            {"name": "g_fit", "axes": {"phi": [0.76], "seed": [2, 3],
+                                       "omega_ratio": [[0.8, 1.2]]}}]},
     },
     "rheology": {"group": "phi_scan"},
     "continuum": {"g_values": [2.0, 0.0]},

@@ -101,7 +101,7 @@ def test_schema_defaults_are_the_packages():
     assert (default("continuum", "omega_ratio_min"), default("continuum", "omega_ratio_max")) \
         == datasets.DEFAULT_OMEGA_RATIO_RANGE
     assert default("continuum", "n_omega") == datasets.DEFAULT_N_OMEGA
-    assert default("error_budget", "omega_star") == datasets.DEFAULT_OMEGA_STAR_BUDGET
+    assert default("error_budget", "omega0") == datasets.DEFAULT_OMEGA0_BUDGET
     assert default("error_budget", "forced_amplitude") == datasets.DEFAULT_AMPLITUDE_BUDGET
 
 

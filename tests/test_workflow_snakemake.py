@@ -246,7 +246,7 @@ def _replay_config() -> dict:
                        "segment_periods": [2.0, syn.SEGMENT_PERIODS]}
     cfg["continuum"].update(n_omega=30)
     cfg["figures"]["dpi"] = FIGURE_DPI
-    cfg["error_budget"] = {"omega_star": 0.04, "forced_amplitude": 0.2}
+    cfg["error_budget"] = {"omega0": 0.04, "forced_amplitude": 0.2}
     return cfg
 
 

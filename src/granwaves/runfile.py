@@ -428,15 +428,69 @@ def _from_run(name: str, dim: str) -> Entry:
 _OMEGA_STAR_STDERR = ("standard error of omega* / gamma_dot (the estimator's: "
                       f"{JACKKNIFE} for autocorrelation, block spread for the peak fits)")
 
+#: Quantities of spontaneous.nc pooled over the replicas of a condition (dim `condition`):
+#: (name of the per-run variable, units, long name). Pooled as docs/analysis.md says.
+POOLED_QUANTITIES = (
+    ("omega0_over_shear_rate", "1", "omega_0 / gamma_dot (damped-oscillator fit, bulk rate)"),
+    ("quality_oscillator", "1", "Q of the damped-oscillator fit"),
+    ("fwhm_over_shear_rate", "1", "FWHM / gamma_dot of the damped-oscillator fit "
+     "(omega_0 / Q)"),
+    ("omega_acf_over_shear_rate", "1", "the paper's omega*: first maximum of the "
+     "autocorrelation / gamma_dot (bulk)"),
+    ("omega_star", "1", "the study's omega* / gamma_dot (bulk), replicas of the chosen "
+     "estimator only"),
+    ("pressure", _DATASET_PRESSURE, "P: mean normal stress on the walls"),
+    ("reduced_pressure", "1", "P / (rho d^2 gamma_dot^2), bulk shear rate"),
+    ("mu", "1", "mu = tau / P on the walls"),
+    ("phi_bulk", "1", "measured bulk area fraction"),
+    ("shear_rate_bulk", "1/time (code)", "bulk shear rate"),
+)
+#: What each pooled quantity carries beside its value: suffix -> (units: "same" or "1",
+#: long-name template with {q} the quantity's long name, meaning).
+POOLED_FIELDS = {
+    "": ("same", "{q}, pooled over the condition's replicas",
+         "random-effects mean where the replicas scatter beyond their errors, else the "
+         "inverse-variance mean; the replica mean where a run has no error of its own"),
+    "_stderr": ("same", "standard error of the pooled {q}",
+                "holds the scatter between replicas (analysis.pooling)"),
+    "_between_sd": ("same", "between-replica standard deviation of {q}",
+                    "tau of the random-effects model (0 where none is detected)"),
+    "_birge_ratio": ("1", "Birge ratio of {q} over the replicas",
+                     "sqrt(chi^2/(R-1)) of the replicas about their weighted mean"),
+    "_dof": ("1", "degrees of freedom of the pooled {q}'s interval",
+             "Student-t quantile of its 95 % interval (inf: normal)"),
+    "_method": ("1", "pooling method of {q}", "analysis.pooling's method text"),
+}
+
+
+def _pooled_entries() -> tuple[Entry, ...]:
+    out = []
+    for name, units, long in POOLED_QUANTITIES:
+        for suffix, (u, template, meaning) in POOLED_FIELDS.items():
+            out.append(_e(f"pooled_{name}{suffix}", "condition", units if u == "same" else u,
+                          template.format(q=long), meaning, family=f"pooled_<q>{suffix}"))
+    return tuple(out)
+
+
 _SPONTANEOUS = FileSpec(
     "spontaneous.nc",
-    "One entry per spontaneous run (dim `run`), from the runs' analysis files.",
+    "One entry per spontaneous run (dim `run`), from the runs' analysis files, and per "
+    "condition (dim `condition`: the runs that differ only by their seed) the replicas "
+    "pooled.",
     (Section("Coordinates", (
         *_run_coords("spontaneous", "run"),
         _e("strain_lag", "strain_lag", "1", "gamma_dot tau (nominal shear rate)",
            "common lag axis of the autocorrelations"),
         _e("frequency", "frequency", "1", "omega / gamma_dot (nominal)",
            "common frequency axis of the spectra"),
+        _e("run_condition", "run", "1", "condition of the run (its swept values without "
+           "the seed)", "points.condition_path: the `condition` its replicas are pooled in"),
+        _e("condition", "condition", "1", "condition: swept values without the seed",
+           "points.condition_path of its replicas' points"),
+        _e("condition_group", "condition", "1", "sweep groups holding the condition's runs",
+           "comma-separated"),
+        _e("condition_swept_values", "condition", "1", "the condition's swept values, JSON "
+           "{key: value}", "its replicas' point without the seed"),
     )),
      Section("Per run", (
          *(e for q in SPONTANEOUS_ESTIMATES for e in (
@@ -453,8 +507,29 @@ _SPONTANEOUS = FileSpec(
             "estimator of the run's omega* (<chosen> unless it is undefined for the run)",
             "the chosen estimator, or where it is undefined for the run its stand-in "
             "(docs/workflow.md)"),
-         _e("fwhm_over_omega_star", "run", "1", "FWHM of the PSD peak / omega*",
-            "fwhm_gaussian / omega*"),
+         _e("omega0_over_shear_rate", "run", "1",
+            "omega_0 / gamma_dot (damped-oscillator fit, bulk rate)",
+            "omega0_oscillator over the bulk shear rate: the frequency compared"),
+         _e("omega0_over_shear_rate_stderr", "run", "1",
+            "standard error of omega_0 / gamma_dot", "block spread"),
+         _e("fwhm_over_shear_rate", "run", "1", "FWHM / gamma_dot of the damped-oscillator "
+            "fit (omega_0 / Q)", "fwhm_oscillator over the bulk shear rate"),
+         _e("fwhm_over_shear_rate_stderr", "run", "1", "standard error of FWHM / gamma_dot",
+            "block spread"),
+         _e("fwhm_over_omega0", "run", "1", "FWHM / omega_0 of the damped-oscillator fit (1/Q)",
+            "centre and width from the same fit"),
+         _e("omega_acf_over_shear_rate", "run", "1", "the paper's omega*: first maximum of "
+            "the autocorrelation / gamma_dot (bulk)", "omega_star_autocorrelation over the "
+            "bulk shear rate; NaN where the lobe is not significant"),
+         _e("omega_acf_over_shear_rate_stderr", "run", "1", "standard error of the ACF's "
+            f"omega* / gamma_dot ({JACKKNIFE})", "NaN where undefined"),
+         _e("phi_bulk_stderr", "run", "1", "standard error of the record's bulk phi (blocks)",
+            "analysis.stationarity"),
+         _e("stationarity_passed", "run", "1", "1 if the record's halves agree in P and "
+            "phi_bulk (and the engine's P and tau test passed)",
+            "runs with 0 are left out of the pooled values and the fits"),
+         _e("stationarity_failures", "run", "1", "series whose halves disagree",
+            "pressure, phi_bulk, or the engine's P/tau test (engine), or none"),
          _e("pressure", "run", _DATASET_PRESSURE, "P: mean normal stress on the walls",
             "time average of the run's pressure"),
          _e("pressure_stderr", "run", _DATASET_PRESSURE, "standard error of P (blocks)",
@@ -478,10 +553,31 @@ _SPONTANEOUS = FileSpec(
          _e("psd_gaussian_fit", ("run", "frequency"), _PSD_PER_FREQUENCY,
             "Gaussian fit of the PSD peak, per unit omega/gamma_dot",
             "the line of omega_peak_gaussian and fwhm_gaussian"),
+     )),
+     Section("Per condition (replicas pooled)", (
+         _e("n_replicas", "condition", "1", "runs of the condition", "its replicas"),
+         _e("n_pooled", "condition", "1", "replicas pooled (stationary records)",
+            "n_replicas less the non-stationary runs"),
+         _e("condition_stationary", "condition", "1", "1 if at least one replica is "
+            "stationary", "conditions with 0 (pooled over all replicas) are left out of "
+            "the fits"),
+         _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"),
+         *_pooled_entries(),
+         _e("acf_over_omega0_expected", "condition", "1", "ACF omega* / omega_0 expected "
+            "for a damped oscillator of the pooled Q", "analysis.estimator_bias."
+            "acf_max_over_omega0 (infinite record); NaN for Q <= 1/2"),
+         _e("acf_over_omega0_expected_stderr", "condition", "1", "its error from that of Q",
+            "half the change over Q -/+ its standard error"),
+         _e("acf_over_omega0_measured", "condition", "1", "pooled ACF omega* / pooled "
+            "omega_0", "to be read against acf_over_omega0_expected"),
+         _e("acf_over_omega0_measured_stderr", "condition", "1", "its standard error",
+            "both pooled errors in quadrature"),
      ))),
     (Section("Attributes", (*_DATASET_ATTRS,
                             _attr("omega_star_estimator", "", "the estimator chosen for the "
-                                  "study", f"one of {list(ESTIMATOR_NAMES)}"))),),
+                                  "study", f"one of {list(ESTIMATOR_NAMES)}"),
+                            _attr("non_stationary_runs", "", "runs whose record failed the "
+                                  "stationarity check", "path (what failed), or none"))),),
 )
 
 
@@ -548,24 +644,43 @@ def _fit(name: str, *, prefixed: str = "", message: bool = True) -> tuple[Entry,
             _e(f"{full}_stderr", (), "1", f"standard error of {name}", "from the fit"))
 
 
+_RHEOLOGY_FITS = ("pressure_fit", "friction_fit", "omega_fit", "omega_fit_without_lowest_phi")
+
+
+def _goodness(fit: str) -> tuple[Entry, ...]:
+    return (_e(f"{fit}_chi2_per_dof", (), "1", f"chi^2 per degree of freedom of the {fit}",
+               "against the pooled errors; NaN where not fitted", family="<fit>_chi2_per_dof"),
+            _e(f"{fit}_dof", (), "1", f"degrees of freedom of the {fit}",
+               "points - parameters", family="<fit>_dof"),
+            _e(f"{fit}_error_scale", (), "1", f"factor applied to the {fit}'s errors "
+               "(sqrt(chi^2/dof) where > 1)", "1 where chi^2/dof <= 1",
+               family="<fit>_error_scale"))
+
+
 _RHEOLOGY = FileSpec(
     "rheology.nc",
-    "Fits over the runs of one sweep group: f(phi) = b^2 / (phi_c - phi)^2, mu(phi) and "
-    "omega*(phi_c - phi).",
+    "Fits over the pooled conditions of one sweep group: f(phi) = b^2 / (phi_c - phi)^2, "
+    "mu(phi) and omega*(phi_c - phi) (omega* the study's estimator), with chi^2/dof and "
+    "errors inflated by sqrt(chi^2/dof) where it exceeds 1.",
     (Section("Coordinates", (
-        _e("fitted_run", "fitted_run", "1", "spontaneous run path", "the runs fitted"),
+        _e("fitted_condition", "fitted_condition", "1", "spontaneous condition",
+           "the conditions fitted (stationary replicas pooled)"),
         _e("phi_grid", "phi_grid", "1", "phi", "present when phi_c and b are identified",
            optional=True),
     )),
      Section("Fits", (
          *_fit("phi_c"), *_fit("b"), *_fit("mu_c"), *_fit("delta_mu"), *_fit("a"),
          *_fit("prefactor", prefixed="omega_star_"), *_fit("exponent", prefixed="omega_star_"),
-         _e("fwhm_over_omega_star_mean", (), "1", "mean FWHM / omega* over the runs of the "
-            "omega* fit", "the paper's coherence measure"),
-         _e("fwhm_over_omega_star_stderr", (), "1", "standard error of that mean",
-            "spread over the runs"),
-         _e("phi_fitted", "fitted_run", "1", "measured bulk phi of the fitted runs",
-            "phi_bulk"),
+         *_fit("prefactor", prefixed="omega_star_without_lowest_phi_"),
+         *_fit("exponent", prefixed="omega_star_without_lowest_phi_"),
+         *(e for fit in _RHEOLOGY_FITS for e in _goodness(fit)),
+         _e("fwhm_over_omega0_mean", (), "1", "mean FWHM / omega_0 (damped-oscillator fit) "
+            "over the fitted conditions", "the paper's coherence measure, centre and width "
+            "from one fit"),
+         _e("fwhm_over_omega0_stderr", (), "1", "standard error of that mean (spread over "
+            "the conditions)", "spread over the conditions"),
+         _e("phi_fitted", "fitted_condition", "1", "pooled bulk phi of the fitted conditions",
+            "pooled_phi_bulk"),
          _e("f_fit", "phi_grid", "1", "fitted f(phi) = b^2 / (phi_c - phi)^2",
             "present when phi_c and b are identified", optional=True),
      ))),
@@ -575,21 +690,68 @@ _RHEOLOGY = FileSpec(
         _attr("pressure_fit", "", "message of the f(phi) fit", "identified or why not"),
         _attr("friction_fit", "", "message of the mu(phi) fit", "identified or why not"),
         _attr("omega_fit", "", "message of the omega* fit", "identified or why not"),
+        _attr("omega_fit_without_lowest_phi", "", "message of the omega* fit without its "
+              "lowest phi", "identified or why not"),
         _attr("omega_fit_estimator", "", "estimator of the omega* fit",
-              "the study's; runs it is undefined for are left out"),
-        _attr("omega_fit_left_out", "", "runs left out of the omega* fit",
-              "path (stand-in estimator), or none"),
+              "the study's; conditions with no replica by it are left out"),
+        _attr("omega_fit_lowest_phi", "", "condition of the lowest phi of the omega* fit",
+              "the point the second fit leaves out"),
+        _attr("omega_fit_left_out", "", "conditions left out of the omega* fit",
+              "condition (why), or none"),
+        _attr("non_stationary_left_out", "", "conditions of the group with no stationary "
+              "replica, left out of every fit", "condition paths, or none"),
     )),),
 )
 
+_G_FIT = {"g_fitted": "bulk viscosity g fitted to the forced response (dissipative part, "
+                       "profile likelihood)",
+          "g_one_sigma_low": "lower end of g's 68.27 % profile-likelihood interval",
+          "g_one_sigma_high": "upper end of g's 68.27 % profile-likelihood interval",
+          "g_95_low": "lower end of g's 95 % profile-likelihood interval",
+          "g_95_high": "upper end of g's 95 % profile-likelihood interval",
+          "g_fit_chi2_per_dof": "chi^2 per degree of freedom of the g fit",
+          "g_frequency_scale": "frequency scale s of the g fit (model read at omega / s)",
+          "g_reactive_scale": "reactive scale B of the g fit"}
+_RUN_MODEL = {"model_omega_standing_wave": "model pi c / H / gamma_dot at the run's state",
+              "model_omega_phase_zero": "model phase-zero frequency / gamma_dot at the run's "
+                                        "state",
+              "model_omega0": "model omega_0 / gamma_dot (damped-oscillator fit of the model "
+                              "spectrum) at the run's state",
+              "model_quality": "model Q (damped-oscillator fit of the model spectrum) at the "
+                               "run's state"}
+
+
+def _run_model_entries() -> tuple[Entry, ...]:
+    out = []
+    for name, long in _RUN_MODEL.items():
+        out += [_e(name, "run", "1", long, "continuum.per_run.predict_run at the run's "
+                   "phi_bulk and bulk shear rate, g = model_g", family="model_<q>"),
+                _e(f"{name}_stderr", "run", "1", f"its error from the run's phi_bulk error: "
+                   f"{name}", "central difference over phi -/+ its error",
+                   family="model_<q>_stderr"),
+                _e(f"{name}_pooled", "condition", "1", f"{long}, pooled over the condition's "
+                   "replicas", "as the DEM values (datasets.conditions)",
+                   family="model_<q>_pooled"),
+                _e(f"{name}_pooled_stderr", "condition", "1", f"standard error of the pooled "
+                   f"{name}", "holds the scatter of the replicas' states",
+                   family="model_<q>_pooled_stderr")]
+    return tuple(out)
+
+
 _CONTINUUM = FileSpec(
     "continuum.nc",
-    "The continuum model at the fitted rheology: resonance curves per forced phi and g, the "
-    "fitted g, and the no-free-parameter frequencies of Fig. 2a.",
+    "The continuum model at the fitted rheology: resonance curves per forced phi and g, g "
+    "fitted to the forced response, the model at each spontaneous run's own state (dim "
+    "`run`) pooled per condition (dim `condition`), and the no-free-parameter frequencies of "
+    "Fig. 2a.",
     (Section("Coordinates", (
         _e("phi", "phi", "1", "target phi of the forced runs", "one model phi per target"),
-        _e("phi_bulk", "phi", "1", "mean measured bulk phi of those runs (the model's)",
-           "the phi the model is evaluated at"),
+        _e("phi_bulk", "phi", "1", "mean measured bulk phi of the fitted condition (the "
+           "model's)", "the phi the model curves and the g fit use"),
+        _e("g_condition", "phi", "1", "forced condition of the g fit",
+           "the condition with the most forced points at the phi (all its replicas)"),
+        _e("g_reference_condition", "phi", "1", "its spontaneous reference condition",
+           "its swept values without the forcing keys and the seed"),
         _e("g", "g", "1", "bulk viscosity g of the curve", "continuum.g_values, then 'fitted'"),
         _e("omega_index", "omega_index", "1", "index along the model frequency axis",
            "see omega_paper"),
@@ -597,6 +759,10 @@ _CONTINUUM = FileSpec(
         _e("phi_grid", "phi_grid", "1", "phi", "phi axis of the Fig. 2a prediction"),
         _e("phi_c_minus_phi", "phi_grid", "1", "phi_c - phi (fitted phi_c)",
            "abscissa of Fig. 2a"),
+        _e("run", "run", "1", "run path (key~value under results/runs/spontaneous)",
+           "the spontaneous runs, as spontaneous.nc"),
+        _e("condition", "condition", "1", "condition: swept values without the seed",
+           "as spontaneous.nc"),
     )),
      Section("Model", (
          _e("amplitude", ("phi", "g", "omega_index", "component"), _PAPER_CHI,
@@ -605,20 +771,24 @@ _CONTINUUM = FileSpec(
             "model phase alpha (u = |chi| F sin(omega t + alpha))", "of the model response"),
          _e("omega_paper", ("phi", "omega_index"), _PAPER_OMEGA,
             "omega d sqrt(rho/P) of the model curves", "paper units"),
-         _e("g_fitted", "phi", "1", "bulk viscosity g fitted to the DEM |chi_z| within "
-            "(0.7, 1.4) x the model resonance", "NaN where fewer than two points lie there"),
-         _e("g_fitted_stderr", "phi", "1", "one-sigma error of the fitted g", "from the fit"),
+         *(_e(k, "phi", "1", v, "continuum.g_fit.fit_g_at_state; NaN where it could not be "
+              "fitted", family="g_<field>") for k, v in _G_FIT.items()),
+         _e("g_fit_message", "phi", "1", "the g fit's flags", "goodness of fit, bounds "
+            "reached, or why no fit"),
          _e("omega_1", "phi_grid", "1", "pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): "
             "undamped fundamental standing wave, no free parameter", "Fig. 2a dashed line"),
          _e("omega_resonance", "phi_grid", "1", "omega / gamma_dot where the forced model's "
             "u_hat_z is in phase with the force (independent of g: no free parameter)",
             "Fig. 2a line"),
          _e("omega_resonance_forced", "phi", "1", "model phase-zero resonance / gamma_dot at "
-            "the forced runs' phi", "at phi_bulk"),
+            "the fitted condition's phi", "at phi_bulk"),
+         *_run_model_entries(),
      ))),
     (Section("Attributes", (
         *_DATASET_ATTRS,
         _attr("gap_height", "d", "H of the runs", "the model's gap"),
+        _attr("model_g", "1", "g of the per-run predictions", "the first of "
+              "continuum.g_values"),
         *(_attr(f"rheology_{k}", "1", f"fitted {k} the model uses", "from rheology.nc")
           for k in ("phi_c", "a", "b", "mu_c", "delta_mu")),
     )),),

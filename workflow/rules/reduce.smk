@@ -119,7 +119,7 @@ rule compare:
         variants_group=config["figures"]["fig1_group"],
         reference=REFERENCE_PATH,
         budget=cli_options(config.get("error_budget", {}), {
-            "omega_star": "--omega-star-budget",
+            "omega0": "--omega0-budget",
             "forced_amplitude": "--amplitude-budget",
         }),
     log:

@@ -121,8 +121,9 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      omega_star:
-        description: largest relative standard error of omega* per spontaneous run
+      omega0:
+        description: largest relative standard error of the pooled omega_0 per spontaneous
+          condition (its replicas pooled)
         type: number
         exclusiveMinimum: 0
         default: 0.05

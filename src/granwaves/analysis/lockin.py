@@ -22,6 +22,7 @@ from scipy import stats
 
 from granwaves.analysis.blocks import Estimate, from_stderr
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite, check_series
+from granwaves.analysis.weighted_fit import goodness_of_fit
 from granwaves.response import response_from_complex_amplitude
 
 LOCKIN = "lockin_block_mean"
@@ -168,9 +169,10 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     sin(omega t + alpha): alpha > 0 below the resonance, < 0 above it, as for a driven
     oscillator's velocity). A straight line is fitted (weighted least squares) to the
     points_per_side points on each side of the first + to - sign change in omega order;
-    its zero and the zero's standard error (from the fit's covariance, errors taken as
-    given) are returned with the points used. NaN, with the reason, where the phase does
-    not cross zero inside the sampled range.
+    its zero and the zero's standard error (from the fit's covariance, inflated by
+    sqrt(chi^2/dof) where the points scatter about the line more than their errors say:
+    analysis.weighted_fit.goodness_of_fit) are returned with the points used and chi^2/dof.
+    NaN, with the reason, where the phase does not cross zero inside the sampled range.
     """
     omega = check_finite("omega", omega)
     phase = check_finite("phase", phase)
@@ -186,7 +188,7 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
         raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
     down = np.flatnonzero((a[:-1] > 0) & (a[1:] <= 0))
     if down.size == 0:
-        return {"omega": np.nan, "stderr": np.nan, "n_points": 0,
+        return {"omega": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan,
                 "status": f"the phase does not cross zero between omega {w[0]:.4g} and "
                           f"{w[-1]:.4g}"}
     i = int(down[0])
@@ -200,5 +202,6 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     zero = x0 - c0 / c1
     # delta method: d zero / d c0 = -1/c1, d zero / d c1 = c0 / c1^2
     var = (1.0 / wt.sum()) / c1**2 + (c0 / c1**2) ** 2 / sxx
-    return {"omega": float(zero), "stderr": float(np.sqrt(var)), "n_points": int(x.size),
-            "status": "ok"}
+    goodness = goodness_of_fit(float(np.sum(wt * (y - c0 - c1 * (x - x0)) ** 2)), x.size - 2)
+    return {"omega": float(zero), "stderr": float(np.sqrt(var)) * goodness.error_scale,
+            "n_points": int(x.size), "chi2_per_dof": goodness.chi2_per_dof, "status": "ok"}

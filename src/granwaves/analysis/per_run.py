@@ -4,7 +4,8 @@ workflow's analyse job (docs/analysis.md, docs/workflow.md).
     analyse_run(ds, estimator, segment_periods, n_blocks, n_blocks_lockin) -> Dataset
         spontaneous run: spectrum with its Welch segment retries and NaN fallback, and the
         study's omega* (`estimator`, or the first defined one of OMEGA_STAR_FALLBACK);
-        forced run: lock-in at every tone; both with the steady-state P, tau, mu.
+        forced run: lock-in at every tone; both with the steady-state P, tau, mu and the
+        record's stationarity (analysis.stationarity).
     choose_omega_star(attrs, estimator) -> (omega*, stderr, estimator used)
     summarise(analysis) -> dict              the same numbers, JSON-able
 
@@ -29,6 +30,7 @@ from granwaves.analysis.defaults import (
     OMEGA_STAR_FALLBACK,
 )
 from granwaves.analysis.series import AnalysisError
+from granwaves.analysis.stationarity import record_stationarity
 from granwaves.analysis.summary import (
     COMPONENTS,
     forced_response,
@@ -124,6 +126,7 @@ def analyse_run(ds: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR,
     for key in STEADY_KEYS:
         out.attrs.update(steady[key].as_dict(key))
     out.attrs.update({k: steady[k] for k in RUN_SCALARS if k in steady})
+    out.attrs.update(record_stationarity(ds))
     out.attrs.update({k: ds.attrs[k] for k in KEPT_RUN_ATTRS if k in ds.attrs})
     return out
 

@@ -22,7 +22,8 @@ Method (random effects, the DerSimonian-Laird / Hartung-Knapp combination of met
     errors; this combination covers 93-98 % from no scatter to 5x, equal or unequal s_i,
     exact or 3-dof errors.
 A single replica (R = 1) returns its own value and error, with the between-run scatter
-unknown (birge_ratio NaN).
+unknown (birge_ratio NaN). A quantity without within-run errors (the bulk shear rate, a
+profile slope) is pooled by mean_of_replicas: the mean, std / sqrt(R), Student-t R - 1 dof.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from granwaves.analysis.weighted_fit import GoodnessOfFit, goodness_of_fit
 FIXED = "inverse-variance mean, within-run errors (no scatter beyond them)"
 RANDOM = "random effects: DerSimonian-Laird tau, Hartung-Knapp error, Student-t R-1 dof"
 SINGLE = "single replica: its within-run error, between-run scatter unknown"
+MEAN = "replica mean, error from the scatter between replicas (no within-run errors)"
 
 
 @dataclass(frozen=True)
@@ -119,3 +121,25 @@ def pool_replicas(values, stderrs, within_dof=None,
                           ci_high=value + half, interval_dof=dof, n_replicas=n,
                           within_stderr=within, between_sd=tau, birge_ratio=birge,
                           test=test, method=method, confidence=confidence)
+
+
+def mean_of_replicas(values, confidence: float = CONFIDENCE) -> PooledEstimate:
+    """Pool replicas that carry no within-run error: values [R] (R >= 1).
+
+    The mean, its standard error std(ddof=1) / sqrt(R) with a Student-t R - 1 dof interval,
+    between_sd = std (all the scatter is taken as between runs); R = 1: the value with NaN
+    errors. within_stderr and birge_ratio are NaN (there are no within-run errors).
+    """
+    y = check_finite("values", values).ravel()
+    if y.size == 0:
+        raise AnalysisError("values: empty; allowed: one value per replica (>= 1)")
+    n = y.size
+    value = float(y.mean())
+    sd = float(y.std(ddof=1)) if n > 1 else math.nan
+    stderr = sd / math.sqrt(n)
+    half = stderr * float(stats.t.ppf(0.5 + 0.5 * confidence, n - 1)) if n > 1 else math.nan
+    test = goodness_of_fit(0.0, 0)
+    return PooledEstimate(value=value, stderr=stderr, ci_low=value - half,
+                          ci_high=value + half, interval_dof=float(n - 1), n_replicas=n,
+                          within_stderr=math.nan, between_sd=sd, birge_ratio=math.nan,
+                          test=test, method=MEAN, confidence=confidence)

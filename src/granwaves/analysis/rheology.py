@@ -20,6 +20,7 @@ import numpy as np
 from scipy import optimize
 
 from granwaves.analysis.series import AnalysisError, check_finite
+from granwaves.analysis.weighted_fit import GoodnessOfFit, goodness_of_fit
 
 MAX_RELATIVE_STDERR = 0.5
 # Above this the correlation matrix is numerically singular: the parameters are degenerate.
@@ -235,3 +236,33 @@ def fit_omega_exponent(phi, omega_star, omega_star_stderr, pressure_fit: FitResu
                   log_sigma, jac @ extra @ jac)
     return FitResult(**{**res.__dict__,
                         "residuals": omega - pref * (phi_c - phi) ** expo})
+
+
+def with_goodness_of_fit(fit: FitResult) -> tuple[FitResult, GoodnessOfFit]:
+    """The fit with its errors inflated by sqrt(chi^2/dof) where that exceeds 1
+    (analysis.weighted_fit.goodness_of_fit), and the goodness of fit.
+
+    The covariance is scaled by chi^2/dof; a parameter whose inflated relative error exceeds
+    MAX_RELATIVE_STDERR becomes not identifiable (None, said in `message`). A fit whose chi2
+    is not from given errors (dof = chi2 by construction) is returned as it is.
+    """
+    goodness = goodness_of_fit(fit.chi2, fit.dof)
+    if not goodness.inflated:
+        return fit, goodness
+    scale = goodness.error_scale
+    values, stderr, ident, why = dict(fit.values), {}, dict(fit.identifiable), []
+    for name in fit.names:
+        err = fit.stderr[name]
+        stderr[name] = None if err is None else err * scale
+        if values[name] is not None and stderr[name] / abs(values[name]) > MAX_RELATIVE_STDERR:
+            why.append(f"{name}: relative standard error {stderr[name] / abs(values[name]):.3g}"
+                       " after the inflation")
+            values[name] = stderr[name] = None
+            ident[name] = False
+    message = f"{fit.message}; {goodness.message}"
+    if why:
+        message += f"; {NOT_IDENTIFIABLE}: " + "; ".join(why)
+    return FitResult(names=fit.names, values=values, stderr=stderr,
+                     covariance=fit.covariance * scale**2, residuals=fit.residuals,
+                     chi2=fit.chi2, dof=fit.dof, identifiable=ident,
+                     message=message), goodness

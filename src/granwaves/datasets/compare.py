@@ -1,20 +1,31 @@
 """The study side by side with the paper's claims (results/tables/comparison.md).
 
-Every number in the "granwaves" column is read from the workflow's datasets; the paper's
+Every number in the "granwaves" columns is read from the workflow's datasets; the paper's
 values (PAPER) are printed beside them for comparison only and enter no computation.
+
+Like for like (docs/analysis.md, "Replicas and conditions"): frequencies compared with the
+model or with the forced runs are omega_0 of the damped-oscillator fit (Q and FWHM from the
+same fit), the paper's ACF omega* is reported beside them; every error is pooled over the
+replicas of a condition; every "n standard errors" is computed from those pooled errors with
+the quantile of their degrees of freedom (Student-t where the scatter was estimated).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
+from scipy import stats
 
 from granwaves.analysis.lockin import phase_zero_resonance
-from granwaves.continuum.forced import standing_wave_frequency
-from granwaves.datasets.cf import in_group, swept_values
-from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA_STAR_BUDGET
+from granwaves.analysis.pooling import pool_replicas
+from granwaves.continuum.forced import zero_phase_frequency
+from granwaves.datasets.cf import swept_values
+from granwaves.datasets.conditions import in_condition_group
+from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA0_BUDGET
+from granwaves.datasets.model import LOCKIN_ERROR_DOF, forced_condition, reference_condition
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.points import point_path
 
@@ -32,6 +43,9 @@ PAPER = {
     "insensitive": "insensitive to e and to the spring constants",
     "g": "about 2 at every phi",
 }
+#: The comparison targets the deviations are measured from (the paper's values).
+PAPER_EXPONENT = -1.5
+PAPER_G = 2.0
 #: A fitted g below this is the fit's lower bound (g >= 0), not a measured value.
 G_AT_BOUND = 1e-6
 
@@ -44,164 +58,300 @@ def _pm(value: float, err: float, digits: int = 3) -> str:
     return f"{value:.{digits}g} +- {err:.2g}"
 
 
+def deviation(value: float, err: float, target: float, dof: float = math.inf) -> str:
+    """'(value - target) = n standard errors, two-sided p' with the quantile of dof
+    (Student-t, or normal for inf): the one way this table states a distance."""
+    if not (np.isfinite(value) and np.isfinite(err) and err > 0):
+        return "no error bar: not tested"
+    n = (value - target) / err
+    dist = stats.norm if not np.isfinite(dof) else stats.t(dof)
+    p = 2 * float(dist.sf(abs(n)))
+    quantile = "normal" if not np.isfinite(dof) else f"Student-t {dof:.3g} dof"
+    return f"{n:+.1f} standard errors from {target:g} (p = {p:.2g}, {quantile})"
+
+
 def _scalar(ds: xr.Dataset, name: str) -> tuple[float, float]:
     return float(ds[name]), float(ds[f"{name}_stderr"])
 
 
-def rheology_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -> list[tuple]:
-    """(quantity, granwaves, paper) rows of the fits (Eqs. 2-3, the omega* power law)."""
-    rows = [(name, _pm(*_scalar(rheology, name)), PAPER[name])
-            for name in ("phi_c", "b", "a", "mu_c", "delta_mu")]
+def _fit_dof(rheology: xr.Dataset, fit: str) -> float:
+    """The interval dof of a fit's errors: its dof where they were inflated, else normal."""
+    scale = float(rheology[f"{fit}_error_scale"])
+    return float(rheology[f"{fit}_dof"]) if scale > 1 else math.inf
+
+
+def _chi2(rheology: xr.Dataset, fit: str) -> str:
+    return (f"chi2/dof {float(rheology[f'{fit}_chi2_per_dof']):.3g} "
+            f"({float(rheology[f'{fit}_dof']):.0f} dof), errors x "
+            f"{float(rheology[f'{fit}_error_scale']):.3g}")
+
+
+def rheology_rows(rheology: xr.Dataset) -> list[tuple]:
+    """(quantity, granwaves, paper) rows of the fits (Eqs. 2-3, the omega_0 power law)."""
+    rows = []
+    for fit, names in (("pressure_fit", ("phi_c", "b")),
+                       ("friction_fit", ("a", "mu_c", "delta_mu"))):
+        rows += [(name, _pm(*_scalar(rheology, name)), PAPER[name]) for name in names]
+        rows.append((f"{fit} goodness", _chi2(rheology, fit), ""))
     left_out = rheology.attrs.get("omega_fit_left_out", "none")
-    rows.append(("omega*/gamma_dot ~ (phi_c - phi)^x: x",
-                 _pm(*_scalar(rheology, "omega_star_exponent"))
-                 + ("" if left_out == "none" else f" (left out: {left_out})"),
-                 PAPER["omega_star_exponent"]))
-    sel = spontaneous.isel(run=in_group(spontaneous, group))
-    ratio = sel["fwhm_over_omega_star"].values
-    ok = np.isfinite(ratio)
-    spread = (f" (runs: {', '.join(f'{r:.2f}' for r in ratio[ok])}; "
-              f"{int((~ok).sum())} without a Gaussian fit)") if ok.any() else ""
-    rows.append(("FWHM / omega*", _pm(float(rheology["fwhm_over_omega_star_mean"]),
-                                      float(rheology["fwhm_over_omega_star_stderr"]), 2)
-                 + spread, PAPER["fwhm_over_omega_star"]))
+    estimator = rheology.attrs.get("omega_fit_estimator", "")
+    for fit, prefix, what in (("omega_fit", "omega_star_", "all conditions"),
+                              ("omega_fit_without_lowest_phi", "omega_star_without_lowest_phi_",
+                               f"without {rheology.attrs.get('omega_fit_lowest_phi', '?')}")):
+        value, err = _scalar(rheology, f"{prefix}exponent")
+        rows.append((f"omega*/gamma_dot ~ (phi_c - phi)^x ({estimator}), {what}: x",
+                     f"{_pm(value, err)}; {_chi2(rheology, fit)}"
+                     + ("" if left_out == "none" else f" (left out: {left_out})"),
+                     f"{PAPER['omega_star_exponent']}: "
+                     f"{deviation(value, err, PAPER_EXPONENT, _fit_dof(rheology, fit))}"))
+    rows.append(("FWHM / omega_0 (damped-oscillator fit: 1/Q), mean over the conditions",
+                 _pm(float(rheology["fwhm_over_omega0_mean"]),
+                     float(rheology["fwhm_over_omega0_stderr"]), 2),
+                 PAPER["fwhm_over_omega_star"]))
+    non_stationary = rheology.attrs.get("non_stationary_left_out", "none")
+    if non_stationary != "none":
+        rows.append(("conditions left out (no stationary replica)", non_stationary, ""))
     return rows
 
 
-def prediction_rows(rheology: xr.Dataset, spontaneous: xr.Dataset, group: str) -> list[tuple]:
-    """Per run of the phi scan: omega*/gamma_dot against pi c/H and 2 pi c/H at its bulk
-    phi (c from the fitted f(phi), no free parameter)."""
-    law = rheology_of(rheology)
-    sel = spontaneous.isel(run=in_group(spontaneous, group))
-    chosen = spontaneous.attrs["omega_star_estimator"]
+CONDITION_HEADER = ("condition", "R", "phi_bulk", "omega_0/gd", "Q", "FWHM/omega_0",
+                    "ACF omega*/gd", "ACF/omega_0 (expected at Q)", "replica scatter of "
+                    "omega_0 (sd; Birge)", "model omega_0/gd (g = {g})", "model Q",
+                    "omega_0 DEM vs model", "model phase zero/gd")
+
+
+def condition_rows(spontaneous: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
+    """One row per spontaneous condition: the pooled DEM values and the model at the
+    replicas' own states (continuum.nc), omega_0 against omega_0."""
     rows = []
-    for i in np.argsort(sel["phi_bulk"].values):
-        run = sel.isel(run=i)
-        phi, gap = float(run["phi_bulk"]), float(run["gap_height"])
-        omega, err = float(run["omega_star"]), float(run["omega_star_stderr"])
-        by = str(run["omega_star_estimator"].values)
-        estimator_note = f" [{by}: {chosen} undefined]" if by != chosen else ""
-        if phi >= law.phi_c:
-            rows.append((f"phi_bulk {phi:.4f}", _pm(omega, err), "above the fitted phi_c"))
-            continue
-        one = standing_wave_frequency(law, phi, gap)
-        rows.append((f"phi_bulk {phi:.4f}: omega*/gamma_dot{estimator_note}", _pm(omega, err),
-                     f"pi c/H = {one:.3g}, 2 pi c/H = {2 * one:.3g}; "
-                     f"omega*/(pi c/H) = {omega / one:.2f}"))
-    rows.append(("the paper's claim", "", PAPER["prediction"]))
+    order = np.argsort(spontaneous["pooled_phi_bulk"].values, kind="stable")
+    for c in order:
+        cond = spontaneous.isel(condition=c)
+        mod = continuum.isel(condition=c)
+
+        def pooled(name, ds=cond):
+            return float(ds[f"pooled_{name}"]), float(ds[f"pooled_{name}_stderr"])
+
+        omega0, omega0_err = pooled("omega0_over_shear_rate")
+        quality, quality_err = pooled("quality_oscillator")
+        model, model_err = (float(mod["model_omega0_pooled"]),
+                            float(mod["model_omega0_pooled_stderr"]))
+        # DEM - model in combined pooled errors; the DEM's dof (the model's error is that of
+        # the same replicas' phi)
+        combined = math.hypot(omega0_err, model_err) if np.isfinite(model_err) else omega0_err
+        dof = float(cond["pooled_omega0_over_shear_rate_dof"])
+        versus = (f"ratio {omega0 / model:.3f}; "
+                  f"{deviation(omega0 - model, combined, 0.0, dof)}"
+                  if np.isfinite(model) else "no model (phi beyond the fitted phi_c)")
+        rows.append((
+            str(cond["condition"].values), f"{int(cond['n_pooled'])}/{int(cond['n_replicas'])}",
+            _pm(*pooled("phi_bulk"), 4), _pm(omega0, omega0_err), _pm(quality, quality_err),
+            _pm(1 / quality, quality_err / quality**2, 2),  # FWHM/omega_0 = 1/Q, one fit
+            _pm(*pooled("omega_acf_over_shear_rate")),
+            f"{_pm(*_scalar(cond, 'acf_over_omega0_measured'))} "
+            f"({_pm(*_scalar(cond, 'acf_over_omega0_expected'))})",
+            f"{float(cond['pooled_omega0_over_shear_rate_between_sd']):.2g}; "
+            f"{float(cond['pooled_omega0_over_shear_rate_birge_ratio']):.2g}",
+            _pm(model, model_err), _pm(float(mod["model_quality_pooled"]),
+                                       float(mod["model_quality_pooled_stderr"])),
+            versus, _pm(float(mod["model_omega_phase_zero_pooled"]),
+                        float(mod["model_omega_phase_zero_pooled_stderr"]))))
     return rows
 
 
-def variant_rows(spontaneous: xr.Dataset, group: str, reference_run: str) -> list[tuple]:
-    """omega*/gamma_dot of the Fig. 1c variants and of the reference run (its run path),
-    with their spread."""
-    keep = in_group(spontaneous, group) | (spontaneous["run"].values == reference_run)
-    sel = spontaneous.isel(run=keep)
+def variant_rows(spontaneous: xr.Dataset, group: str, reference_condition: str) -> list[tuple]:
+    """omega_0/gamma_dot of the Fig. 1c variants' conditions against the reference
+    condition's, pooled errors, and the spread over them."""
+    keep = in_condition_group(spontaneous, group) | (
+        spontaneous["condition"].values == reference_condition)
+    sel = spontaneous.isel(condition=keep)
+    names = sel["condition"].values.tolist()
+    omega = sel["pooled_omega0_over_shear_rate"].values
+    err = sel["pooled_omega0_over_shear_rate_stderr"].values
+    dof = sel["pooled_omega0_over_shear_rate_dof"].values
+    ref = names.index(reference_condition) if reference_condition in names else None
     rows = []
-    for j in range(sel.sizes["run"]):
-        run = sel.isel(run=j)
-        label = (f"{run['run'].item()}: e {float(run['restitution']):g}, kappa_n "
-                 f"{float(run['kappa_n']):.3g}, kappa_t {float(run['kappa_t']):.3g}, "
-                 f"phi_bulk {float(run['phi_bulk']):.4f}")
-        rows.append((label, _pm(float(run["omega_star"]), float(run["omega_star_stderr"])),
-                     ""))
-    omega = sel["omega_star"].values
+    for j, name in enumerate(names):
+        against = ""
+        if ref is not None and j != ref:
+            # Welch-Satterthwaite dof of the difference of two pooled values
+            s2 = np.array([err[j], err[ref]]) ** 2
+            nu = np.array([dof[j], dof[ref]])
+            diff_dof = (s2.sum() ** 2 / np.sum(s2**2 / nu)) if np.all(np.isfinite(nu)) \
+                else math.inf
+            against = "vs reference: " + deviation(omega[j] - omega[ref],
+                                                   math.sqrt(s2.sum()), 0.0, diff_dof)
+        rows.append((name, _pm(omega[j], err[j]), against))
     if omega.size >= 2 and np.isfinite(omega).all():
-        rows.append(("spread of omega*/gamma_dot over these runs (max - min) / mean",
-                     f"{(omega.max() - omega.min()) / omega.mean():.1%}", PAPER["insensitive"]))
+        rows.append(("spread of omega_0/gamma_dot over these conditions (max - min) / mean",
+                     f"{(omega.max() - omega.min()) / omega.mean():.1%}",
+                     PAPER["insensitive"]))
     return rows
 
 
-def _series_names(forced: xr.Dataset) -> np.ndarray:
-    """Each forced point's series [point]: the canonical text of its run's swept values
-    without omega_ratio (the runs of one series differ only in their tones)."""
-    return np.array([point_path({k: v for k, v in p.items() if k != "omega_ratio"})
-                     for p in swept_values(forced)])
+def _series_points(forced: xr.Dataset) -> list[dict]:
+    """Each forced point's series [point]: its swept values without omega_ratio (the runs
+    of one series, one replica, differ only in their tones)."""
+    return [{k: v for k, v in p.items() if k != "omega_ratio"} for p in swept_values(forced)]
 
 
-def resonance_rows(forced: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
-    """Per forced series (its path without omega_ratio): the phase-zero resonance of u_hat_z
-    in units of the reference run's omega*, and the model's at that phi."""
+def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
+                   rheology: xr.Dataset) -> list[tuple]:
+    """Per forced series (one replica) and pooled per forced condition: the phase-zero
+    resonance of u_hat_z over gamma_dot, against the pooled spontaneous omega_0 of the
+    reference condition and the model's phase zero at the series' own phi_bulk."""
+    law = rheology_of(rheology)
+    points = _series_points(forced)
     series: dict[str, list[int]] = {}
-    for j, name in enumerate(_series_names(forced)):
-        series.setdefault(name, []).append(j)
-    model = dict(zip(continuum["phi"].values.tolist(),
-                     continuum["omega_resonance_forced"].values.tolist(), strict=True))
+    for j, p in enumerate(points):
+        series.setdefault(point_path(p), []).append(j)
+    spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
+    by_condition: dict[str, list[tuple]] = {}
     rows = []
     for name, idx in sorted(series.items()):
         pts = forced.isel(point=idx)
-        res = phase_zero_resonance(pts["omega_ratio"].values, pts["phase_z"].values,
+        res = phase_zero_resonance(pts["omega_over_shear_rate"].values, pts["phase_z"].values,
                                    pts["phase_z_stderr"].values)
-        # omega* / gamma_dot of the reference: omega / gamma_dot over omega / omega*
-        star = float(np.median(pts["omega_over_shear_rate"].values / pts["omega_ratio"].values))
-        phi = float(np.unique(pts["param_phi"].values)[0])
-        theory = model.get(phi, np.nan) / star
-        measured = _pm(res["omega"], res["stderr"]) if res["status"] == "ok" else res["status"]
-        rows.append((f"{name}: resonance / omega*", measured,
-                     f"{PAPER['resonance']}; model (phase zero) {theory:.2f}"))
+        phi = float(pts["phi_bulk"].mean())
+        gap = float(spontaneous["gap_height"].values[0])
+        model = (zero_phase_frequency(law, phi, gap) if phi < law.phi_c else math.nan)
+        measured = (f"{_pm(res['omega'], res['stderr'])} (line chi2/dof "
+                    f"{res['chi2_per_dof']:.2g})" if res["status"] == "ok" else res["status"])
+        rows.append((f"{name}: resonance / gamma_dot", measured,
+                     f"model phase zero at its phi_bulk {phi:.4f}: {model:.3g}"))
+        if res["status"] == "ok":
+            by_condition.setdefault(forced_condition(points[idx[0]]), []).append(
+                (res["omega"], res["stderr"], points[idx[0]]))
+    for cond, found in sorted(by_condition.items()):
+        values, errors = (np.array([f[i] for f in found]) for i in (0, 1))
+        pooled = pool_replicas(values, errors, LOCKIN_ERROR_DOF)
+        ref = reference_condition(found[0][2])
+        text = f"{_pm(pooled.value, pooled.stderr)} ({len(found)} replicas; {pooled.method})"
+        if ref in spont:
+            s = spontaneous.isel(condition=spont[ref])
+            w0, e0 = (float(s["pooled_omega0_over_shear_rate"]),
+                      float(s["pooled_omega0_over_shear_rate_stderr"]))
+            dofs = [pooled.interval_dof, float(s["pooled_omega0_over_shear_rate_dof"])]
+            other = (f"spontaneous omega_0 of {ref}: {_pm(w0, e0)}; forced / spontaneous "
+                     f"{pooled.value / w0:.3f}; "
+                     + deviation(pooled.value - w0, math.hypot(pooled.stderr, e0), 0.0,
+                                 min(dofs)))
+        else:
+            other = f"no spontaneous condition {ref}"
+        rows.append((f"{cond}: resonance / gamma_dot, replicas pooled", text,
+                     f"{PAPER['resonance']}; {other}"))
     return rows
 
 
-def g_rows(continuum: xr.Dataset) -> list[tuple]:
-    """g per forced phi; a fit that ends on the bound g >= 0 says so (its error bar is then
-    the curvature at the bound, not a two-sided error)."""
+def g_rows(continuum: xr.Dataset, spontaneous: xr.Dataset) -> list[tuple]:
+    """g per forced phi with its profile-likelihood intervals, whether the paper's g = 2 is
+    inside them, and the spontaneous Q of the g-fit condition's reference against the
+    model's at g = model_g."""
     rows = []
-    for phi, pb, g, e in zip(continuum["phi"].values, continuum["phi_bulk"].values,
-                             continuum["g_fitted"].values, continuum["g_fitted_stderr"].values,
-                             strict=True):
-        text = "0 (at the bound g >= 0)" if 0 <= g < G_AT_BOUND else _pm(float(g), float(e), 2)
-        rows.append((f"g at phi {float(phi):g} (phi_bulk {float(pb):.4f})", text, PAPER["g"]))
+    spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
+    model_g = float(continuum.attrs.get("model_g", np.nan))
+    for i in range(continuum.sizes["phi"]):
+        c = continuum.isel(phi=i)
+        g = float(c["g_fitted"])
+        lo95, hi95 = float(c["g_95_low"]), float(c["g_95_high"])
+        if not np.isfinite(g):
+            rows.append((f"g at phi {float(c['phi']):g}", "not fitted",
+                         str(c["g_fit_message"].values)))
+            continue
+        text = ("0 (at the bound g >= 0)" if g < G_AT_BOUND else f"{g:.3g}") + (
+            f"; 68 % [{float(c['g_one_sigma_low']):.3g}, {float(c['g_one_sigma_high']):.3g}]"
+            f", 95 % [{lo95:.3g}, {hi95:.3g}]; chi2/dof {float(c['g_fit_chi2_per_dof']):.3g}; "
+            f"s {float(c['g_frequency_scale']):.3g}, B {float(c['g_reactive_scale']):.3g}")
+        inside = "inside" if lo95 <= PAPER_G <= hi95 else "outside"
+        note = f"{PAPER['g']}: g = {PAPER_G:g} is {inside} the 95 % interval"
+        ref = str(c["g_reference_condition"].values)
+        if ref in spont:
+            s = spontaneous.isel(condition=spont[ref])
+            q, qe = (float(s["pooled_quality_oscillator"]),
+                     float(s["pooled_quality_oscillator_stderr"]))
+            j = spont[ref]
+            mq, mqe = (float(continuum["model_quality_pooled"].values[j]),
+                       float(continuum["model_quality_pooled_stderr"].values[j]))
+            note += (f"; spontaneous Q of {ref} {_pm(q, qe)}, model Q at g = {model_g:g}: "
+                     f"{_pm(mq, mqe)}, "
+                     + deviation(q - mq, math.hypot(qe, mqe if np.isfinite(mqe) else 0.0), 0.0,
+                                 float(s["pooled_quality_oscillator_dof"])))
+        rows.append((f"g at phi {float(c['phi']):g} ({c['g_condition'].values}, phi_bulk "
+                     f"{float(c['phi_bulk']):.4f})", text, note))
     return rows
 
 
 def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
-                omega_star_budget: float = DEFAULT_OMEGA_STAR_BUDGET,
+                omega0_budget: float = DEFAULT_OMEGA0_BUDGET,
                 amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> list[tuple]:
-    """The error budget checked: omega*'s relative standard error per spontaneous run against
-    omega_star_budget, the largest relative |chi_z| error per forced series against
-    amplitude_budget (config error_budget; config/config.yaml sizes the runs for them)."""
+    """The error budget checked: the pooled omega_0's relative standard error per
+    spontaneous condition against omega0_budget, the relative |chi_z| error of each forced
+    point against amplitude_budget (the largest per series shown, and how many exceed it)."""
     rows = []
-    for j in range(spontaneous.sizes["run"]):
-        run = spontaneous.isel(run=j)
-        rel = float(run["omega_star_stderr"]) / float(run["omega_star"])
-        rows.append((f"{run['run'].item()}: omega* relative error", f"{rel:.1%}",
-                     f"<= {omega_star_budget:.0%}"))
+    for c in range(spontaneous.sizes["condition"]):
+        cond = spontaneous.isel(condition=c)
+        rel = (float(cond["pooled_omega0_over_shear_rate_stderr"])
+               / float(cond["pooled_omega0_over_shear_rate"]))
+        verdict = "met" if rel <= omega0_budget else "missed"
+        rows.append((f"{cond['condition'].item()}: pooled omega_0 relative error",
+                     f"{rel:.1%} ({verdict})", f"<= {omega0_budget:.0%}"))
     rel = forced["chi_amplitude_z_stderr"].values / forced["chi_amplitude_z"].values
-    series = _series_names(forced)
+    series = np.array([point_path(p) for p in _series_points(forced)])
     for name in np.unique(series):
-        rows.append((f"{name}: largest \\|chi_z\\| relative error",
-                     f"{np.max(rel[series == name]):.1%}", f"<= {amplitude_budget:.0%}"))
+        r = rel[series == name]
+        rows.append((f"{name}: \\|chi_z\\| relative error, largest of {r.size} points",
+                     f"{np.max(r):.1%} ({int(np.sum(r > amplitude_budget))} above)",
+                     f"<= {amplitude_budget:.0%} per point"))
     return rows
+
+
+def non_stationary_rows(spontaneous: xr.Dataset) -> list[tuple]:
+    text = spontaneous.attrs.get("non_stationary_runs", "none")
+    return [("runs whose record failed the stationarity check (left out of the pooled "
+             "values and the fits)", text, "")]
 
 
 def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: xr.Dataset,
                         continuum: xr.Dataset, rheology_group: str, variants_group: str,
                         reference_run: str,
-                        omega_star_budget: float = DEFAULT_OMEGA_STAR_BUDGET,
+                        omega0_budget: float = DEFAULT_OMEGA0_BUDGET,
                         amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> str:
     """The comparison tables as Markdown, one section per claim of the paper.
-    reference_run: the run path of the Fig. 1 reference; the budgets: relative errors."""
+    reference_run: the run path of the Fig. 1 reference (its condition is the variants'
+    reference); the budgets: relative errors."""
+    runs = spontaneous["run"].values.tolist()
+    reference_condition = (str(spontaneous["run_condition"].values[runs.index(reference_run)])
+                           if reference_run in runs else reference_run)
+    model_g = continuum.attrs.get("model_g", float("nan"))
+    header = tuple(h.format(g=f"{model_g:g}") for h in CONDITION_HEADER)
     sections = [
-        ("Rheology fits (Eqs. 2-3) and the omega* power law", "quantity", "paper",
-         rheology_rows(rheology, spontaneous, rheology_group)),
-        ("omega* against the no-free-parameter prediction", "run", "model (fitted rheology)",
-         prediction_rows(rheology, spontaneous, rheology_group)),
-        ("omega* over e, kappa_n, kappa_t (Fig. 1c)", "run", "paper",
-         variant_rows(spontaneous, variants_group, reference_run)),
-        ("Forced resonance (phase of u_hat_z crossing zero)", "series", "paper; model",
-         resonance_rows(forced, continuum)),
-        ("Bulk viscosity g fitted to |chi_z| near the resonance", "phi", "paper",
-         g_rows(continuum)),
-        ("Error budget", "run", "target (config/config.yaml)",
-         budget_rows(spontaneous, forced, omega_star_budget, amplitude_budget)),
+        ("Rheology fits (Eqs. 2-3) and the omega* power law, on the pooled conditions of "
+         f"{rheology_group}", ("quantity", "granwaves", "paper"), rheology_rows(rheology)),
+        ("Conditions: DEM (replicas pooled) against the model at the replicas' own states",
+         header, condition_rows(spontaneous, continuum)),
+        ("omega_0 over e, kappa_n, kappa_t (Fig. 1c)", ("condition", "omega_0/gamma_dot",
+                                                         "against the reference"),
+         variant_rows(spontaneous, variants_group, reference_condition)),
+        ("Forced resonance (phase of u_hat_z crossing zero) against the spontaneous omega_0",
+         ("series", "granwaves", "paper; spontaneous; model"),
+         resonance_rows(forced, spontaneous, rheology)),
+        ("Bulk viscosity g (profile likelihood of the forced response's dissipative part)",
+         ("phi", "granwaves", "paper; spontaneous Q"), g_rows(continuum, spontaneous)),
+        ("Stationarity", ("check", "granwaves", ""), non_stationary_rows(spontaneous)),
+        ("Error budget", ("condition or series", "granwaves", "target (config error_budget)"),
+         budget_rows(spontaneous, forced, omega0_budget, amplitude_budget)),
     ]
     lines = ["# granwaves study against the paper's claims", "",
              f"From {spontaneous.attrs.get('git_commit', '?')[:7]} datasets "
-             "(results/datasets). Errors: one standard error (block spread; the ACF's "
-             "omega*: delete-one-block jackknife).", ""]
-    for title, what, other, rows in sections:
-        lines += [f"## {title}", "", f"| {what} | granwaves | {other} |", "|---|---|---|"]
-        lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+             "(results/datasets). Errors: one standard error, pooled over a condition's "
+             "replicas (random effects where they scatter beyond their block errors; "
+             "docs/analysis.md). Frequencies over the bulk shear rate gd; omega_0, Q, FWHM "
+             "from the damped-oscillator fit of the PSD peak; ACF omega*: the paper's first "
+             "maximum of the autocorrelation.", ""]
+    for title, head, rows in sections:
+        lines += [f"## {title}", "", "| " + " | ".join(head) + " |",
+                  "|" + "---|" * len(head)]
+        lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in rows]
         lines.append("")
     return "\n".join(lines)
 
@@ -209,10 +359,11 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
 def write_comparison(datasets: Sequence[xr.Dataset], output: str, rheology_group: str,
                      variants_group: str, reference_run: str, **budgets: float) -> None:
     """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically;
-    budgets: omega_star_budget, amplitude_budget (comparison_markdown)."""
+    budgets: omega0_budget, amplitude_budget (comparison_markdown)."""
     from granwaves.io import atomic_path
 
     text = comparison_markdown(*datasets, rheology_group, variants_group, reference_run,
                                **budgets)
     with atomic_path(output) as tmp:
         tmp.write_text(text)
+

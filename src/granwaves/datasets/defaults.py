@@ -8,6 +8,6 @@ DEFAULT_G_VALUES = (2.0, 0.0)
 DEFAULT_OMEGA_RATIO_RANGE = (0.2, 2.6)
 DEFAULT_N_OMEGA = 200
 # The study's error budget, checked in comparison.md: the largest relative standard error of
-# omega* per spontaneous run and of |chi_z| per forced series.
-DEFAULT_OMEGA_STAR_BUDGET = 0.05
+# the pooled omega_0 per spontaneous condition and of |chi_z| per forced point.
+DEFAULT_OMEGA0_BUDGET = 0.05
 DEFAULT_AMPLITUDE_BUDGET = 0.10

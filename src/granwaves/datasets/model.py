@@ -1,6 +1,15 @@
-"""continuum.nc: the continuum model at the fitted rheology (docs/continuum.md): resonance
-curves for the configured g values, g fitted to the forced runs' |chi_z| near the model's
-resonance, and the no-free-parameter frequencies of Fig. 2a.
+"""continuum.nc: the continuum model at the fitted rheology (docs/continuum.md).
+
+- Per target phi of the forced study: g fitted by continuum.g_fit (the dissipative part of
+  the forced response, with a frequency scale and a reactive scale that take up any offset
+  of the model's resonance; profile-likelihood intervals) to the condition with the most
+  forced points at that phi (the reference series, every replica), at that condition's mean
+  measured phi_bulk; and the resonance curves for the configured g values and the fitted g.
+- Per spontaneous run: the model at the run's own measured bulk phi (its error propagated)
+  and bulk shear rate (continuum.per_run.predict_run), at g = the first of the configured g
+  values; pooled per condition like the DEM values (datasets.conditions).
+- On a phi grid, for Fig. 2a: the no-free-parameter frequencies pi c / H and the forced
+  model's phase-zero resonance.
 """
 
 from __future__ import annotations
@@ -10,70 +19,152 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from granwaves.continuum.fit import fit_bulk_viscosity
 from granwaves.continuum.forced import (
     frequency_prediction,
     resonance_curves,
     standing_wave_frequency,
 )
-from granwaves.datasets.cf import finish, var
+from granwaves.continuum.g_fit import fit_g_at_state
+from granwaves.continuum.per_run import predict_run
+from granwaves.continuum.rheology_law import ModelInputError
+from granwaves.datasets.cf import finish, swept_values, var
+from granwaves.datasets.conditions import pool
 from granwaves.datasets.defaults import (
     DEFAULT_G_VALUES,
     DEFAULT_N_OMEGA,
     DEFAULT_OMEGA_RATIO_RANGE,
 )
 from granwaves.datasets.rheology_fit import rheology_of
+from granwaves.points import condition_path
 
-# DEM points used by the g fit: omega within this factor of the model's resonance.
-G_FIT_WINDOW = (0.7, 1.4)
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
 N_PREDICTION = 25
 PHI_MARGIN = 0.005
+# Degrees of freedom of a lock-in error: its blocks - 1 (analysis.defaults: 8 blocks).
+LOCKIN_ERROR_DOF = 7
+#: The model's per-run predictions (continuum.per_run.PREDICTED), as continuum.nc names them.
+RUN_PREDICTIONS = {"omega_standing_wave": "model_omega_standing_wave",
+                   "omega_phase_zero": "model_omega_phase_zero",
+                   "omega0_oscillator": "model_omega0", "quality_oscillator": "model_quality"}
+
+
+#: The forcing keys of a forced point: without them (and the seed) it names its spontaneous
+#: reference condition.
+FORCING_KEYS = ("omega_ratio", "forcing_amplitude", "forcing_direction")
+
+
+def forced_condition(point: dict) -> str:
+    """The condition of a forced point: its swept values without the tones and the seed."""
+    return condition_path({k: v for k, v in point.items() if k != "omega_ratio"})
+
+
+def reference_condition(point: dict) -> str:
+    """The spontaneous condition a forced point is compared with: its swept values without
+    the forcing keys and the seed."""
+    return condition_path({k: v for k, v in point.items() if k not in FORCING_KEYS})
+
+
+def _g_fit(law, gap, forced, mask):
+    """g fitted to the forced points `mask` [point] (model units), or None and why."""
+    rate = forced["shear_rate_bulk"].values[mask]
+    amp = forced["chi_amplitude_z"].values[mask] * rate
+    try:
+        return fit_g_at_state(law, float(forced["phi_bulk"].values[mask].mean()), gap,
+                              forced["omega_code"].values[mask] / rate, amp,
+                              forced["chi_amplitude_z_stderr"].values[mask] * rate,
+                              forced["phase_z"].values[mask],
+                              forced["phase_z_stderr"].values[mask],
+                              sigma_dof=LOCKIN_ERROR_DOF), ""
+    except (ModelInputError, ValueError, RuntimeError) as err:
+        return None, str(err)
+
+
+def _per_run(law, spontaneous: xr.Dataset, g: float) -> tuple[dict, dict]:
+    """The model at each spontaneous run's state [run] and pooled per condition, over the
+    run's bulk shear rate: {name: values}, {name: pooled values} (+ _stderr)."""
+    law = law.replace(g=g)
+    n_run = spontaneous.sizes["run"]
+    per_run = {n: np.full(n_run, np.nan) for v in RUN_PREDICTIONS.values()
+               for n in (v, f"{v}_stderr")}
+    for i in range(n_run):
+        run = spontaneous.isel(run=i)
+        phi, rate = float(run["phi_bulk"]), float(run["shear_rate_bulk"])
+        phi_err = float(run["phi_bulk_stderr"])
+        try:
+            pred = predict_run(law, float(run["gap_height"]), phi,
+                               phi_err if np.isfinite(phi_err) else 0.0, rate)
+        except ModelInputError:
+            continue  # at or beyond the fitted phi_c: no prediction (NaN)
+        for key, name in RUN_PREDICTIONS.items():
+            scale = rate if key != "quality_oscillator" else 1.0
+            per_run[name][i] = pred.value[key] / scale
+            per_run[f"{name}_stderr"][i] = pred.stderr[key] / scale
+    conditions = spontaneous["condition"].values.tolist()
+    members = {c: [] for c in conditions}
+    for i, c in enumerate(spontaneous["run_condition"].values):
+        members[str(c)].append(i)
+    stationary = spontaneous["stationarity_passed"].values.astype(bool)
+    pooled = {n: np.full(len(conditions), np.nan) for n in per_run}
+    for c, name in enumerate(conditions):
+        idx = np.asarray(members[name])
+        idx = idx[stationary[idx]] if stationary[idx].any() else idx
+        for key in RUN_PREDICTIONS.values():
+            est = pool(per_run[key][idx], per_run[f"{key}_stderr"][idx], None)
+            if est is not None:
+                pooled[key][c], pooled[f"{key}_stderr"][c] = est.value, est.stderr
+    return per_run, pooled
 
 
 def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.Dataset,
                      g_values: Sequence[float] = DEFAULT_G_VALUES,
                      omega_ratio_range: tuple[float, float] = DEFAULT_OMEGA_RATIO_RANGE,
                      n_omega: int = DEFAULT_N_OMEGA) -> xr.Dataset:
-    """results/datasets/continuum.nc: the model at the fitted rheology.
+    """results/datasets/continuum.nc: the model at the fitted rheology (module docstring).
 
-    For each target phi of the forced study (the model at its runs' mean measured phi_bulk,
-    between walls H apart): the fitted
-    g and the resonance curves [phi, g, omega] for g_values plus the fitted g, in paper units
-    (omega d sqrt(rho/P), |chi| sqrt(rho P)/d); and the no-free-parameter frequencies on a
-    phi grid for Fig. 2a: omega_1 = pi c / H (c = gamma_dot d sqrt(f')) and the forced
-    solution's phase-zero resonance (g-free), all over the bulk gamma_dot.
+    Resonance curves [phi, g, omega] for g_values plus the fitted g, in paper units (omega d
+    sqrt(rho/P), |chi| sqrt(rho P)/d), at the fitted condition's mean phi_bulk; the fitted g
+    with its intervals; the per-run and pooled predictions; the Fig. 2a frequencies over the
+    bulk gamma_dot.
     """
     law = rheology_of(rheology)
     gap = float(np.unique(spontaneous["gap_height"].values)[0])
-    targets = forced["param_phi"].values  # runs at one target phi form one model phi
+    targets = forced["param_phi"].values
     phis = np.unique(targets)
+    points = swept_values(forced)
+    conditions = np.array([forced_condition(p) for p in points])
     labels = [f"{g:g}" for g in g_values] + ["fitted"]
     amp = np.full((phis.size, len(labels), n_omega, 2), np.nan)
     phase = np.full_like(amp, np.nan)
     omega_paper = np.full((phis.size, n_omega), np.nan)
-    g_fit = np.full(phis.size, np.nan)
-    g_err = np.full(phis.size, np.nan)
+    g_out = {k: np.full(phis.size, np.nan) for k in (
+        "g_fitted", "g_one_sigma_low", "g_one_sigma_high", "g_95_low", "g_95_high",
+        "g_fit_chi2_per_dof", "g_frequency_scale", "g_reactive_scale")}
+    g_messages, fitted_conditions, references = [], [], []
     phis_mean = np.empty(phis.size)
     for i, phi_r in enumerate(phis):
-        mask = targets == phi_r
+        at_phi = targets == phi_r
+        counts = {c: int(np.sum(at_phi & (conditions == c))) for c in conditions[at_phi]}
+        fitted = max(counts, key=counts.get)  # the reference series: the most points
+        mask = at_phi & (conditions == fitted)
+        fitted_conditions.append(fitted)
+        references.append(reference_condition(points[int(np.flatnonzero(mask)[0])]))
         phi = phis_mean[i] = float(forced["phi_bulk"].values[mask].mean())
-        f = law.f(phi)
-        omega0 = standing_wave_frequency(law, phi, gap)
-        omega = omega0 * np.geomspace(*omega_ratio_range, n_omega)
-        scale = np.sqrt(f)  # chi [1/(rho gd)] -> chi sqrt(rho P)/d; omega [gd] -> / sqrt(f)
-        rate = forced["shear_rate_bulk"].values[mask]
-        dem_omega = forced["omega_code"].values[mask] / rate
-        dem_amp = forced["chi_amplitude_z"].values[mask] * rate
-        dem_err = forced["chi_amplitude_z_stderr"].values[mask] * rate
-        near = (dem_omega > G_FIT_WINDOW[0] * omega0) & (dem_omega < G_FIT_WINDOW[1] * omega0)
-        if near.sum() >= 2:
-            fit = fit_bulk_viscosity(law, phi, gap, dem_omega[near], dem_amp[near],
-                                     dem_err[near])
-            g_fit[i], g_err[i] = fit.g, fit.g_error
+        fit, why = _g_fit(law, gap, forced, mask)
+        if fit is not None:
+            g_out["g_fitted"][i] = fit.g
+            (g_out["g_one_sigma_low"][i], g_out["g_one_sigma_high"][i]) = fit.interval_one_sigma
+            (g_out["g_95_low"][i], g_out["g_95_high"][i]) = fit.interval_95
+            g_out["g_fit_chi2_per_dof"][i] = fit.goodness.chi2_per_dof
+            g_out["g_frequency_scale"][i] = fit.frequency_scale
+            g_out["g_reactive_scale"][i] = fit.reactive_scale
+            why = fit.message
+        g_messages.append(why)
+        omega = standing_wave_frequency(law, phi, gap) * np.geomspace(*omega_ratio_range,
+                                                                       n_omega)
+        scale = np.sqrt(law.f(phi))  # chi [1/(rho gd)] -> chi sqrt(rho P)/d; omega / sqrt(f)
         omega_paper[i] = omega / scale
-        for j, g in enumerate([*g_values, g_fit[i]]):
+        for j, g in enumerate([*g_values, g_out["g_fitted"][i]]):
             if not np.isfinite(g):
                 continue
             curves = resonance_curves(law.replace(g=float(g)), phi, gap, omega)
@@ -85,7 +176,18 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
                            law.phi_c - PHI_MARGIN), N_PREDICTION)
     prediction = frequency_prediction(law, grid, gap)
     resonance = frequency_prediction(law, phis_mean, gap)
+    model_g = float(g_values[0])
+    per_run, pooled = _per_run(law, spontaneous, model_g)
     dims = ("phi", "g", "omega_index", "component")
+    g_long = {"g_fitted": "bulk viscosity g fitted to the forced response (dissipative part, "
+                          "profile likelihood)",
+              "g_one_sigma_low": "lower end of g's 68.27 % profile-likelihood interval",
+              "g_one_sigma_high": "upper end of g's 68.27 % profile-likelihood interval",
+              "g_95_low": "lower end of g's 95 % profile-likelihood interval",
+              "g_95_high": "upper end of g's 95 % profile-likelihood interval",
+              "g_fit_chi2_per_dof": "chi^2 per degree of freedom of the g fit",
+              "g_frequency_scale": "frequency scale s of the g fit (model read at omega / s)",
+              "g_reactive_scale": "reactive scale B of the g fit"}
     data = {
         "amplitude": var(dims, amp, "sqrt(P/rho) per (P/d)",
                          "model |u_hat| / F, projection on sin(pi z/H)"),
@@ -93,9 +195,8 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
                      "alpha))"),
         "omega_paper": var(("phi", "omega_index"), omega_paper, "sqrt(P/rho)/d",
                            "omega d sqrt(rho/P) of the model curves"),
-        "g_fitted": var("phi", g_fit, "1", "bulk viscosity g fitted to the DEM |chi_z| "
-                        f"within {G_FIT_WINDOW} x the model resonance"),
-        "g_fitted_stderr": var("phi", g_err, "1", "one-sigma error of the fitted g"),
+        **{k: var("phi", v, "1", g_long[k]) for k, v in g_out.items()},
+        "g_fit_message": var("phi", np.asarray(g_messages), "1", "the g fit's flags"),
         "omega_1": var("phi_grid", prediction["standing_wave_frequency"].values, "1",
                        "pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): undamped "
                        "fundamental standing wave, no free parameter"),
@@ -103,13 +204,34 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
                                "omega / gamma_dot where the forced model's u_hat_z is in "
                                "phase with the force (independent of g: no free parameter)"),
         "omega_resonance_forced": var("phi", resonance["zero_phase_frequency"].values, "1",
-                                      "model phase-zero resonance / gamma_dot at the forced "
-                                      "runs' phi"),
+                                      "model phase-zero resonance / gamma_dot at the fitted "
+                                      "condition's phi"),
     }
+    run_long = {"model_omega_standing_wave": "model pi c / H / gamma_dot at the run's state",
+                "model_omega_phase_zero": "model phase-zero frequency / gamma_dot at the "
+                                          "run's state",
+                "model_omega0": "model omega_0 / gamma_dot (damped-oscillator fit of the "
+                                "model spectrum) at the run's state",
+                "model_quality": "model Q (damped-oscillator fit of the model spectrum) at "
+                                 "the run's state"}
+    for name, long in run_long.items():
+        data[name] = var("run", per_run[name], "1", long)
+        data[f"{name}_stderr"] = var("run", per_run[f"{name}_stderr"], "1",
+                                     f"its error from the run's phi_bulk error: {name}")
+        data[f"{name}_pooled"] = var("condition", pooled[name], "1",
+                                     f"{long}, pooled over the condition's replicas")
+        data[f"{name}_pooled_stderr"] = var("condition", pooled[f"{name}_stderr"], "1",
+                                            f"standard error of the pooled {name}")
     coords = {
         "phi": ("phi", phis, {"units": "1", "long_name": "target phi of the forced runs"}),
         "phi_bulk": ("phi", phis_mean, {"units": "1", "long_name": "mean measured bulk phi "
-                                                                   "of those runs (the model's)"}),
+                                                                   "of the fitted condition "
+                                                                   "(the model's)"}),
+        "g_condition": ("phi", np.asarray(fitted_conditions),
+                        {"units": "1", "long_name": "forced condition of the g fit"}),
+        "g_reference_condition": ("phi", np.asarray(references),
+                                  {"units": "1", "long_name": "its spontaneous reference "
+                                                              "condition"}),
         "g": ("g", labels, {"units": "1", "long_name": "bulk viscosity g of the curve"}),
         "omega_index": ("omega_index", np.arange(n_omega),
                         {"units": "1", "long_name": "index along the model frequency axis"}),
@@ -118,7 +240,9 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
         "phi_grid": ("phi_grid", grid, {"units": "1", "long_name": "phi"}),
         "phi_c_minus_phi": ("phi_grid", law.phi_c - grid,
                             {"units": "1", "long_name": "phi_c - phi (fitted phi_c)"}),
+        "run": spontaneous["run"],
+        "condition": spontaneous["condition"],
     }
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce continuum",
-                  gap_height=gap, **{f"rheology_{k}": float(v) for k, v in
-                                     vars(law).items() if k != "g"})
+                  gap_height=gap, model_g=model_g,
+                  **{f"rheology_{k}": float(v) for k, v in vars(law).items() if k != "g"})

@@ -1,9 +1,14 @@
-"""rheology.nc: the local rheology fitted to the spontaneous runs (docs/continuum.md):
-f(phi) = b^2 / (phi_c - phi)^2, mu(phi) and the omega* power law, and the continuum model's
-Rheology at those fits.
+"""rheology.nc: the local rheology fitted to the spontaneous conditions (docs/continuum.md):
+f(phi) = b^2 / (phi_c - phi)^2, mu(phi) and the omega_0 power law, and the continuum
+model's Rheology at those fits.
 
-Fits use the measured bulk phi and the bulk shear rate; the paper's values are never an
-input. A parameter the fit cannot identify is stored as NaN with the fit's message.
+Each point of a fit is a condition of the fitted sweep group, its replicas pooled
+(spontaneous.nc, dim `condition`; errors hold the scatter between replicas); conditions with
+no stationary replica are left out and named. Every fit reports chi^2/dof and inflates its
+errors by sqrt(chi^2/dof) where that exceeds 1 (analysis.rheology.with_goodness_of_fit).
+The omega power law is fitted with the pooled phi's error carried as an effective variance,
+and again without its lowest phi. The paper's values are never an input; a parameter the fit
+cannot identify is stored as NaN with the fit's message.
 """
 
 from __future__ import annotations
@@ -11,12 +16,22 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from granwaves.analysis.rheology import fit_friction, fit_omega_exponent, fit_pressure
+from granwaves.analysis.rheology import (
+    FitResult,
+    fit_friction,
+    fit_omega_exponent,
+    fit_pressure,
+    with_goodness_of_fit,
+)
+from granwaves.analysis.series import AnalysisError
 from granwaves.continuum.rheology_law import Rheology
-from granwaves.datasets.cf import finish, in_group, var
+from granwaves.datasets.cf import finish, var
+from granwaves.datasets.conditions import in_condition_group
 from granwaves.errors import DatasetError
 
 N_PHI_GRID = 200
+#: The fits of rheology.nc, each with chi2_per_dof, dof and error_scale variables.
+FITS = ("pressure_fit", "friction_fit", "omega_fit", "omega_fit_without_lowest_phi")
 
 
 def _fit_vars(fit, units: dict, prefix: str = "") -> dict:
@@ -30,52 +45,111 @@ def _fit_vars(fit, units: dict, prefix: str = "") -> dict:
     return out
 
 
-def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
-    """results/datasets/rheology.nc: f(phi), mu(phi) and omega*(phi_c - phi) fits.
+def _goodness_vars(name: str, goodness) -> dict:
+    nan = goodness is None
+    return {f"{name}_chi2_per_dof": var((), np.nan if nan else goodness.chi2_per_dof, "1",
+                                        f"chi^2 per degree of freedom of the {name}"),
+            f"{name}_dof": var((), np.nan if nan else float(goodness.dof), "1",
+                               f"degrees of freedom of the {name}"),
+            f"{name}_error_scale": var((), np.nan if nan else goodness.error_scale, "1",
+                                       f"factor applied to the {name}'s errors "
+                                       "(sqrt(chi^2/dof) where > 1)")}
 
-    Scalars phi_c, b (Eq. 2), mu_c, delta_mu, a (Eq. 3), the omega* prefactor and exponent,
-    each with its standard error; the mean FWHM/omega*; and the fitted curves on a phi grid.
+
+def _omega_fit(phi, phi_err, omega, omega_err, pressure_fit):
+    """The omega power law with the phi error as an effective variance: sigma_log^2 =
+    (s_omega/omega)^2 + (x s_phi / (phi_c - phi))^2, x from a first fit without it."""
+    first = fit_omega_exponent(phi, omega, omega_err, pressure_fit)
+    exponent = first.values["exponent"]
+    if exponent is None:
+        return with_goodness_of_fit(first)
+    phi_c = pressure_fit.values["phi_c"]
+    log_sigma = np.hypot(omega_err / omega, exponent * phi_err / (phi_c - phi))
+    return with_goodness_of_fit(fit_omega_exponent(phi, omega, omega * log_sigma,
+                                                   pressure_fit))
+
+
+def _unfitted(names, message) -> FitResult:
+    return FitResult(names=names, values=dict.fromkeys(names), stderr=dict.fromkeys(names),
+                     covariance=np.full((len(names),) * 2, np.nan), residuals=np.array([]),
+                     chi2=np.nan, dof=0, identifiable=dict.fromkeys(names, False),
+                     message=message)
+
+
+def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
+    """results/datasets/rheology.nc: f(phi), mu(phi) and omega_0(phi_c - phi) fits over the
+    pooled conditions of sweep group `group`.
+
+    Scalars phi_c, b (Eq. 2), mu_c, delta_mu, a (Eq. 3), the omega* prefactor and exponent
+    (the study's estimator: omega_0 in config/config.yaml), with and without the lowest phi,
+    each with its standard error; chi^2/dof of each fit; the mean FWHM/omega_0; the fitted
+    curves on a phi grid.
     """
-    sel = spontaneous.isel(run=in_group(spontaneous, group))
-    if sel.sizes["run"] == 0:
+    in_group = in_condition_group(spontaneous, group)
+    if not in_group.any():
         raise DatasetError(f"rheology.group: {group!r} holds no spontaneous run; allowed: "
-                          f"a sweep group name of the spontaneous study")
-    phi = sel["phi_bulk"].values
-    pf = fit_pressure(phi, sel["reduced_pressure"].values,
-                      sel["reduced_pressure_stderr"].values)
-    mf = fit_friction(phi, sel["mu"].values, pf, sel["mu_stderr"].values)
-    # the exponent from one estimator only: runs whose omega* another estimator stood in
-    # for (the chosen one undefined there) are left out, and named
-    chosen = spontaneous.attrs["omega_star_estimator"]
-    same = sel["omega_star_estimator"].values == chosen
-    of = fit_omega_exponent(phi[same], sel["omega_star"].values[same],
-                            sel["omega_star_stderr"].values[same], pf)
+                           f"a sweep group name of the spontaneous study")
+    stationary = spontaneous["condition_stationary"].values.astype(bool)
+    sel = spontaneous.isel(condition=in_group & stationary)
+    non_stationary = spontaneous["condition"].values[in_group & ~stationary]
+    if sel.sizes["condition"] == 0:
+        raise DatasetError(f"rheology.group: {group!r}: no condition has a stationary "
+                           f"replica ({', '.join(non_stationary)}); allowed: stationary runs")
+
+    def pooled(name):
+        return sel[f"pooled_{name}"].values, sel[f"pooled_{name}_stderr"].values
+
+    phi, phi_err = pooled("phi_bulk")
+    f, f_err = pooled("reduced_pressure")
+    mu, mu_err = pooled("mu")
+    pf, p_good = with_goodness_of_fit(fit_pressure(phi, f, f_err))
+    mf, m_good = with_goodness_of_fit(fit_friction(phi, mu, pf, mu_err))
+    # the exponent from the chosen estimator's replicas only; conditions with none (the
+    # estimator undefined for every replica) are left out, and named
+    omega, omega_err = pooled("omega_star")
+    ok = np.isfinite(omega) & np.isfinite(omega_err) & (omega_err > 0)
+    phi_err = np.where(np.isfinite(phi_err), phi_err, 0.0)  # one replica, no block error
+    of, o_good = _omega_fit(phi[ok], phi_err[ok], omega[ok], omega_err[ok], pf)
+    lowest = sel["condition"].values[ok][np.argmin(phi[ok])]
+    rest = ok & (sel["condition"].values != lowest)
+    try:
+        ol, l_good = _omega_fit(phi[rest], phi_err[rest], omega[rest], omega_err[rest], pf)
+    except AnalysisError as err:
+        ol, l_good = _unfitted(("prefactor", "exponent"), str(err)), None
     data = {**_fit_vars(pf, {"phi_c": "1", "b": "1"}),
             **_fit_vars(mf, {"mu_c": "1", "delta_mu": "1", "a": "1"}),
-            **_fit_vars(of, {"prefactor": "1", "exponent": "1"}, "omega_star_")}
-    ratio = sel["fwhm_over_omega_star"].values[same]
-    data["fwhm_over_omega_star_mean"] = var((), float(np.mean(ratio)), "1",
-                                            "mean FWHM / omega* over the runs of the omega* "
-                                            "fit")
-    data["fwhm_over_omega_star_stderr"] = var((), float(np.std(ratio, ddof=1)
-                                                        / np.sqrt(ratio.size)), "1",
-                                              "standard error of that mean")
-    data["phi_fitted"] = var("fitted_run", phi, "1", "measured bulk phi of the fitted runs")
-    coords = {"fitted_run": ("fitted_run", sel["run"].values,
-                             {"units": "1", "long_name": "spontaneous run path"})}
+            **_fit_vars(of, {"prefactor": "1", "exponent": "1"}, "omega_star_"),
+            **_fit_vars(ol, {"prefactor": "1", "exponent": "1"},
+                        "omega_star_without_lowest_phi_")}
+    for name, goodness in zip(FITS, (p_good, m_good, o_good, l_good), strict=True):
+        data.update(_goodness_vars(name, goodness))
+    ratio = pooled("fwhm_over_shear_rate")[0] / pooled("omega0_over_shear_rate")[0]
+    ratio = ratio[np.isfinite(ratio)]
+    data["fwhm_over_omega0_mean"] = var((), float(np.mean(ratio)) if ratio.size else np.nan,
+                                        "1", "mean FWHM / omega_0 (damped-oscillator fit) "
+                                        "over the fitted conditions")
+    data["fwhm_over_omega0_stderr"] = var((), float(np.std(ratio, ddof=1) / np.sqrt(ratio.size))
+                                          if ratio.size > 1 else np.nan, "1",
+                                          "standard error of that mean (spread over the "
+                                          "conditions)")
+    data["phi_fitted"] = var("fitted_condition", phi, "1",
+                             "pooled bulk phi of the fitted conditions")
+    coords = {"fitted_condition": ("fitted_condition", sel["condition"].values,
+                                   {"units": "1", "long_name": "spontaneous condition"})}
     if pf.all_identifiable:
         phi_c, b = pf.values["phi_c"], pf.values["b"]
         grid = np.linspace(phi.min() - 0.01, min(phi.max() + 0.01, phi_c - 1e-3), N_PHI_GRID)
         coords["phi_grid"] = ("phi_grid", grid, {"units": "1", "long_name": "phi"})
         data["f_fit"] = var("phi_grid", b**2 / (phi_c - grid) ** 2, "1",
                             "fitted f(phi) = b^2 / (phi_c - phi)^2")
+    chosen = spontaneous.attrs["omega_star_estimator"]
+    left_out = [f"{c} (no replica by {chosen})" for c in sel["condition"].values[~ok]]
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce rheology",
                   fitted_group=group, pressure_fit=pf.message, friction_fit=mf.message,
-                  omega_fit=of.message, omega_fit_estimator=chosen,
-                  omega_fit_left_out=", ".join(
-                      f"{r} ({e})" for r, e in zip(sel["run"].values[~same],
-                                                  sel["omega_star_estimator"].values[~same],
-                                                  strict=True)) or "none")
+                  omega_fit=of.message, omega_fit_without_lowest_phi=ol.message,
+                  omega_fit_estimator=chosen, omega_fit_lowest_phi=str(lowest),
+                  omega_fit_left_out=", ".join(left_out) or "none",
+                  non_stationary_left_out=", ".join(non_stationary) or "none")
 
 
 def rheology_of(rheology: xr.Dataset, g: float = 0.0) -> Rheology:

@@ -18,10 +18,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
 from granwaves.analysis.lockin import linearity_check
 from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
+from granwaves.datasets.conditions import pool_conditions
 from granwaves.errors import DatasetError
-from granwaves.points import point_path
+from granwaves.points import condition_path, point_path
 from granwaves.runfile import (
     CONFIG_KEYS,
     PARAMETER_UNITS,
@@ -132,8 +134,28 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
     data["omega_star_estimator"] = var("run", np.array(used), "1",
                                        f"estimator of the run's omega* ({estimator} unless it "
                                        "is undefined for the run)")
-    data["fwhm_over_omega_star"] = var("run", scalar("fwhm_gaussian") / omega, "1",
-                                       "FWHM of the PSD peak / omega*")
+    # the frequencies compared (docs/analysis.md): omega_0, Q and FWHM from one fit; the
+    # paper's ACF omega* beside them
+    for name, source, long in (
+            ("omega0_over_shear_rate", "omega0_oscillator",
+             "omega_0 / gamma_dot (damped-oscillator fit, bulk rate)"),
+            ("fwhm_over_shear_rate", "fwhm_oscillator",
+             "FWHM / gamma_dot of the damped-oscillator fit (omega_0 / Q)"),
+            ("omega_acf_over_shear_rate", "omega_star_autocorrelation",
+             "the paper's omega*: first maximum of the autocorrelation / gamma_dot (bulk)")):
+        data[name] = var("run", scalar(source) / rate, "1", long)
+    data["omega0_over_shear_rate_stderr"] = var(
+        "run", scalar("omega0_oscillator_stderr") / rate, "1",
+        "standard error of omega_0 / gamma_dot")
+    data["fwhm_over_shear_rate_stderr"] = var(
+        "run", scalar("fwhm_oscillator_stderr") / rate, "1",
+        "standard error of FWHM / gamma_dot")
+    data["omega_acf_over_shear_rate_stderr"] = var(
+        "run", scalar("omega_star_autocorrelation_stderr") / rate, "1",
+        "standard error of the ACF's omega* / gamma_dot (delete-one-block jackknife)")
+    data["fwhm_over_omega0"] = var("run", scalar("fwhm_oscillator")
+                                   / scalar("omega0_oscillator"), "1",
+                                   "FWHM / omega_0 of the damped-oscillator fit (1/Q)")
     data["pressure"] = var("run", pressure, "rho d gamma_dot^2 (code)",
                            "P: mean normal stress on the walls")
     data["pressure_stderr"] = var("run", pressure_err, "rho d gamma_dot^2 (code)",
@@ -149,6 +171,43 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
     for key, long in CONFIG_KEYS.items():
         data[key] = var("run", np.array([float(c[key]) for c in configs]),
                         PARAMETER_UNITS[key], long)
+    stationary, failures = _stationarity(files, analyses)
+    data["phi_bulk_stderr"] = var("run", scalar("phi_bulk_stderr"), "1",
+                                  "standard error of the record's bulk phi (blocks)")
+    data["stationarity_passed"] = var("run", stationary.astype(int), "1",
+                                      "1 if the record's halves agree in P and phi_bulk "
+                                      "(and the engine's P and tau test passed)")
+    data["stationarity_failures"] = var("run", np.asarray(failures), "1",
+                                        "series whose halves disagree")
+    paths = [e["path"] for e in entries]
+    groups = [",".join(e["groups"]) for e in entries]
+    points = [e["point"] for e in entries]
+
+    def dof(prefix):
+        return scalar(f"{prefix}_n_blocks") - 1
+
+    chosen = np.array(used) == estimator
+    quantities = {
+        "omega0_over_shear_rate": (scalar("omega0_oscillator") / rate,
+                                   scalar("omega0_oscillator_stderr") / rate,
+                                   dof("omega0_oscillator")),
+        "quality_oscillator": (scalar("quality_oscillator"),
+                               scalar("quality_oscillator_stderr"), dof("quality_oscillator")),
+        "fwhm_over_shear_rate": (scalar("fwhm_oscillator") / rate,
+                                 scalar("fwhm_oscillator_stderr") / rate,
+                                 dof("fwhm_oscillator")),
+        "omega_acf_over_shear_rate": (scalar("omega_star_autocorrelation") / rate,
+                                      scalar("omega_star_autocorrelation_stderr") / rate,
+                                      dof("omega_star_autocorrelation")),
+        "omega_star": (np.where(chosen, omega / rate, np.nan), omega_err / rate,
+                       dof(OMEGA_STAR_ESTIMATORS[estimator])),
+        "pressure": (pressure, pressure_err, dof("pressure")),
+        "reduced_pressure": (pressure / rate**2, pressure_err / rate**2, dof("pressure")),
+        "mu": (scalar("mu"), scalar("mu_stderr"), dof("mu")),
+        "phi_bulk": (scalar("phi_bulk"), scalar("phi_bulk_stderr"), dof("phi_bulk")),
+        "shear_rate_bulk": (rate, None, None),
+    }
+    pooled = pool_conditions(paths, points, groups, quantities, stationary)
 
     lag_max = min(float(a["strain_lag"].values[-1]) for a in analyses)
     lag = np.linspace(0.0, lag_max, N_COMMON)
@@ -166,20 +225,45 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
             omegas, [a[name].values * n for a, n in zip(analyses, nominal, strict=True)],
             freq), "(d gamma_dot)^2 / gamma_dot", f"{long}, per unit omega/gamma_dot")
     coords = {
-        "run": ("run", np.asarray([e["path"] for e in entries]),
+        "run": ("run", np.asarray(paths),
                 {"units": "1", "long_name": "run path (key~value under "
                                             "results/runs/spontaneous)"}),
-        "group": ("run", np.asarray([",".join(e["groups"]) for e in entries]),
+        "group": ("run", np.asarray(groups),
                   {"units": "1", "long_name": "sweep groups holding the run"}),
-        "swept_values": swept_coord("run", [e["point"] for e in entries]),
+        "swept_values": swept_coord("run", points),
+        "run_condition": ("run", np.asarray([condition_path(p) for p in points]),
+                          {"units": "1", "long_name": "condition of the run (its swept "
+                                                      "values without the seed)"}),
         "strain_lag": ("strain_lag", lag, {"units": "1",
                                            "long_name": "gamma_dot tau (nominal shear rate)"}),
         "frequency": ("frequency", freq, {"units": "1",
                                           "long_name": "omega / gamma_dot (nominal)"}),
         **_parameter_coords([e["point"] for e in entries], "run", configs),
     }
-    ds = xr.Dataset(data, coords=coords)
-    return finish(ds, "granwaves workflow-reduce spontaneous", omega_star_estimator=estimator)
+    ds = xr.Dataset(data, coords=coords).merge(pooled)
+    left_out = [f"{p} ({f})" for p, f, ok in zip(paths, failures, stationary, strict=True)
+                if not ok]
+    return finish(ds, "granwaves workflow-reduce spontaneous", omega_star_estimator=estimator,
+                  non_stationary_runs=", ".join(left_out) or "none")
+
+
+def _stationarity(files: Sequence, analyses: Sequence[xr.Dataset]
+                  ) -> tuple[np.ndarray, list[str]]:
+    """Each run's verdict [run] bool and what failed: the analysis' check of P and phi_bulk
+    (analysis.stationarity) and the engine's of P and tau (`stationary`)."""
+    passed, failures = [], []
+    for file, a in zip(files, analyses, strict=True):
+        if "stationarity_passed" not in a.attrs:
+            raise DatasetError(f"{file}: no stationarity check; allowed: an analysis file "
+                               "written by this version of `granwaves analyse` (analyse the "
+                               "run again, e.g. snakemake --forcerun analyse)")
+        failed = [] if a.attrs["stationarity_failures"] == "none" else \
+            [str(a.attrs["stationarity_failures"])]
+        if not int(a.attrs["stationary"]):
+            failed.append("engine (P, tau)")
+        passed.append(not failed)
+        failures.append(", ".join(failed) or "none")
+    return np.asarray(passed), failures
 
 
 # ---------------------------------------------------------------------- forced

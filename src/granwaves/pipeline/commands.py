@@ -20,8 +20,8 @@ from granwaves.datasets.defaults import (
     DEFAULT_AMPLITUDE_BUDGET,
     DEFAULT_G_VALUES,
     DEFAULT_N_OMEGA,
+    DEFAULT_OMEGA0_BUDGET,
     DEFAULT_OMEGA_RATIO_RANGE,
-    DEFAULT_OMEGA_STAR_BUDGET,
 )
 from granwaves.errors import DatasetError
 
@@ -84,8 +84,8 @@ def register(sub) -> None:
     p.add_argument("--variants-group", required=True, help="sweep group of Fig. 1c")
     p.add_argument("--reference-run", required=True,
                    help="run path of the Fig. 1 reference run (under results/runs/spontaneous)")
-    p.add_argument("--omega-star-budget", type=float, default=DEFAULT_OMEGA_STAR_BUDGET,
-                   help="target relative error of omega* per run")
+    p.add_argument("--omega0-budget", type=float, default=DEFAULT_OMEGA0_BUDGET,
+                   help="target relative error of the pooled omega_0 per condition")
     p.add_argument("--amplitude-budget", type=float, default=DEFAULT_AMPLITUDE_BUDGET,
                    help="target relative error of |chi_z| per forced series")
     p.add_argument("-o", "--output", required=True, help="comparison.md")
@@ -234,7 +234,7 @@ def _compare(args) -> int:
     datasets = [_open(f) for f in (args.spontaneous, args.rheology, args.forced,
                                    args.continuum)]
     write_comparison(datasets, args.output, args.rheology_group, args.variants_group,
-                     args.reference_run, omega_star_budget=args.omega_star_budget,
+                     args.reference_run, omega0_budget=args.omega0_budget,
                      amplitude_budget=args.amplitude_budget)
     return 0
 

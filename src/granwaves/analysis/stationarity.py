@@ -1,0 +1,71 @@
+"""Is a run's record stationary? First half against second half of P(t) and phi_bulk(t).
+
+The engine's `stationary` attribute tests P and tau only; a bulk that is still compacting
+(the lowest phi of the paper cell keeps compacting for ~200 strain at fixed L) shows in
+phi_bulk first. Same criterion as the engine's (docs/model.md, "Run scalars and
+stationarity"): each half of the record cut into STATIONARITY_BLOCKS blocks, the halves'
+means must differ by at most STATIONARITY_SIGMAS combined block standard errors, for each
+series. Runs that fail are left out of the fits and listed (docs/analysis.md).
+
+The block error of the bulk phi, which the run file does not store, comes from the same
+series: `phi_bulk_stderr` (block spread over PHI_BULK_BLOCKS blocks, as the steady-state P).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from granwaves.analysis.series import AnalysisError, check_finite
+
+STATIONARITY_BLOCKS = 5      # per half, as the engine's test
+STATIONARITY_SIGMAS = 3.0
+PHI_BULK_BLOCKS = 4          # as analysis.summary.steady_state
+#: run-file series tested, and the name each goes by in the attributes
+SERIES = {"pressure": "pressure", "phi_bulk_series": "phi_bulk"}
+
+
+def halves_drift(series, n_blocks: int = STATIONARITY_BLOCKS) -> tuple[float, float]:
+    """(mean of the second half - mean of the first, combined block standard error) of a
+    series [n_time] (each half cut into n_blocks blocks; >= 2 samples per block)."""
+    x = check_finite("series", series).ravel()
+    half = x.size // 2
+    if half < 2 * n_blocks:
+        raise AnalysisError(f"series: {x.size} samples; allowed: >= {4 * n_blocks} (two "
+                            f"halves of {n_blocks} blocks of >= 2 samples)")
+    means, errors = [], []
+    for part in (x[:half], x[half:2 * half]):
+        blocks = np.array([b.mean() for b in np.array_split(part, n_blocks)])
+        means.append(part.mean())
+        errors.append(blocks.std(ddof=1) / math.sqrt(n_blocks))
+    return float(means[1] - means[0]), float(math.hypot(*errors))
+
+
+def record_stationarity(ds: xr.Dataset) -> dict:
+    """Attributes of the analysis file from a run file's series:
+
+    stationarity_<name>_drift, stationarity_<name>_drift_error (name: pressure, phi_bulk;
+    units of the series), stationarity_passed (1 if every series passes; the engine's P and
+    tau test is the run's `stationary`), stationarity_failures (the names that failed, or
+    "none"), phi_bulk_stderr and phi_bulk_n_blocks (block error of the record mean).
+    A series whose drift and error are both 0 (a constant) passes.
+    """
+    out, failed = {}, []
+    for variable, name in SERIES.items():
+        if variable not in ds:
+            raise AnalysisError(f"run file: variable {variable!r} is missing; allowed: a run "
+                                "file as described in docs/run-file.md")
+        drift, error = halves_drift(ds[variable].values)
+        out[f"stationarity_{name}_drift"] = drift
+        out[f"stationarity_{name}_drift_error"] = error
+        if abs(drift) > STATIONARITY_SIGMAS * error:
+            failed.append(name)
+    out["stationarity_passed"] = int(not failed)
+    out["stationarity_failures"] = ", ".join(failed) or "none"
+    phi = check_finite("phi_bulk_series", ds["phi_bulk_series"].values)
+    blocks = np.array([b.mean() for b in np.array_split(phi, PHI_BULK_BLOCKS)])
+    out["phi_bulk_stderr"] = float(blocks.std(ddof=1) / math.sqrt(PHI_BULK_BLOCKS))
+    out["phi_bulk_n_blocks"] = PHI_BULK_BLOCKS
+    return out

@@ -1,0 +1,146 @@
+"""The replicas of each condition pooled (spontaneous.nc, dim `condition`; docs/analysis.md,
+"Replicas and conditions").
+
+A condition is a run's point without its seed (granwaves.points.condition_path); its
+replicas are the runs that share it. Each quantity of runfile.POOLED_QUANTITIES is pooled
+over the condition's stationary replicas by analysis.pooling: pool_replicas where every
+replica has a within-run error (random effects where they scatter beyond those errors),
+mean_of_replicas where a run has none (the bulk shear rate; an ACF omega* without a
+jackknife error). A condition none of whose replicas is stationary is pooled over all of
+them and flagged (condition_stationary = 0): the fits leave it out.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+from granwaves.analysis.estimator_bias import acf_max_over_omega0
+from granwaves.analysis.pooling import PooledEstimate, mean_of_replicas, pool_replicas
+from granwaves.datasets.cf import var
+from granwaves.points import condition_point, group_replicas
+from granwaves.runfile import POOLED_FIELDS, POOLED_QUANTITIES
+
+NO_VALUE = "no replica with a value"
+
+
+def pool(values: np.ndarray, stderrs: np.ndarray | None,
+         dof: np.ndarray | None) -> PooledEstimate | None:
+    """One condition's pooled quantity from its replicas' values [R] (NaN: no value), their
+    within-run errors [R] (None: none) and those errors' dof [R]; None if no value."""
+    ok = np.isfinite(values)
+    if not ok.any():
+        return None
+    if stderrs is not None and np.all(np.isfinite(stderrs[ok]) & (stderrs[ok] > 0)):
+        return pool_replicas(values[ok], stderrs[ok], None if dof is None else dof[ok])
+    return mean_of_replicas(values[ok])
+
+
+def _expected_acf_ratio(quality: float, quality_stderr: float) -> tuple[float, float]:
+    """acf_max_over_omega0 at Q, and half its change over Q -/+ stderr (kept above 1/2)."""
+    if not (np.isfinite(quality) and quality > 0.5):
+        return math.nan, math.nan
+    centre = float(acf_max_over_omega0(quality))
+    if not np.isfinite(quality_stderr):
+        return centre, math.nan
+    low = float(acf_max_over_omega0(max(quality - quality_stderr, 0.5 + 1e-6)))
+    high = float(acf_max_over_omega0(quality + quality_stderr))
+    return centre, abs(high - low) / 2
+
+
+def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequence[str],
+                    quantities: Mapping[str, tuple], stationary: np.ndarray) -> xr.Dataset:
+    """The conditions of the runs [run] and their pooled quantities (dim `condition`).
+
+    runs: paths; points: each run's point; groups: each run's comma-joined sweep groups;
+    quantities: {name of POOLED_QUANTITIES: (values [run], stderrs [run] or None, dof [run]
+    or None)}, NaN where a run has no value; stationary [run] bool.
+    """
+    conditions = group_replicas(points)
+    names = list(conditions)
+    n_cond = len(names)
+    out = {f"pooled_{q}{s}": np.full(n_cond, np.nan) for q, *_ in POOLED_QUANTITIES
+           for s in POOLED_FIELDS if s != "_method"}
+    methods = {q: [] for q, *_ in POOLED_QUANTITIES}
+    n_pooled, cond_stationary, used_runs, cond_groups = [], [], [], []
+    for c, name in enumerate(names):
+        members = np.asarray(conditions[name])
+        keep = members[stationary[members]]
+        cond_stationary.append(int(keep.size > 0))
+        keep = keep if keep.size else members
+        n_pooled.append(keep.size)
+        used_runs.append(", ".join(runs[i] for i in keep))
+        cond_groups.append(",".join(dict.fromkeys(
+            g for i in members for g in groups[i].split(",") if g)))
+        for q, *_ in POOLED_QUANTITIES:
+            values, stderrs, dof = quantities[q]
+            est = pool(values[keep], None if stderrs is None else stderrs[keep],
+                       None if dof is None else dof[keep])
+            if est is None:
+                methods[q].append(NO_VALUE)
+                continue
+            for suffix, value in (("", est.value), ("_stderr", est.stderr),
+                                  ("_between_sd", est.between_sd),
+                                  ("_birge_ratio", est.birge_ratio),
+                                  ("_dof", est.interval_dof)):
+                out[f"pooled_{q}{suffix}"][c] = value
+            methods[q].append(est.method)
+    data = {}
+    for q, units, long in POOLED_QUANTITIES:
+        for suffix, (u, template, _) in POOLED_FIELDS.items():
+            values = np.asarray(methods[q]) if suffix == "_method" else out[f"pooled_{q}{suffix}"]
+            data[f"pooled_{q}{suffix}"] = var("condition", values,
+                                              units if u == "same" else u,
+                                              template.format(q=long))
+    quality, quality_err = out["pooled_quality_oscillator"], out["pooled_quality_oscillator_stderr"]
+    expected = np.array([_expected_acf_ratio(q, e) for q, e in zip(quality, quality_err,
+                                                                    strict=True)])
+    omega0, omega0_err = out["pooled_omega0_over_shear_rate"], \
+        out["pooled_omega0_over_shear_rate_stderr"]
+    acf, acf_err = out["pooled_omega_acf_over_shear_rate"], \
+        out["pooled_omega_acf_over_shear_rate_stderr"]
+    measured = acf / omega0
+    data.update({
+        "n_replicas": var("condition", np.array([len(conditions[n]) for n in names]), "1",
+                          "runs of the condition"),
+        "n_pooled": var("condition", np.asarray(n_pooled), "1",
+                        "replicas pooled (stationary records)"),
+        "condition_stationary": var("condition", np.asarray(cond_stationary), "1",
+                                    "1 if at least one replica is stationary"),
+        "condition_runs": var("condition", np.asarray(used_runs), "1", "runs pooled"),
+        "acf_over_omega0_expected": var("condition", expected[:, 0], "1",
+                                        "ACF omega* / omega_0 expected for a damped "
+                                        "oscillator of the pooled Q"),
+        "acf_over_omega0_expected_stderr": var("condition", expected[:, 1], "1",
+                                               "its error from that of Q"),
+        "acf_over_omega0_measured": var("condition", measured, "1",
+                                        "pooled ACF omega* / pooled omega_0"),
+        "acf_over_omega0_measured_stderr": var("condition", np.abs(measured) * np.hypot(
+            acf_err / acf, omega0_err / omega0), "1", "its standard error"),
+    })
+    first = [conditions[n][0] for n in names]
+    coords = {
+        "condition": ("condition", np.asarray(names),
+                      {"units": "1", "long_name": "condition: swept values without the seed"}),
+        "condition_group": ("condition", np.asarray(cond_groups),
+                            {"units": "1",
+                             "long_name": "sweep groups holding the condition's runs"}),
+        "condition_swept_values": ("condition", np.asarray(
+            [json.dumps(condition_point(points[i]), sort_keys=True) for i in first]),
+            {"units": "1", "long_name": "the condition's swept values, JSON {key: value}"}),
+    }
+    return xr.Dataset(data, coords=coords)
+
+
+def condition_values(ds: xr.Dataset) -> list[dict]:
+    """Each condition's swept values {key: value} (the condition_swept_values coordinate)."""
+    return [json.loads(str(s)) for s in ds["condition_swept_values"].values]
+
+
+def in_condition_group(ds: xr.Dataset, group: str) -> np.ndarray:
+    """Boolean mask [condition] of the conditions with a run in sweep group `group`."""
+    return np.array([group in str(g).split(",") for g in ds["condition_group"].values])
