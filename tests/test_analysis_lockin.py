@@ -1,6 +1,8 @@
 """Lock-in amplifier: convention, coverage of its 95 % intervals at SNR 0.3, two tones
 without cross-talk, linearity check, bad input (docs/analysis.md, "Validation")."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -140,7 +142,9 @@ def test_bad_input_nan_and_repeated_tone():
 def test_phase_zero_resonance_of_a_driven_oscillator():
     """The velocity of x'' + g x' + w0^2 x = F sin(w t) is in phase with the force at w0
     exactly: tan(alpha) = (w0^2 - w^2) / (g w). With noisy phases the estimated resonance
-    lies within its error bars (3 sigma), and the error bar scales with the noise."""
+    lies within its error bars (3 sigma), and the error bar scales with the noise. A straight
+    line through four points of the arctan misses them by more than phase errors of 0.01-0.02
+    rad: chi^2/dof > 1 says so and the error is widened to cover the line's own bias."""
     from granwaves.analysis.lockin import phase_zero_resonance
 
     w0, gamma = 1.3, 0.5
@@ -148,6 +152,8 @@ def test_phase_zero_resonance_of_a_driven_oscillator():
     exact = np.arctan2(w0**2 - omega**2, gamma * omega)
     clean = phase_zero_resonance(omega, exact, np.full(omega.size, 0.01))
     assert clean["omega"] == pytest.approx(w0, rel=0.02)   # a line through a smooth arctan
+    assert clean["chi2_per_dof"] > 1
+    assert abs(clean["omega"] - w0) < 3 * clean["stderr"]
     z = np.random.default_rng(3).standard_normal(omega.size)
     errs = []
     for noise in (0.02, 0.08):
@@ -155,8 +161,11 @@ def test_phase_zero_resonance_of_a_driven_oscillator():
                                    np.full(omega.size, noise))
         assert res["status"] == "ok" and res["n_points"] == 4
         assert abs(res["omega"] - w0) < 3 * res["stderr"] + 0.02 * w0
-        errs.append(res["stderr"])
-    assert errs[1] == pytest.approx(4 * errs[0], rel=0.15)  # ~ noise (the line moves too)
+        errs.append((res["stderr"], res["chi2_per_dof"]))
+    # at 0.08 rad the noise dominates the line's misfit: no inflation, error ~ 4x that of the
+    # errors as given at 0.02 (the misfit inflates the latter)
+    assert errs[1][1] <= 1 < errs[0][1]
+    assert errs[1][0] == pytest.approx(4 * errs[0][0] / math.sqrt(errs[0][1]), rel=0.15)
 
 
 def test_phase_zero_resonance_outside_the_range_is_nan_with_reason():

@@ -54,11 +54,15 @@ def test_forced_tones_follow_reference_omega_star(ds):
     the same phi), and its force density is the configured amplitude in P/d."""
     from granwaves.datasets.cf import swept_values
 
+    from granwaves.datasets.model import FORCING_KEYS
+    from granwaves.points import point_path
+
     fo, sp = ds["forced"], ds["spontaneous"]
-    reference = {p["phi"]: float(w) for p, w in zip(swept_values(sp), sp["omega_star"].values,
-                                                    strict=True) if set(p) == {"phi"}}
-    for point in range(fo.sizes["point"]):
-        omega_star = reference[fo["param_phi"].values[point]]
+    reference = {point_path(p): float(w) for p, w in zip(swept_values(sp),
+                                                         sp["omega_star"].values, strict=True)}
+    for point, p in enumerate(swept_values(fo)):
+        omega_star = reference[point_path({k: v for k, v in p.items()
+                                           if k not in FORCING_KEYS})]
         assert fo["omega_over_shear_rate"].values[point] == pytest.approx(
             fo["omega_ratio"].values[point] * omega_star, rel=1e-9)
     base = syn.SYNTHETIC_CONFIG["studies"]["forced"]["base"]["forcing_amplitude"]
@@ -149,7 +153,11 @@ def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path, m
     assert used[k] == "gaussian_peak" and np.all(np.delete(used, k) == "autocorrelation")
     assert np.isfinite(sp["omega_star"].values).all()
     rh = rheology_fit.reduce_rheology(sp, "phi_scan")
-    assert rh.attrs["omega_fit_left_out"] == f"{planned[k].path} (gaussian_peak)"
+    # the condition whose only replica has no ACF omega* is left out of the power law
+    from granwaves.points import condition_path
+
+    assert rh.attrs["omega_fit_left_out"] == (f"{condition_path(planned[k].point)} (no "
+                                              "replica by autocorrelation)")
 
 
 def test_reduce_refuses_analyses_of_different_estimators(tmp_path):

@@ -240,8 +240,9 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
         "phi_grid": ("phi_grid", grid, {"units": "1", "long_name": "phi"}),
         "phi_c_minus_phi": ("phi_grid", law.phi_c - grid,
                             {"units": "1", "long_name": "phi_c - phi (fitted phi_c)"}),
-        "run": spontaneous["run"],
-        "condition": spontaneous["condition"],
+        "run": ("run", spontaneous["run"].values, dict(spontaneous["run"].attrs)),
+        "condition": ("condition", spontaneous["condition"].values,
+                      dict(spontaneous["condition"].attrs)),
     }
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce continuum",
                   gap_height=gap, model_g=model_g,

@@ -48,7 +48,7 @@ def reduce_signals(reference: xr.Dataset, reference_path: str, spontaneous: xr.D
                          {"units": "1", "long_name": "gamma_dot t (nominal)"}),
         "strain_lag": spontaneous["strain_lag"],
         "frequency": spontaneous["frequency"],
-        "run": spontaneous["run"],
+        "run": spontaneous["run"].drop_vars("run_condition"),
         "c_run": ("c_run", sub["run"].values, {"units": "1", "long_name": "run path"}),
         **{f"c_{k}": ("c_run", sub[k].values, dict(sub[k].attrs)) for k in LABEL_KEYS},
     }
