@@ -3,8 +3,10 @@
 # mode sin(pi z/H) is damped as 1/H^2, so a short cell (H = 15 d) shows no significant
 # oscillation (autocorrelation lobe below its noise), while this one has Q ~ 2. Records are
 # short (360 strain units, 2 blocks), but there are enough phi values for every fit
-# (7 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
-# the physics: they miss the error budget of config/config.yaml by design.
+# (7 for f(phi) and mu(phi), 2 forced phi values for g), and two replicas (seeds 1, 2) of
+# phi 0.76 and of the reference phi 0.78, spontaneous and forced, so that the pooling of
+# replicas runs (about +26 % of the cost). Its numbers test the plumbing, not the physics:
+# they miss the error budget of config/config.yaml by design.
 run_defaults:
   seed: 1
   n_grains: 400
@@ -16,8 +18,10 @@ run_defaults:
   samples_per_strain: 40.0
   checkpoint_every_strain: 0.0
 
+path_keys: [phi, seed]        # as config/config.yaml: every path names its replica
+
 analysis:
-  omega_star_estimator: gaussian_peak
+  omega_star_estimator: damped_oscillator   # the study's
   spectrum_blocks: 2
   # Welch segment lengths tried in order: the Gaussian fit of a ragged peak refuses most
   # lengths (a phi 0.76 run of this cell: 16, 18, 20, 22, 24, 28 failed, 26 fitted).
@@ -31,6 +35,10 @@ studies:
       - name: phi_scan          # 5 phi in 0.76..0.80 left delta_mu, a unidentified (rel. err 0.6)
         axes:
           phi: [0.74, 0.75, 0.76, 0.77, 0.78, 0.79, 0.80]
+      - name: phi_scan          # a second replica of two conditions
+        axes:
+          phi: [0.76, 0.78]
+          seed: [2]
       - name: variants
         axes:
           phi: [0.78]
@@ -45,6 +53,11 @@ studies:
         axes:
           phi: [0.78]
           forcing_amplitude: [0.025, 0.05]
+          omega_ratio: [[0.5, 1.13], [0.8, 1.45]]
+      - name: variants          # a second replica of the reference series
+        axes:
+          phi: [0.78]
+          seed: [2]
           omega_ratio: [[0.5, 1.13], [0.8, 1.45]]
       - name: g_fit
         axes:

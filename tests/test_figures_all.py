@@ -1,11 +1,24 @@
-"""Figure refusals. The three figures themselves are drawn through the workflow's own
-command lines from synthetic datasets, and checked there (files, images, metadata):
+"""Figure refusals and what a reader sees: physics labels in the legends, every model curve
+visible. The three figures are also drawn through the workflow's own command lines from
+synthetic datasets, and checked there (files, images, metadata):
 tests/test_workflow_snakemake.py::test_every_workflow_command_runs_through_the_real_cli."""
 
 from __future__ import annotations
 
+import importlib
+
+import numpy as np
 import pytest
 import synthetic_runs as syn
+
+
+def _drawn(monkeypatch, number: int, datasets: dict, **kw):
+    """The matplotlib Figure that fig<number>.draw would save."""
+    module = importlib.import_module(f"granwaves.figures.fig{number}")
+    captured = {}
+    monkeypatch.setattr(module, "save", lambda fig, *a, **k: captured.setdefault("fig", fig))
+    module.draw(datasets, pdf="unused.pdf", png="unused.png", **kw)
+    return captured["fig"]
 
 
 def test_fig3_refuses_a_phi_without_runs(tmp_path):
@@ -14,3 +27,35 @@ def test_fig3_refuses_a_phi_without_runs(tmp_path):
     with pytest.raises(ValueError, match="fig3 phi"):
         fig3.draw(syn.cached_datasets()[0], pdf=str(tmp_path / "a.pdf"),
                   png=str(tmp_path / "a.png"), phi=0.5)
+
+
+@pytest.mark.parametrize("number", [1, 2, 3])
+def test_no_legend_holds_a_path_token(monkeypatch, number):
+    """Legends name physics (e = 0.2, kappa_n = ..., F = 0.1 P/d), never a run path's
+    'key~value' tokens; the synthetic study has variants in e and forcing amplitude."""
+    fig = _drawn(monkeypatch, number, syn.cached_datasets()[0])
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    assert texts and not [t for t in texts if "~" in t]
+    if number == 3:
+        assert any("F = 0.1 P/d" in t for t in texts)
+        assert any(t.startswith("DEM, reference") for t in texts)
+
+
+def test_fig3_keeps_the_g0_curve_visible_under_a_fitted_g_of_zero(monkeypatch):
+    """A fitted g of 0 draws the same curve as the configured g = 0: the two lines differ in
+    style (width), so neither hides the other."""
+    data = dict(syn.cached_datasets()[0])
+    co = data["continuum"].copy(deep=True)
+    labels = co["g"].values.tolist()
+    zero, fitted = labels.index("0"), labels.index("fitted")
+    amp = co["amplitude"].values
+    amp[:, fitted] = amp[:, zero]
+    co["g_fitted"].values[:] = 0.0
+    data["continuum"] = co
+    fig = _drawn(monkeypatch, 3, data, phi=0.78)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    g0 = lines["model, g = 0"]
+    fit = next(ln for name, ln in lines.items() if name.startswith("model, fitted g = 0"))
+    np.testing.assert_allclose(g0.get_ydata(), fit.get_ydata())
+    assert fit.get_linewidth() >= 3 * g0.get_linewidth() and fit.get_zorder() < g0.get_zorder()

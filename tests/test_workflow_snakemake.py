@@ -172,7 +172,7 @@ def test_a_run_made_with_other_defaults_is_refused_before_any_job(complete):
     res = smk(complete, "-n", config=cfg)
     out = res.stdout + res.stderr
     assert res.returncode != 0 and "Job stats" not in out
-    assert "results/runs/spontaneous/phi~0.74: restitution 0.5 on disk, 0.7 planned" in out
+    assert "results/runs/spontaneous/phi~0.74/seed~1: restitution 0.5 on disk, 0.7 planned" in out
     assert "move each folder named aside to keep it, or delete it to rerun it" in out
 
 
@@ -190,7 +190,7 @@ def test_report_holds_the_three_figures(complete):
         assert name in html
 
 
-BLOWING_UP_RUN = "spontaneous/phi~0.8/"
+BLOWING_UP_RUN = "spontaneous/phi~0.8/seed~1/"
 FAKE_BLOWUP = f"""#!/usr/bin/env bash
 # Stand-in whose simulate of {BLOWING_UP_RUN} fails like a real blow-up (engine tests show
 # that `granwaves simulate` then exits 3 and writes no output); everything else succeeds.

@@ -1,4 +1,5 @@
-"""Saving a figure: PDF and PNG, atomically, with the parameters in the file metadata."""
+"""Saving a figure: PDF and PNG, atomically, with the parameters in the file metadata; the
+font sizes every figure uses (legible at the size the figures are shown); physics labels."""
 
 from __future__ import annotations
 
@@ -10,6 +11,23 @@ matplotlib.use("Agg")  # files only: no display on clusters or CI
 import matplotlib.pyplot as plt  # noqa: E402
 
 from granwaves.io import atomic_path, provenance_attrs  # noqa: E402
+
+# Font sizes [pt] for figures some 11-13 in wide shown at about half size: nothing below 8.
+FONT = {"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11, "legend.fontsize": 9,
+        "xtick.labelsize": 10, "ytick.labelsize": 10}
+INSET_FONT = 8
+matplotlib.rcParams.update(FONT)
+
+#: How a swept key reads in a legend (value formatted with :g), for keys with a symbol.
+KEY_LABELS = {"restitution": "e = {}", "kt_ratio": "k_t/k_n = {}",
+              "forcing_amplitude": "F = {} P/d", "forcing_direction": "force along {}",
+              "friction": r"$\mu_p$ = {}", "gap_height": "H = {} d", "n_grains": "N = {}"}
+
+
+def value_label(key: str, value) -> str:
+    """'e = 0.1'-style text for a swept key's value (never a path token)."""
+    text = f"{value:g}" if isinstance(value, int | float) else str(value)
+    return KEY_LABELS.get(key, key.replace("_", " ") + " = {}").format(text)
 
 
 def metadata_of(datasets, title: str) -> dict:

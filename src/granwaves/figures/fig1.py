@@ -19,7 +19,8 @@ def _disks(ax, x, z, diameter, color):
 
 
 def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
-    """Draw Fig. 1 from datasets["signals"] (snapshot, trace, autocorrelations)."""
+    """Draw Fig. 1 from datasets["signals"] (snapshot, trace, autocorrelations) and
+    datasets["spontaneous"] (which runs are replicas of one condition)."""
     s = datasets["signals"]
     fig, axes = subplots(1, 3, figsize=(13, 4.2),
                          gridspec_kw={"width_ratios": [1.1, 1.3, 1.3]})
@@ -35,26 +36,36 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x / d")
     ax.set_ylabel("z / d")
-    ax.set_title(f"(a) cell, H = {gap:g} d, walls at z = 0, H (dashed)", fontsize=9)
+    ax.set_title(f"(a) cell, H = {gap:g} d, walls at z = 0, H (dashed)")
 
     ax = axes[1]
     ax.plot(s["trace_strain"].values, s["u_hat_z"].values, lw=0.7, color="k")
     ax.set_xlabel(r"$\dot\gamma t$")
     ax.set_ylabel(r"$\hat u_z / \sqrt{\mathcal{P}/\rho}$")
     ax.set_title(rf"(b) $\phi$ = {s.attrs['phi_bulk']:.3f}, I = "
-                 f"{s.attrs['inertial_number']:.3f}", fontsize=9)
+                 f"{s.attrs['inertial_number']:.3f}")
 
     ax = axes[2]
-    for i in range(s.sizes["c_run"]):
-        label = (rf"$\kappa_n$={float(s['c_kappa_n'][i]):.3g}, "
-                 rf"$\kappa_t$={float(s['c_kappa_t'][i]):.3g}, "
-                 f"e={float(s['c_restitution'][i]):g}")
-        ax.plot(s["strain_lag"].values, s["autocorrelation"].values[i], lw=1, label=label)
+    # one curve per condition: the mean C of its replicas (their kappa's mean in the label)
+    sp = datasets.get("spontaneous")
+    condition = (dict(zip(sp["run"].values, sp["run_condition"].values, strict=True))
+                 if sp is not None else {})
+    runs = [str(r) for r in s["c_run"].values]
+    groups: dict[str, list[int]] = {}
+    for i, run in enumerate(runs):
+        groups.setdefault(str(condition.get(run, run)), []).append(i)
+    for idx in groups.values():
+        label = (rf"$\kappa_n$ = {float(s['c_kappa_n'][idx].mean()):.3g}, "
+                 rf"$\kappa_t$ = {float(s['c_kappa_t'][idx].mean()):.3g}, "
+                 f"e = {float(s['c_restitution'][idx[0]]):g}"
+                 + (f" ({len(idx)} replicas)" if len(idx) > 1 else ""))
+        ax.plot(s["strain_lag"].values, s["autocorrelation"].values[idx].mean(axis=0), lw=1.2,
+                label=label)
     ax.axhline(0, color="0.6", lw=0.5)
     ax.set_xlim(0, min(LAG_SHOWN, float(s["strain_lag"].values[-1])))
     ax.set_xlabel(r"$\dot\gamma \tau$")
     ax.set_ylabel(r"$\mathcal{C}(\dot\gamma\tau)$")
-    ax.set_title("(c) autocorrelation of $\\hat u_z$", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_title("(c) autocorrelation of $\\hat u_z$")
+    ax.legend()
     fig.tight_layout()
     save(fig, pdf, png, dpi, metadata_of({"signals": s}, "granwaves Fig. 1"))
