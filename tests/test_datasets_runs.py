@@ -53,7 +53,6 @@ def test_forced_tones_follow_reference_omega_star(ds):
     """Each tone sits at omega_ratio x the omega* of its reference (the spontaneous run of
     the same phi), and its force density is the configured amplitude in P/d."""
     from granwaves.datasets.cf import swept_values
-
     from granwaves.datasets.model import FORCING_KEYS
     from granwaves.points import point_path
 
