@@ -749,7 +749,8 @@ _CONTINUUM = FileSpec(
         _e("phi_bulk", "phi", "1", "mean measured bulk phi of the fitted condition (the "
            "model's)", "the phi the model curves and the g fit use"),
         _e("g_condition", "phi", "1", "forced condition of the g fit",
-           "the condition with the most forced points at the phi (all its replicas)"),
+           "the reference series at the phi: fewest swept keys beyond phi, then most points "
+           "(all its replicas)"),
         _e("g_reference_condition", "phi", "1", "its spontaneous reference condition",
            "its swept values without the forcing keys and the seed"),
         _e("g", "g", "1", "bulk viscosity g of the curve", "continuum.g_values, then 'fitted'"),

@@ -2,8 +2,8 @@
 
 - Per target phi of the forced study: g fitted by continuum.g_fit (the dissipative part of
   the forced response, with a frequency scale and a reactive scale that take up any offset
-  of the model's resonance; profile-likelihood intervals) to the condition with the most
-  forced points at that phi (the reference series, every replica), at that condition's mean
+  of the model's resonance; profile-likelihood intervals) to the reference series at that
+  phi (the condition with the fewest swept keys beyond phi, every replica), at its mean
   measured phi_bulk; and the resonance curves for the configured g values and the fitted g.
 - Per spontaneous run: the model at the run's own measured bulk phi (its error propagated)
   and bulk shear rate (continuum.per_run.predict_run), at g = the first of the configured g
@@ -35,7 +35,7 @@ from granwaves.datasets.defaults import (
     DEFAULT_OMEGA_RATIO_RANGE,
 )
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.points import condition_path
+from granwaves.points import REPLICA_KEY, condition_path
 
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
@@ -144,8 +144,14 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     phis_mean = np.empty(phis.size)
     for i, phi_r in enumerate(phis):
         at_phi = targets == phi_r
-        counts = {c: int(np.sum(at_phi & (conditions == c))) for c in conditions[at_phi]}
-        fitted = max(counts, key=counts.get)  # the reference series: the most points
+        # the reference series: the fewest swept keys beyond phi (the base variant), then
+        # the most points (all its replicas)
+        rank = {}
+        for k in np.flatnonzero(at_phi):
+            extra = len(set(points[k]) - {"phi", REPLICA_KEY, "omega_ratio"})
+            count = int(np.sum(at_phi & (conditions == conditions[k])))
+            rank[conditions[k]] = (extra, -count)
+        fitted = min(rank, key=rank.get)
         mask = at_phi & (conditions == fitted)
         fitted_conditions.append(fitted)
         references.append(reference_condition(points[int(np.flatnonzero(mask)[0])]))
