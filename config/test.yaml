@@ -35,14 +35,14 @@ studies:
       - name: phi_scan          # 5 phi in 0.76..0.80 left delta_mu, a unidentified (rel. err 0.6)
         axes:
           phi: [0.74, 0.75, 0.76, 0.77, 0.78, 0.79, 0.80]
-      - name: phi_scan          # a second replica of two conditions
-        axes:
-          phi: [0.76, 0.78]
-          seed: [2]
       - name: variants
         axes:
           phi: [0.78]
           restitution: [0.2]
+      - name: phi_scan          # a second replica of two conditions
+        axes:
+          phi: [0.76, 0.78]
+          seed: [2]
   forced:
     base:
       record_strain: 80.0        # 8 lock-in blocks must each hold a period of the lowest tone
