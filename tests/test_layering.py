@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "granwaves"
 #: Lowest first. Units on one layer do not import each other except as listed in SAME_LAYER.
 LAYERS = (
     ("errors",),
-    ("config", "binary_collision", "response", "io"),
+    ("config", "binary_collision", "response", "io", "yamlfile"),
     ("runfile", "points"),
     ("measure",),
     ("engine",),
@@ -29,7 +29,8 @@ LAYERS = (
 )
 #: Imports allowed inside one layer (lower unit first).
 SAME_LAYER = {("continuum", "analysis"), ("progress", "pipeline"),
-              ("cli", "config_cli"), ("__main__", "cli"), ("config", "binary_collision")}
+              ("cli", "config_cli"), ("__main__", "cli"), ("config", "binary_collision"),
+              ("config", "yamlfile")}
 
 
 def unit_of(path: Path) -> str:

@@ -339,8 +339,12 @@ def _rayleigh_quotient(a: np.ndarray, b: np.ndarray, lam: complex, right: np.nda
     eigenvalues)."""
     for _ in range(iterations):
         shifted = a - lam * b
-        right = np.linalg.solve(shifted, b @ right)
-        left = np.linalg.solve(shifted.conj().T, b.conj().T @ left)
+        try:
+            right_new = np.linalg.solve(shifted, b @ right)
+            left_new = np.linalg.solve(shifted.conj().T, b.conj().T @ left)
+        except np.linalg.LinAlgError:  # exactly singular: lam is an eigenvalue to rounding
+            break
+        right, left = right_new, left_new
         right, left = right / np.linalg.norm(right), left / np.linalg.norm(left)
         lam = complex((left.conj() @ a @ right) / (left.conj() @ b @ right))
     return lam, right, left
