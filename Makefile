@@ -1,12 +1,19 @@
-# Two entry points on a fresh machine (Python 3.11+ and pip only):
-#   make reproduce   install, then run the paper's study (snakemake -j2) -> results/figures/
+# Entry points on a fresh machine (Python 3.11+ and pip only; docs/results.md):
+#   make figures     install, then redraw every figure and the comparison table from the
+#                    published datasets in results/datasets (no simulation, no analysis)
+#   make reproduce   install, rerun the study from scratch into reproduction/ (the published
+#                    results/ untouched), then compare its headline numbers with the published
+#   make study       install, then run (or resume) the study of config/config.yaml into
+#                    results/: the published reference itself
 #   make test        install, then lint and run the default test suite
 PYTHON ?= python3
 VENV ?= .venv
 BIN = $(VENV)/bin
 JOBS ?= 2
+REPRODUCTION ?= reproduction
+SNAKEMAKE = PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local
 
-.PHONY: install reproduce test test-slow lint bench clean
+.PHONY: install figures reproduce study test test-slow lint bench clean
 
 $(BIN)/granwaves: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,8 +23,16 @@ $(BIN)/granwaves: pyproject.toml
 
 install: $(BIN)/granwaves
 
+figures: install
+	$(SNAKEMAKE) --config from_datasets=True --forcerun figure compare -- figures
+
 reproduce: install
-	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local
+	$(SNAKEMAKE) --config results_root=$(REPRODUCTION)
+	$(BIN)/granwaves reproduction-check results $(REPRODUCTION) \
+	  -o $(REPRODUCTION)/tables/reproduction-check.md
+
+study: install
+	$(SNAKEMAKE)
 
 lint: install
 	$(BIN)/ruff check .
@@ -31,5 +46,6 @@ test-slow: install
 bench: install
 	$(BIN)/python benchmarks/engine.py
 
+# Never the published results/: what runs make and git does not hold.
 clean:
-	rm -rf results logs .snakemake
+	rm -rf $(REPRODUCTION) results-tiny .snakemake

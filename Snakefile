@@ -1,6 +1,8 @@
 # granwaves: the paper's figures from DEM sweeps (docs/workflow.md). `snakemake -j2` runs
-# config/config.yaml; `--configfile config/test.yaml` runs the tiny CI version *instead*
-# (a config given on the command line replaces the default one, it is not merged into it).
+# config/config.yaml into its results root (results/); `--configfile config/test.yaml` runs
+# the tiny CI version *instead*, into its own root (a config given on the command line
+# replaces the default one, it is not merged into it). `--config from_datasets=True` draws
+# the figures and the comparison from the datasets alone (`make figures`, docs/results.md).
 if not workflow.overwrite_configfiles:
 
     configfile: "config/config.yaml"
@@ -11,16 +13,29 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/simulate.smk"
-include: "workflow/rules/reduce.smk"
-include: "workflow/rules/continuum.smk"
+
+
+# The rules that make runs and datasets; left out when the datasets are the sources.
+if not FROM_DATASETS:
+
+    include: "workflow/rules/simulate.smk"
+    include: "workflow/rules/reduce.smk"
+    include: "workflow/rules/continuum.smk"
+    include: "workflow/rules/progress.smk"
+
+
 include: "workflow/rules/figures.smk"
-include: "workflow/rules/progress.smk"
 
 
 rule all:
     input:
         FIGURES,
-        DATASETS,
-        TABLES,
+        [COMPARISON] if FROM_DATASETS else DATASETS + TABLES,
     default_target: True
+
+
+# What a reader sees: the figures and the comparison with the paper.
+rule figures:
+    input:
+        FIGURES,
+        COMPARISON,

@@ -46,13 +46,15 @@ def simulate_jobs(workdir: Path, records: dict[str, dict]) -> list[dict]:
             continue
         with xr.open_dataset(workdir / out) as ds:
             n_steps, n_free = int(ds.attrs["n_steps"]), int(ds.attrs["n_free_grains"])
-        log = workdir / out.replace("results/runs", "logs/simulate").replace("/run.nc", ".log")
+        # <root>/runs/<run>/run.nc, its log <root>/logs/simulate/<run>.log
+        root, _, run = out.removesuffix("/run.nc").partition("/runs/")
+        log = workdir / root / "logs" / "simulate" / f"{run}.log"
         # the job recorded is the last attempt (restarts append to the log)
         attempt = last_attempt(log.read_text()) if log.exists() else None
         resumed = RESUME.search(attempt.resumed) if attempt and attempt.resumed else None
         own_steps = n_steps - (int(resumed.group(1)) if resumed else 0)
         seconds = rec["endtime"] - rec["starttime"]
-        jobs.append({"run": out.removeprefix("results/runs/").removesuffix("/run.nc"),
+        jobs.append({"run": run,
                      "particle_steps": n_steps * n_free, "seconds": seconds,
                      "resumed": resumed is not None,
                      "ns": seconds / (own_steps * n_free) * 1e9})

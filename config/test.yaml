@@ -5,6 +5,9 @@
 # short (360 strain units, 2 blocks), but there are enough phi values for every fit
 # (7 for f(phi) and mu(phi), 2 forced phi values for g). Its numbers test the plumbing, not
 # the physics: they miss the error budget of config/config.yaml by design.
+# Its own results root: the tiny study never touches the published reference in results/.
+results_root: results-tiny
+
 run_defaults:
   seed: 1
   n_grains: 400

@@ -22,6 +22,7 @@ from scipy import optimize
 from granwaves import runfile
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.io import provenance_attrs, write_netcdf
+from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 
 PHI_C, B = 0.82, 0.33          # the synthetic pressure law
 MU_C, DELTA_MU, A = 0.28, 0.5, 0.4
@@ -157,7 +158,7 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
              "length_feedback": "[]", "pressure_drift": 0.0, "pressure_drift_error": 0.0,
              "shear_stress_drift": 0.0, "shear_stress_drift_error": 0.0,
              "mean_overlap_record": p / cfg.kn, "n_free_grains": cfg.n_grains,
-             **provenance_attrs()}
+             **provenance_attrs(), PHYSICS_ATTR: PHYSICS_VERSION}
     return runfile.run_dataset(values, attrs)
 
 

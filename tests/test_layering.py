@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "granwaves"
 #: Lowest first. Units on one layer do not import each other except as listed in SAME_LAYER.
 LAYERS = (
     ("errors",),
-    ("config", "binary_collision", "response", "io"),
+    ("config", "binary_collision", "response", "io", "versions"),
     ("runfile", "points"),
     ("measure",),
     ("engine",),

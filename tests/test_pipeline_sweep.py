@@ -11,7 +11,12 @@ import yaml
 
 from granwaves.config import json_schema
 from granwaves.errors import PlanError
-from granwaves.pipeline.resolve import forced_run_config, plan, runtime_minutes
+from granwaves.pipeline.resolve import (
+    DEFAULT_RESULTS_ROOT,
+    forced_run_config,
+    plan,
+    runtime_minutes,
+)
 from granwaves.points import canonical, normalise, parse_value, point_path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -103,6 +108,7 @@ def test_schema_defaults_are_the_packages():
     assert default("continuum", "n_omega") == datasets.DEFAULT_N_OMEGA
     assert default("error_budget", "omega_star") == datasets.DEFAULT_OMEGA_STAR_BUDGET
     assert default("error_budget", "forced_amplitude") == datasets.DEFAULT_AMPLITUDE_BUDGET
+    assert props["results_root"]["default"] == DEFAULT_RESULTS_ROOT
 
 
 def test_replicas_of_a_condition_are_grouped_by_everything_but_the_seed():

@@ -184,7 +184,7 @@ TINY = {
 
 def test_watcher_prints_new_lines_events_and_summary(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    log = tmp_path / "logs/simulate/spontaneous/phi~0.8.log.attempts"
+    log = tmp_path / "results/logs/simulate/spontaneous/phi~0.8.log.attempts"
     log.parent.mkdir(parents=True)
     log.write_text(FIRST)  # an earlier invocation's lines: in the summary, not re-printed
     out = io.StringIO()
@@ -225,7 +225,7 @@ def test_progress_command_prints_line_and_summary(tmp_path, monkeypatch, capsys)
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(TINY))
-    old_log = tmp_path / "logs/simulate/spontaneous/phi~0.78.log"  # one attempt, no link
+    old_log = tmp_path / "results/logs/simulate/spontaneous/phi~0.78.log"  # one attempt, no link
     old_log.parent.mkdir(parents=True)
     old_log.write_text(SECOND)
     assert main(["workflow-progress", "c.yaml", "-j", "1"]) == 0
@@ -347,7 +347,7 @@ def test_tiny_study_prints_progress_resume_and_warnings_in_snakemakes_output(tmp
         assert f"granwaves progress:   missed its phi target: {key}: measured bulk phi" in out
     assert "granwaves progress: 2 of 3 runs done, 0 running, 1 not in" in out
     assert f"granwaves progress:   resumed from a checkpoint: {first}:" in out
-    assert (wd / f"logs/simulate/{first}.log").is_symlink()  # to the attempts file
-    log = (wd / f"logs/simulate/{first}.log").read_text()
+    assert (wd / f"results/logs/simulate/{first}.log").is_symlink()  # to the attempts file
+    log = (wd / f"results/logs/simulate/{first}.log").read_text()
     assert log.count("granwaves simulate: start ") == 2  # appended to, not rewritten
     assert log.index("interrupted by SIGINT") < log.index("resuming from")

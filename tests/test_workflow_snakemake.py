@@ -30,24 +30,51 @@ from granwaves.pipeline.resolve import plan
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 TIMEOUT_S = 120
+#: The results root of config/test.yaml, the stand-in study's.
+ROOT = yaml.safe_load((REPO / "config" / "test.yaml").read_text())["results_root"]
 FAKE_BODY = """
 # Log the call (one shell-quoted line, one write) where $GRANWAVES_CALLS names a file.
 if [ -n "${GRANWAVES_CALLS:-}" ]; then
   printf '%s\\n' "$(printf '%q ' "$@")" >> "$GRANWAVES_CALLS"
 fi
 content=x
+template=""
+case "$1" in
+  simulate) template=run.nc;;
+  analyse) template=analysis.nc;;
+  workflow-reduce) template=dataset.nc;;
+esac
 while [ $# -gt 0 ]; do
   case "$1" in
     --values) content="$2"; shift;;
     -o|--output|--pdf|--png|--fit-csv|--runs-csv)
-      mkdir -p "$(dirname "$2")"; echo "$content" > "$2"; shift;;
+      mkdir -p "$(dirname "$2")"
+      if [ -n "$template" ]; then cp "$(dirname "$0")/templates/$template" "$2"
+      else echo "$content" > "$2"; fi
+      shift;;
   esac
   shift
 done
 """
 FAKE = """#!/usr/bin/env bash
 # Stand-in for granwaves: create the files named after its output options (workflow-config's
-# config.yaml holds the --values it was given).""" + FAKE_BODY
+# config.yaml holds the --values it was given; a run, analysis or dataset file is a netCDF
+# file holding only the code version that granwaves would record in it).""" + FAKE_BODY
+
+
+def write_templates(folder: Path) -> None:
+    """The stand-in's netCDF outputs: the attributes that record the current code's versions
+    (granwaves.versions), nothing else."""
+    import netCDF4
+
+    from granwaves import versions
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, attrs in (("run.nc", {versions.PHYSICS_ATTR: versions.PHYSICS_VERSION}),
+                        ("analysis.nc", {versions.ANALYSIS_ATTR: versions.analysis_code()}),
+                        ("dataset.nc", {versions.REDUCTION_ATTR: versions.reduction_code()})):
+        with netCDF4.Dataset(folder / name, "w") as nc:
+            nc.setncatts(attrs)
 
 
 @pytest.fixture(scope="module")
@@ -62,6 +89,7 @@ def workdir(tmp_path_factory):
     bindir.mkdir()
     (bindir / "granwaves").write_text(FAKE)
     (bindir / "granwaves").chmod(0o755)
+    write_templates(bindir / "templates")
     return wd
 
 
@@ -101,8 +129,8 @@ def complete(workdir):
 def test_complete_run_leaves_nothing_to_do(complete):
     assert scheduled(complete) == {}
     for n in (1, 2, 3):
-        assert (complete / f"results/figures/fig{n}.png").exists()
-    logs = list((complete / "logs" / "simulate").rglob("*.log"))
+        assert (complete / f"{ROOT}/figures/fig{n}.png").exists()
+    logs = list((complete / ROOT / "logs" / "simulate").rglob("*.log"))
     runs = plan(yaml.safe_load((complete / "config" / "test.yaml").read_text()))
     assert len(logs) == len(runs)  # one log per run job
 
@@ -172,7 +200,7 @@ def test_a_run_made_with_other_defaults_is_refused_before_any_job(complete):
     res = smk(complete, "-n", config=cfg)
     out = res.stdout + res.stderr
     assert res.returncode != 0 and "Job stats" not in out
-    assert "results/runs/spontaneous/phi~0.74: restitution 0.5 on disk, 0.7 planned" in out
+    assert f"{ROOT}/runs/spontaneous/phi~0.74: restitution 0.5 on disk, 0.7 planned" in out
     assert "move each folder named aside to keep it, or delete it to rerun it" in out
 
 
@@ -203,13 +231,13 @@ fi
 def test_blown_up_run_fails_alone_with_keep_going(workdir, tmp_path):
     """A blown-up run fails alone: the sweep goes on; Snakemake reports the one failed job."""
     wd = tmp_path / "wf"
-    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns(ROOT, ".snakemake"))
     (wd / "bin" / "granwaves").write_text(FAKE_BLOWUP)
     res = smk(wd, "-j2", "--keep-going", "all")
     assert res.returncode != 0
     failed = re.findall(r"Error in rule (\w+):", res.stderr)
     assert failed == ["simulate"], res.stderr[-2000:]
-    root = wd / "results" / "runs"
+    root = wd / ROOT / "runs"
     assert not (root / BLOWING_UP_RUN / "run.nc").exists()
     for run in plan(yaml.safe_load((wd / "config" / "test.yaml").read_text())):
         needs_failed = f"{run.study}/{run.path}/" == BLOWING_UP_RUN or (
@@ -250,8 +278,38 @@ def _replay_config() -> dict:
     return cfg
 
 
-def test_every_workflow_command_runs_through_the_real_cli(workdir, tmp_path, monkeypatch,
-                                                          capsys):
+@pytest.fixture(scope="module")
+def replayed(workdir, tmp_path_factory):
+    """(workflow copy, replay folder, argvs): the command lines the rules ran on the replay
+    config (the stand-in's study), replayed in order through the real CLI in the replay
+    folder, with a synthetic run file for each `granwaves simulate`."""
+    from granwaves.cli import main
+    from granwaves.config import load_yaml
+
+    wd = tmp_path_factory.mktemp("replay-wf")
+    shutil.copytree(workdir, wd, dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("results", ROOT, ".snakemake"))
+    (wd / "config" / "replay.yaml").write_text(yaml.safe_dump(_replay_config()))
+    calls = wd / "calls.txt"
+    res = smk(wd, "-j2", config="config/replay.yaml", GRANWAVES_CALLS=str(calls))
+    assert res.returncode == 0, res.stderr[-3000:]
+    argvs = [shlex.split(line) for line in calls.read_text().splitlines()]
+
+    replay = tmp_path_factory.mktemp("replay")
+    here = Path.cwd()
+    os.chdir(replay)
+    try:
+        for i, argv in enumerate(argvs):
+            if argv[0] == "simulate":
+                syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
+            else:
+                assert main(argv) == 0, argv
+    finally:
+        os.chdir(here)
+    return wd, replay, argvs
+
+
+def test_every_workflow_command_runs_through_the_real_cli(replayed, monkeypatch, capsys):
     """The command lines the rules run, replayed in order through the real CLI, with a
     synthetic run file for each `granwaves simulate`: every workflow-* command and
     `granwaves analyse` accept what the rules pass, and the study's own omega* estimator
@@ -260,22 +318,8 @@ def test_every_workflow_command_runs_through_the_real_cli(workdir, tmp_path, mon
     from granwaves.cli import build_parser, main
     from granwaves.config import load_yaml
 
-    wd = tmp_path / "wf"
-    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", "logs", ".snakemake"))
-    (wd / "config" / "replay.yaml").write_text(yaml.safe_dump(_replay_config()))
-    calls = wd / "calls.txt"
-    res = smk(wd, "-j2", config="config/replay.yaml", GRANWAVES_CALLS=str(calls))
-    assert res.returncode == 0, res.stderr[-3000:]
-    argvs = [shlex.split(line) for line in calls.read_text().splitlines()]
-
-    replay = tmp_path / "replay"
-    replay.mkdir()
+    wd, replay, argvs = replayed
     monkeypatch.chdir(replay)
-    for i, argv in enumerate(argvs):
-        if argv[0] == "simulate":
-            syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
-        else:
-            assert main(argv) == 0, (argv, capsys.readouterr().err[-2000:])
     for command in ("workflow-estimate", "workflow-progress"):
         assert main([command, str(wd / "config" / "replay.yaml")]) == 0
     assert main(["workflow-check", "results"]) == 0
@@ -325,3 +369,118 @@ def test_python_m_granwaves_is_granwaves(capsys):
     res = subprocess.run([sys.executable, "-m", "granwaves", "check", "/nonexistent.yaml"],
                          capture_output=True, text=True, timeout=TIMEOUT_S)
     assert res.returncode != 0
+
+
+def _files(root: Path) -> dict[str, tuple[int, int]]:
+    """{path: (mtime_ns, size)} of every file under root."""
+    return {str(p.relative_to(root)): (p.stat().st_mtime_ns, p.stat().st_size)
+            for p in root.rglob("*") if p.is_file()}
+
+
+def test_two_configs_never_touch_each_others_files(workdir, tmp_path):
+    """Two studies whose run paths coincide (phi~0.78, ...) but whose runs differ (400 and
+    600 grains), each in its own results root: running one never plans, rewrites or deletes
+    the other's files, and afterwards the first has nothing to do."""
+    wd = tmp_path / "wf"
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns(ROOT, ".snakemake"))
+
+    def other(c):
+        c["results_root"] = "results-other"
+        c["run_defaults"]["n_grains"] = 600
+    config_b = variant_config(wd, "other.yaml", other)
+    assert smk(wd, "-j2").returncode == 0  # study A: config/test.yaml
+    before = _files(wd / ROOT)
+    runs_b = plan(yaml.safe_load((wd / config_b).read_text()))
+    jobs = scheduled(wd, config_b)
+    assert jobs["simulate"] == len(runs_b) and jobs["analyse"] == len(runs_b)
+    dry = smk(wd, "-n", config=config_b)
+    assert dry.returncode == 0 and f"{ROOT}/" not in dry.stdout + dry.stderr
+    res = smk(wd, "-j2", config=config_b)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert _files(wd / ROOT) == before
+    assert scheduled(wd) == {}
+    path = "runs/spontaneous/phi~0.78/config.yaml"
+    assert yaml.safe_load((wd / ROOT / path).read_text())["n_grains"] == 400
+    assert yaml.safe_load((wd / "results-other" / path).read_text())["n_grains"] == 600
+    assert (wd / "results-other/logs/simulate/spontaneous/phi~0.78.log").exists()
+
+
+def test_results_know_their_code(complete, tmp_path):
+    """An edit of an analysis function recomputes the analyses and everything after them,
+    not the runs; an edit of a reduction recomputes the datasets, not the analyses; a comment
+    changes nothing; a new engine physics version stops the workflow before any job, naming
+    each run file."""
+    wd = tmp_path / "wf"
+    shutil.copytree(complete, wd, symlinks=True)
+    assert scheduled(wd) == {}
+    n_runs = len(plan(yaml.safe_load((wd / "config" / "test.yaml").read_text())))
+    after_runs = {"reduce_spontaneous", "reduce_forced", "reduce_rheology", "reduce_signals",
+                  "continuum", "tables", "compare", "figure"}
+
+    analysis = wd / "src/granwaves/analysis/spectra.py"
+    original = analysis.read_text()
+    analysis.write_text(original + "\n\ndef _edited():\n    return 1\n")
+    jobs = scheduled(wd)
+    assert jobs["analyse"] == n_runs and after_runs <= set(jobs)
+    assert jobs["code_stamp"] == 2  # the analysis code's and the reductions' (they call it)
+    assert not {"simulate", "run_config_spontaneous", "run_config_forced"} & set(jobs)
+    analysis.write_text(original + "\n# a comment is no code change\n")
+    assert scheduled(wd) == {}
+    analysis.write_text(original)
+
+    reduction = wd / "src/granwaves/datasets/rheology_fit.py"
+    reduction.write_text(reduction.read_text() + "\n\ndef _edited():\n    return 1\n")
+    jobs = scheduled(wd)
+    assert after_runs <= set(jobs) and jobs["code_stamp"] == 1
+    assert "analyse" not in jobs and "simulate" not in jobs
+
+    versions = wd / "src/granwaves/versions.py"
+    text = versions.read_text()
+    assert "\nPHYSICS_VERSION = 1\n" in text
+    versions.write_text(text.replace("\nPHYSICS_VERSION = 1\n", "\nPHYSICS_VERSION = 2\n"))
+    res = smk(wd, "-n")
+    out = res.stdout + res.stderr
+    assert res.returncode != 0 and "Job stats" not in out
+    assert "made by another version of the engine's physics" in out
+    assert f"{ROOT}/runs/spontaneous/phi~0.74/run.nc: physics version 1 on disk, 2 now" in out
+
+
+def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypatch):
+    """A fresh clone that holds only the published datasets: the figures target schedules
+    the figure and comparison jobs only (no run, analysis or reduction), draws them in under
+    a minute, and an edited figure module redraws that figure only."""
+    wd, replay, _ = replayed
+    clone = tmp_path / "clone"
+    shutil.copytree(wd, clone, ignore=shutil.ignore_patterns("results", ROOT, ".snakemake",
+                                                             "bin", "calls.txt"))
+    shutil.copytree(replay / "results" / "datasets", clone / "results" / "datasets")
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
+
+    def figures(*args):
+        return subprocess.run([SNAKEMAKE, "--configfile", "config/replay.yaml", "--config",
+                               "from_datasets=True", *args, "figures"], cwd=clone, env=env,
+                              capture_output=True, text=True, timeout=TIMEOUT_S)
+
+    def jobs():
+        res = figures("-n", "--quiet", "rules")
+        assert res.returncode == 0, res.stderr[-3000:]
+        return {m.group(1): int(m.group(2)) for m in
+                re.finditer(r"^(\w+)\s+(\d+)$", res.stdout + res.stderr, re.M)
+                if m.group(1) != "total"}
+
+    assert jobs() == {"figure": 3, "compare": 1, "figures": 1}
+    start = time.monotonic()
+    res = figures("-j2")
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert time.monotonic() - start < 60
+    monkeypatch.chdir(clone)
+    for number in (1, 2, 3):
+        _check_figure(number)
+    assert "omega" in Path("results/tables/comparison.md").read_text()
+    assert sorted(p.name for p in Path("results").iterdir()) == [
+        "datasets", "figures", "logs", "tables"]
+    assert jobs() == {}
+    module = clone / "src/granwaves/figures/fig2.py"
+    time.sleep(1.1)
+    module.write_text(module.read_text() + "\n")
+    assert jobs() == {"figure": 1, "figures": 1}

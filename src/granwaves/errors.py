@@ -8,6 +8,7 @@
     ├── SweepError          sweep axes and their values (granwaves.pipeline.sweep)
     ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
     ├── StaleRunError       a run on disk that is not the run planned at its path
+    ├── StalePhysicsError   a run file made by another version of the engine's physics
     └── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
 
 Each message names the key, the value and what is allowed. An error holds one message per
@@ -86,3 +87,12 @@ class StaleRunError(GranwavesError):
                "path names values relative to its study's base: docs/workflow.md); move "
                "each folder named aside to keep it, or delete it to rerun it, or restore the "
                "config it was made with")
+
+
+class StalePhysicsError(GranwavesError):
+    """Run files on disk made by another version of the engine's physics
+    (granwaves.pipeline.code_versions)."""
+
+    heading = ("run files on disk were made by another version of the engine's physics "
+               "(granwaves.versions.PHYSICS_VERSION); move each file named aside to keep it, "
+               "or delete it to rerun it, or check out the code it was made with")

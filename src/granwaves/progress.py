@@ -33,11 +33,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-#: Where the workflow writes each run's file and simulate log ({study}, {path} of the plan):
-#: every attempt appends to the first log; the second is Snakemake's, a link to the first
-#: (a regular file, one attempt, in workflows older than the first).
-RUN_FILE = "results/runs/{study}/{path}/run.nc"
-LOG_FILES = ("logs/simulate/{study}/{path}.log.attempts", "logs/simulate/{study}/{path}.log")
+#: Where the workflow writes each run's file and simulate log ({root}: the config's
+#: results_root; {study}, {path} of the plan): every attempt appends to the first log; the
+#: second is Snakemake's, a link to the first (a regular file, one attempt, in workflows
+#: older than the first).
+RUN_FILE = "{root}/runs/{study}/{path}/run.nc"
+LOG_FILES = ("{root}/logs/simulate/{study}/{path}.log.attempts",
+             "{root}/logs/simulate/{study}/{path}.log")
 #: Seconds between two progress lines of the watcher while runs run (also printed on each
 #: run's start and end).
 PRINT_EVERY_S = 60.0
@@ -91,6 +93,11 @@ def planned_runs(config: Mapping[str, Any]) -> list[PlannedRun]:
                                resolve.cpu_seconds(cfg) / (resolve.NS_PER_PARTICLE_STEP * 1e-9),
                                1.0 / (cfg.shear_rate * cfg.time_step)))
     return runs
+
+
+def rooted(pattern: str, config: Mapping[str, Any]) -> str:
+    """A RUN_FILE or LOG_FILES pattern with {root} the config's results root."""
+    return pattern.replace("{root}", planner().results_root(config))
 
 
 def default_ns_per_particle_step() -> float:
@@ -159,7 +166,7 @@ class RunStatus:
     scheduled: bool = True     # this invocation runs it if not done (targets may leave it)
 
 
-def log_path(run: PlannedRun, log_files: Sequence[str] = LOG_FILES) -> Path:
+def log_path(run: PlannedRun, log_files: Sequence[str]) -> Path:
     """The first of the log patterns that exists for this run (else the first)."""
     paths = [Path(f.format(study=run.study, path=run.path)) for f in log_files]
     return next((p for p in paths if p.exists()), paths[0])
@@ -169,7 +176,7 @@ class LogReader:
     """Each run's log: its complete lines, last attempt and mtime, re-read only when the file
     changed (a study's logs grow by a line per running run every 10 s)."""
 
-    def __init__(self, log_files: Sequence[str] = LOG_FILES):
+    def __init__(self, log_files: Sequence[str]):
         self.log_files = tuple(log_files)
         self._cache: dict[str, tuple[tuple, float, list[str], Attempt]] = {}
 
@@ -190,7 +197,7 @@ class LogReader:
         return cached[1:]
 
 
-def read_status(run: PlannedRun, logs: LogReader, run_file: str = RUN_FILE, *,
+def read_status(run: PlannedRun, logs: LogReader, run_file: str, *,
                 now: float | None = None, since: float = -math.inf,
                 scheduled: bool = True) -> RunStatus:
     """A run's status from its files. Running: not done, its last attempt has not ended and
@@ -323,15 +330,16 @@ class Watcher:
     """Progress, notable log lines and the end summary of a workflow, from a thread.
 
     config: the workflow config; run_file, log_files: patterns with {study} and {path} (the
-    simulate rule's output and logs, as LOG_FILES); stream: where to print (None:
-    sys.stderr).
+    simulate rule's output and logs; default RUN_FILE and LOG_FILES under the config's
+    results root); stream: where to print (None: sys.stderr).
     """
 
-    def __init__(self, config: Mapping[str, Any], *, run_file: str = RUN_FILE,
-                 log_files: Sequence[str] = LOG_FILES, stream: TextIO | None = None,
+    def __init__(self, config: Mapping[str, Any], *, run_file: str | None = None,
+                 log_files: Sequence[str] | None = None, stream: TextIO | None = None,
                  every: float = PRINT_EVERY_S, poll: float = POLL_EVERY_S):
         self.config = config
-        self.run_file, self.logs = run_file, LogReader(log_files)
+        self.run_file = run_file or rooted(RUN_FILE, config)
+        self.logs = LogReader(log_files or [rooted(f, config) for f in LOG_FILES])
         self.stream, self.every, self.poll = stream, every, poll
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -431,8 +439,8 @@ def register(sub) -> None:
                        "resumes and warnings (from the plan, the logs and the run files)")
     p.add_argument("config", help="workflow YAML (config/config.yaml)")
     p.add_argument("-j", "--jobs", type=int, default=2, help="runs at a time (default 2)")
-    p.add_argument("--run-file", default=RUN_FILE,
-                   help=f"run file pattern with {{study}} and {{path}} (default {RUN_FILE})")
+    p.add_argument("--run-file", help="run file pattern with {study} and {path} (default "
+                   f"{RUN_FILE}, {{root}} the config's results_root)")
     p.add_argument("--log-file", action="append", dest="log_files", metavar="PATTERN",
                    help="simulate log pattern, the first that exists is read; repeatable "
                         f"(default {' then '.join(LOG_FILES)})")
@@ -444,13 +452,15 @@ def _progress_command(args) -> int:
 
     try:
         with open(args.config) as fh:
-            runs = planned_runs(yaml.safe_load(fh))
+            config = yaml.safe_load(fh)
+        runs = planned_runs(config)
     except (OSError, yaml.YAMLError, ValueError) as err:  # PlanError is a ValueError
         print(f"granwaves workflow-progress: {args.config}: {err}", file=sys.stderr)
         return 2
     now = time.time()
-    logs = LogReader(args.log_files or LOG_FILES)
-    statuses = [read_status(r, logs, args.run_file, now=now) for r in runs]
+    logs = LogReader(args.log_files or [rooted(f, config) for f in LOG_FILES])
+    run_file = args.run_file or rooted(RUN_FILE, config)
+    statuses = [read_status(r, logs, run_file, now=now) for r in runs]
     print(progress_line(study_progress(statuses, args.jobs, now,
                                        default_ns_per_particle_step()), now))
     print("\n".join(summary_lines(statuses)))

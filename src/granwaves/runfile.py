@@ -21,6 +21,7 @@ from typing import Any
 
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.errors import ContractError
+from granwaves.versions import PHYSICS_ATTR, REDUCTION_ATTR
 
 # ---------------------------------------------------------------------- records
 
@@ -361,7 +362,12 @@ RUN_FILE = FileSpec(
     "units (the nominal shear rate is the `shear_rate` attribute). Every variable carries "
     "`units` and `long_name`; readers use only what is listed here.",
     (_RUN_COORDS, _RUN_SERIES, _RUN_PROFILES, _RUN_FORCING, _RUN_SNAPSHOT),
-    (_RUN_CONFIG, _RUN_MEASURED, _RUN_DIAGNOSTICS, Section("Provenance", _PROVENANCE)),
+    (_RUN_CONFIG, _RUN_MEASURED, _RUN_DIAGNOSTICS, Section("Provenance", (
+        *_PROVENANCE,
+        _attr(PHYSICS_ATTR, "1", "version of the engine's physics",
+              "granwaves.versions.PHYSICS_VERSION: the workflow reuses only run files of the "
+              "current one (docs/workflow.md)"))),
+     ),
 )
 RUN_VARIABLES = RUN_FILE.variable_entries()
 RUN_ATTRIBUTES = RUN_FILE.attribute_entries()
@@ -388,7 +394,14 @@ SIGNAL_LABEL_KEYS = ("kappa_n", "kappa_t", "restitution", "phi_bulk")
 
 _DATASET_ATTRS = (*_PROVENANCE,
                   _attr("history", "", "the command that wrote the file",
-                        "granwaves workflow-reduce <kind>"))
+                        "granwaves workflow-reduce <kind>"),
+                  _attr(REDUCTION_ATTR, "", "hash of the analysis and reduction code",
+                        "granwaves.versions.reduction_code(): the workflow recomputes a "
+                        "dataset whose hash is not the current one (docs/workflow.md)"),
+                  _attr("source", "", "what made the file", "the project, its version and "
+                        "commit (CF)"),
+                  _attr("references", "", "where the project and its method are described",
+                        "the project's repository and docs/results.md (CF)"))
 _PAPER_CHI = "sqrt(P/rho) per (P/d)"
 _CODE_CHI = "d per code time per force density (code)"
 _PAPER_OMEGA = "sqrt(P/rho)/d"

@@ -20,7 +20,7 @@ import xarray as xr
 RELATIVE_TOLERANCE = 1e-12
 # Attributes allowed to differ between two runs of the same config: time stamps, and the
 # commit (a copy of the tree outside git records 'unknown').
-VOLATILE_ATTRS = {"created", "history", "git_commit"}
+VOLATILE_ATTRS = {"created", "history", "git_commit", "source"}
 # Files of a results folder that are not workflow outputs (`snakemake --report` in CI).
 NOT_OUTPUTS = {"report.html"}
 FIGURE_SUFFIXES = {".pdf", ".png", ".svg"}

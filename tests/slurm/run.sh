@@ -13,9 +13,9 @@
 # Environment: GRANWAVES_VENV (default: <repo>/.venv), SLURM_TEST_TIMEOUT (s, default 1800),
 # SLURM_TEST_KEEP=1 keeps the scratch folder, SLURM_TEST_OVERTIME (minutes a job may run past
 # the runtime its rule requested, default 0: enforced as on a real cluster; UNLIMITED on a
-# machine so loaded that the rules' estimates cannot hold), SLURM_TEST_LOCAL_RESULTS (a
-# results/ folder of a local run of config/test.yaml from the same source tree, compared
-# instead of running the local run here).
+# machine so loaded that the rules' estimates cannot hold), SLURM_TEST_LOCAL_RESULTS (the
+# results root, results-tiny/, of a local run of config/test.yaml from the same source tree,
+# compared instead of running the local run here).
 set -euo pipefail
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
@@ -181,14 +181,15 @@ else
         || die "dry run failed: $SCRATCH/dry-run.log"
     grep -q "Nothing to be done" "$SCRATCH/dry-run.log" \
         || die "the SLURM run left targets to make: $SCRATCH/dry-run.log"
-    LOCAL_RESULTS=${SLURM_TEST_LOCAL_RESULTS:-$SCRATCH/local/results}
+    TINY_ROOT=results-tiny  # config/test.yaml's results_root
+    LOCAL_RESULTS=${SLURM_TEST_LOCAL_RESULTS:-$SCRATCH/local/$TINY_ROOT}
     if [[ -z ${SLURM_TEST_LOCAL_RESULTS:-} ]]; then
         log "running config/test.yaml locally, for comparison"
         PYTHONPATH="$SCRATCH/local/src" run_snakemake "$SCRATCH/local" \
             "$SCRATCH/snakemake-local.log" --profile profiles/local --configfile config/test.yaml
     fi
     log "comparing the datasets and figures with the local run's ($LOCAL_RESULTS)"
-    python "$HERE/compare_results.py" "$LOCAL_RESULTS" "$SCRATCH/slurm/results" \
+    python "$HERE/compare_results.py" "$LOCAL_RESULTS" "$SCRATCH/slurm/$TINY_ROOT" \
         || die "the SLURM run's outputs differ from the local run's"
     EXPECTED_JOBS=$(grep -c "with SLURM jobid" "$SCRATCH/snakemake-slurm.log" || true)
     RESULT_DIR="$SCRATCH/slurm"

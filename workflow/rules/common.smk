@@ -16,18 +16,33 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
-from granwaves.errors import GranwavesError  # noqa: E402
+from granwaves.errors import DatasetError, GranwavesError  # noqa: E402
+from granwaves.pipeline.code_versions import (  # noqa: E402
+    check_runs,
+    code_stamp,
+    mixed_datasets,
+    remake,
+    stale_files,
+)
 from granwaves.pipeline.recorded import check_recorded  # noqa: E402
 from granwaves.pipeline.resolve import (  # noqa: E402
     mem_mb,
     plan,
     reference_path,
+    results_root,
     runtime_minutes,
 )
 
 
 validate(config, "../schemas/config.schema.yaml", set_default=False)
-RUN_ROOT = "results/runs"
+# Every file of this study lies under its results root (config key results_root): runs,
+# datasets, tables, figures and logs, so that two configs never touch each other's files.
+# A rule spells each of its paths f"{ROOT}/...", wildcards doubled: f"{ROOT}/runs/{{path}}".
+ROOT = results_root(config)
+# from_datasets: draw the figures and the comparison from the datasets under ROOT, taken as
+# sources (no run, analysis or reduction rule is defined: the Snakefile leaves them out).
+FROM_DATASETS = config.get("from_datasets", False)
+RUN_ROOT = f"{ROOT}/runs"
 try:
     RUNS = {(r.study, r.path): r for r in plan(config)}
     check_recorded(RUNS.values(), RUN_ROOT)
@@ -53,10 +68,10 @@ ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), {
     "segment_periods": "--segment-periods",
 })
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
-DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
-TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv",
-          "results/tables/comparison.md"]
-FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
+DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
+COMPARISON = f"{ROOT}/tables/comparison.md"
+TABLES = [f"{ROOT}/tables/rheology_fit.csv", f"{ROOT}/tables/runs.csv", COMPARISON]
+FIGURES = expand(f"{ROOT}/figures/fig{{n}}.{{ext}}", n=(1, 2, 3), ext=("pdf", "png"))
 FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
 if ("spontaneous", REFERENCE_PATH) not in RUNS:
@@ -73,7 +88,7 @@ wildcard_constraints:
 def run_of(wildcards):
     key = (wildcards.study, wildcards.path)
     if key not in RUNS:
-        raise WorkflowError(f"results/runs/{key[0]}/{key[1]}: no run of the plan has this path")
+        raise WorkflowError(f"{RUN_ROOT}/{key[0]}/{key[1]}: no run of the plan has this path")
     return RUNS[key]
 
 
@@ -95,3 +110,40 @@ def manifest(study):
     commands: the swept values travel as data, never parsed back from the paths."""
     return quoted_json([{"path": r.path, "groups": list(r.groups), "point": r.point,
                          "forcing": r.forcing} for (s, _), r in RUNS.items() if s == study])
+
+
+# Results know their code (docs/workflow.md): run files of another engine physics stop the
+# workflow; analysis files and datasets of other analysis or reduction code are remade (the
+# rules that make them take CODE_STAMPS[kind] as an input: a file named by the code's hash).
+# With datasets as sources, the datasets must at least agree with each other. (Once, in the
+# main process: a cluster job's own Snakemake checks nothing again.)
+CODE_STAMPS = {kind: code_stamp(ROOT, kind) for kind in ("analysis", "reduction")}
+try:
+    if not workflow.is_main_process:
+        pass
+    elif FROM_DATASETS:
+        _missing = [f for f in DATASETS if not Path(f).exists()]
+        if _missing:
+            raise DatasetError(f"from_datasets: {', '.join(_missing)} missing; allowed: a "
+                               "results root that holds every dataset (the published "
+                               "results/, or a finished study's)")
+        _mixed = mixed_datasets(DATASETS)
+        if _mixed:
+            raise DatasetError([f"reduction code {code}: {', '.join(files)}"
+                                for code, files in _mixed.items()])
+        if stale_files(DATASETS, "reduction"):
+            print("granwaves: drawing from datasets made by other reduction code than this "
+                  "checkout's (the datasets are the record; rerun the study to remake them)",
+                  file=sys.stderr)
+    else:
+        check_runs(study_files("spontaneous", "run.nc") + study_files("forced", "run.nc"))
+        _made = {"analysis": study_files("spontaneous", "analysis.nc")
+                 + study_files("forced", "analysis.nc"), "reduction": DATASETS}
+        for _kind, _files in _made.items():
+            _stale = stale_files(_files, _kind)
+            if _stale:
+                print(f"granwaves: {len(_stale)} files made by other {_kind} code than this "
+                      "checkout's, remade:\n  " + "\n  ".join(_stale), file=sys.stderr)
+                remake(CODE_STAMPS[_kind], _stale)
+except GranwavesError as err:
+    raise WorkflowError(str(err)) from None

@@ -5,11 +5,11 @@
 
 rule continuum:
     input:
-        rheology="results/datasets/rheology.nc",
-        spontaneous="results/datasets/spontaneous.nc",
-        forced="results/datasets/forced.nc",
+        rheology=f"{ROOT}/datasets/rheology.nc",
+        spontaneous=f"{ROOT}/datasets/spontaneous.nc",
+        forced=f"{ROOT}/datasets/forced.nc",
     output:
-        "results/datasets/continuum.nc",
+        f"{ROOT}/datasets/continuum.nc",
     params:
         options=cli_options(config["continuum"], {
             "g_values": "--g-values",
@@ -18,7 +18,7 @@ rule continuum:
             "n_omega": "--n-omega",
         }),
     log:
-        "logs/continuum/continuum.log",
+        f"{ROOT}/logs/continuum/continuum.log",
     resources:
         mem_mb=2000,
         runtime=30,

@@ -1,15 +1,17 @@
-# Figures read datasets only. Each figure module is an input, so editing it re-runs that
-# figure and nothing else (Snakemake's code trigger sees only the rule body).
+# Figures and the comparison table read datasets only, so this file is all the workflow
+# holds when it draws from the datasets alone (from_datasets: true). Each figure module (and
+# their shared style, figures/common.py) is an input, so editing it re-runs that figure and
+# nothing else (Snakemake's code trigger sees only the rule body).
 
 FIGURE_INPUTS = {
-    1: ["results/datasets/signals.nc", "results/datasets/spontaneous.nc"],
+    1: [f"{ROOT}/datasets/signals.nc", f"{ROOT}/datasets/spontaneous.nc"],
     2: [
-        "results/datasets/spontaneous.nc",
-        "results/datasets/rheology.nc",
-        "results/datasets/continuum.nc",
-        "results/datasets/signals.nc",
+        f"{ROOT}/datasets/spontaneous.nc",
+        f"{ROOT}/datasets/rheology.nc",
+        f"{ROOT}/datasets/continuum.nc",
+        f"{ROOT}/datasets/signals.nc",
     ],
-    3: ["results/datasets/forced.nc", "results/datasets/continuum.nc"],
+    3: [f"{ROOT}/datasets/forced.nc", f"{ROOT}/datasets/continuum.nc"],
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.
@@ -24,18 +26,19 @@ FIGURE_OPTIONS = {
 rule figure:
     input:
         module=lambda w: FIGURE_MODULES[int(w.n)],
+        style="src/granwaves/figures/common.py",
         datasets=lambda w: FIGURE_INPUTS[int(w.n)],
     output:
-        pdf=report("results/figures/fig{n}.pdf", caption="../report/figure.rst",
+        pdf=report(f"{ROOT}/figures/fig{{n}}.pdf", caption="../report/figure.rst",
                    category="Figures"),
-        png=report("results/figures/fig{n}.png", caption="../report/figure.rst",
+        png=report(f"{ROOT}/figures/fig{{n}}.png", caption="../report/figure.rst",
                    category="Figures"),
     params:
         options=lambda w: FIGURE_OPTIONS[int(w.n)],
     wildcard_constraints:
         n="[123]",
     log:
-        "logs/figures/fig{n}.log",
+        f"{ROOT}/logs/figures/fig{{n}}.log",
     resources:
         mem_mb=1500,
         runtime=10,
@@ -45,3 +48,32 @@ rule figure:
         "granwaves workflow-figure {wildcards.n} --datasets {input.datasets}"
         " {params.options}"
         " --pdf {output.pdf} --png {output.png} 2> {log}"
+
+
+rule compare:
+    input:
+        spontaneous=f"{ROOT}/datasets/spontaneous.nc",
+        rheology=f"{ROOT}/datasets/rheology.nc",
+        forced=f"{ROOT}/datasets/forced.nc",
+        continuum=f"{ROOT}/datasets/continuum.nc",
+    output:
+        report(f"{ROOT}/tables/comparison.md", caption="../report/comparison.rst",
+               category="Tables"),
+    params:
+        rheology_group=config["rheology"]["group"],
+        variants_group=config["figures"]["fig1_group"],
+        reference=REFERENCE_PATH,
+        budget=cli_options(config.get("error_budget", {}), {
+            "omega_star": "--omega-star-budget",
+            "forced_amplitude": "--amplitude-budget",
+        }),
+    log:
+        f"{ROOT}/logs/reduce/compare.log",
+    localrule: True
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-compare --spontaneous {input.spontaneous}"
+        " --rheology {input.rheology} --forced {input.forced} --continuum {input.continuum}"
+        " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
+        " --reference-run {params.reference} {params.budget} -o {output} 2> {log}"

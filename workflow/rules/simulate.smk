@@ -1,4 +1,4 @@
-# One run = one job = one file: results/runs/<study>/<key~value/...>/run.nc (docs/workflow.md).
+# One run = one job = one file: {ROOT}/runs/<study>/<key~value/...>/run.nc (docs/workflow.md).
 # A forced run's config is written only once its spontaneous reference is analysed: P turns
 # forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
 from granwaves.engine.commands import checkpoint_path
@@ -6,11 +6,11 @@ from granwaves.engine.commands import checkpoint_path
 
 rule run_config_spontaneous:
     output:
-        "results/runs/spontaneous/{path}/config.yaml",
+        f"{ROOT}/runs/spontaneous/{{path}}/config.yaml",
     params:
         values=lambda w: quoted_json(RUNS[("spontaneous", w.path)].values),
     log:
-        "logs/run_config/spontaneous/{path}.log",
+        f"{ROOT}/logs/run_config/spontaneous/{{path}}.log",
     localrule: True
     conda:
         "../envs/granwaves.yaml"
@@ -30,12 +30,12 @@ rule run_config_forced:
             run_file("spontaneous", RUNS[("forced", w.path)].reference, "analysis.nc")
         ),
     output:
-        "results/runs/forced/{path}/config.yaml",
+        f"{ROOT}/runs/forced/{{path}}/config.yaml",
     params:
         values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
         forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
     log:
-        "logs/run_config/forced/{path}.log",
+        f"{ROOT}/logs/run_config/forced/{{path}}.log",
     localrule: True
     conda:
         "../envs/granwaves.yaml"
@@ -47,15 +47,15 @@ rule run_config_forced:
 
 rule simulate:
     input:
-        config="results/runs/{study}/{path}/config.yaml",
+        config=f"{ROOT}/runs/{{study}}/{{path}}/config.yaml",
     output:
-        run="results/runs/{study}/{path}/run.nc",
+        run=f"{ROOT}/runs/{{study}}/{{path}}/run.nc",
     params:
         # every attempt appends here; Snakemake deletes {log} before each attempt, so {log}
         # is made a link to this file
-        attempts="logs/simulate/{study}/{path}.log.attempts",
+        attempts=f"{ROOT}/logs/simulate/{{study}}/{{path}}.log.attempts",
     log:
-        "logs/simulate/{study}/{path}.log",
+        f"{ROOT}/logs/simulate/{{study}}/{{path}}.log",
     threads: lambda w: run_of(w).config.threads
     # runs interrupted with a checkpoint resume before new ones start
     priority: lambda w: int(checkpoint_path(run_file(w.study, w.path)).exists())
@@ -71,13 +71,14 @@ rule simulate:
 
 rule analyse:
     input:
-        run="results/runs/{study}/{path}/run.nc",
+        run=f"{ROOT}/runs/{{study}}/{{path}}/run.nc",
+        code=CODE_STAMPS["analysis"],
     output:
-        "results/runs/{study}/{path}/analysis.nc",
+        f"{ROOT}/runs/{{study}}/{{path}}/analysis.nc",
     params:
         options=ANALYSIS_OPTIONS,
     log:
-        "logs/analyse/{study}/{path}.log",
+        f"{ROOT}/logs/analyse/{{study}}/{{path}}.log",
     resources:
         mem_mb=1000,
         runtime=10,
@@ -85,3 +86,16 @@ rule analyse:
         "../envs/granwaves.yaml"
     shell:
         "granwaves analyse {input.run} {params.options} -o {output} > {log} 2>&1"
+
+
+# A stamp per version of the code that makes analysis files and datasets (common.smk,
+# CODE_STAMPS): a new hash schedules it, and after it every file made from that code.
+rule code_stamp:
+    output:
+        f"{ROOT}/code/{{kind}}-{{code}}",
+    wildcard_constraints:
+        kind="analysis|reduction",
+        code="[0-9a-f]{16}",
+    localrule: True
+    shell:
+        "touch {output}"

@@ -52,6 +52,18 @@ $defs:
         items: {$ref: "#/$defs/sweep"}
     required: [sweeps]
 properties:
+  results_root:
+    description: the folder that holds every file of this study (runs, datasets, tables,
+      figures, logs); each config has its own, so that two studies never touch each
+      other's files (a relative path is relative to the repository)
+    type: string
+    pattern: "^(?!.*(^|/)\\.\\.(/|$))[A-Za-z0-9_./-]*[A-Za-z0-9_-]$"
+    default: results
+  from_datasets:
+    description: draw the figures and the comparison from the datasets under results_root
+      alone, taken as sources (no run, analysis or reduction job; `make figures`)
+    type: boolean
+    default: false
   run_defaults:
     $ref: run.schema.json
   path_keys:

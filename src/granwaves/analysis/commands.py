@@ -42,6 +42,7 @@ def _analyse(args) -> int:
 
     from granwaves.analysis.per_run import analyse_run, summarise
     from granwaves.io import write_netcdf
+    from granwaves.versions import ANALYSIS_ATTR, analysis_code
 
     try:
         with xr.open_dataset(args.run) as ds:
@@ -55,6 +56,7 @@ def _analyse(args) -> int:
     print(json.dumps(summary, indent=2, default=str) if args.json else format_summary(summary))
     if args.output:
         analysis.attrs["history"] = f"granwaves analyse {args.run}"
+        analysis.attrs[ANALYSIS_ATTR] = analysis_code()
         write_netcdf(analysis, args.output)
     return 0
 

@@ -18,6 +18,13 @@ import xarray as xr
 from granwaves.errors import DatasetError
 from granwaves.io import provenance_attrs
 from granwaves.runfile import SWEPT_VALUES_LONG_NAME
+from granwaves.versions import REDUCTION_ATTR, reduction_code
+
+#: The datasets' `references` (CF): where the project, its data and its method are described.
+REFERENCES = ("granwaves: docs/results.md (the published datasets: how to open, redraw and "
+              "reproduce them), docs/workflow.md, docs/model.md; after M. Trulsson, "
+              "M. Bouzid, P. Claudin and B. Andreotti, \"Dynamical compressibility of dense "
+              "granular shear flows\"")
 
 # What each dataset must hold as finite numbers for a finished workflow (workflow-check).
 DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bulk"),
@@ -33,14 +40,20 @@ def var(dims, values, units: str, long_name: str, **attrs):
 
 
 def finish(ds: xr.Dataset, history: str, **attrs) -> xr.Dataset:
-    """Add Conventions/history/provenance; refuse any variable or coordinate lacking
-    `units` or `long_name`."""
+    """Add Conventions/history/provenance (the commit, the reduction code's hash) and the CF
+    `source`/`references`; refuse any variable or coordinate lacking `units` or
+    `long_name`."""
     missing = [n for n in list(ds.data_vars) + list(ds.coords)
                if not {"units", "long_name"} <= set(ds[n].attrs)]
     if missing:
         raise DatasetError(f"variables without units/long_name: {missing}; allowed: every "
                            "variable and coordinate has both (CF)")
-    ds.attrs.update({**provenance_attrs(), "history": history, **attrs})
+    provenance = provenance_attrs()
+    source = (f"granwaves {provenance['granwaves_version']} (commit "
+              f"{provenance['git_commit']}): 2D DEM of a granular Couette cell, its spectral "
+              "and lock-in analysis and the continuum model")
+    ds.attrs.update({**provenance, "history": history, REDUCTION_ATTR: reduction_code(),
+                     "source": source, "references": REFERENCES, **attrs})
     return ds
 
 

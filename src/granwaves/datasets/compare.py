@@ -119,12 +119,19 @@ def _series_names(forced: xr.Dataset) -> np.ndarray:
                      for p in swept_values(forced)])
 
 
-def resonance_rows(forced: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
-    """Per forced series (its path without omega_ratio): the phase-zero resonance of u_hat_z
-    in units of the reference run's omega*, and the model's at that phi."""
+def forced_series(forced: xr.Dataset) -> dict[str, list[int]]:
+    """{series: indices of its points} of the forced points (a series: its runs' path
+    without omega_ratio)."""
     series: dict[str, list[int]] = {}
     for j, name in enumerate(_series_names(forced)):
         series.setdefault(name, []).append(j)
+    return series
+
+
+def resonance_rows(forced: xr.Dataset, continuum: xr.Dataset) -> list[tuple]:
+    """Per forced series (its path without omega_ratio): the phase-zero resonance of u_hat_z
+    in units of the reference run's omega*, and the model's at that phi."""
+    series = forced_series(forced)
     model = dict(zip(continuum["phi"].values.tolist(),
                      continuum["omega_resonance_forced"].values.tolist(), strict=True))
     rows = []

@@ -35,6 +35,7 @@ from granwaves.engine.state import State
 from granwaves.io import provenance_attrs
 from granwaves.measure.sample import PR_AREA, PR_MASS, PR_MUX, PR_MUX2, PR_MUZ, PR_MUZ2
 from granwaves.runfile import config_attrs, run_dataset
+from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 
 log = logging.getLogger("granwaves.engine")
 
@@ -78,7 +79,7 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
               "wall_diameter": 2.0 * g.rad[n:]}
     attrs = config_attrs(cfg)
     attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
-    attrs.update(provenance_attrs())
+    attrs.update({**provenance_attrs(), PHYSICS_ATTR: PHYSICS_VERSION})
     return run_dataset(values, attrs)
 
 

@@ -9,6 +9,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
     workflow-estimate  CPU time of a workflow config, per run and per study
+    reproduction-check a reproduction's headline numbers beside the published ones
 """
 
 from __future__ import annotations
@@ -95,6 +96,14 @@ def register(sub) -> None:
                        "finished workflow exist and hold finite numbers")
     p.add_argument("results", nargs="?", default="results")
     p.set_defaults(func=_check)
+
+    p = sub.add_parser("reproduction-check", help="a reproduction's headline numbers beside "
+                       "the published study's, with combined errors and a verdict per number "
+                       "(docs/results.md); exit status 1 if any differs")
+    p.add_argument("published", help="results root of the published study (results)")
+    p.add_argument("reproduction", help="results root of the reproduction (reproduction)")
+    p.add_argument("-o", "--output", help="also write the table here (Markdown)")
+    p.set_defaults(func=_reproduction_check)
 
     p = sub.add_parser("workflow-estimate",
                        help="CPU time of a workflow config, per run and in all")
@@ -207,6 +216,23 @@ def _estimate(args) -> int:
           f"{total / 7200:.2f} h wall with -j2 (at {NS_PER_PARTICLE_STEP:g} ns per "
           "particle-step, the rate of two runs side by side on an idle 2-core machine)")
     return 0
+
+
+def _reproduction_check(args) -> int:
+    from granwaves.datasets.reproduction import compare_studies, load_study, render
+    from granwaves.io import atomic_path
+
+    published, reproduced = load_study(args.published), load_study(args.reproduction)
+    if not any(ds is not None for ds in reproduced.values()):
+        raise DatasetError(f"{args.reproduction}/datasets: no dataset; allowed: the results "
+                           "root of a finished study (make reproduce)")
+    rows = compare_studies(published, reproduced)
+    text = render(rows, args.published, args.reproduction, published, reproduced)
+    print(text, end="")
+    if args.output:
+        with atomic_path(args.output) as tmp:
+            tmp.write_text(text)
+    return 1 if any(r.differs for r in rows) else 0
 
 
 def _tables(args) -> int:

@@ -23,6 +23,10 @@ from granwaves.points import normalise, point_path
 
 STUDIES = ("spontaneous", "forced")
 
+#: The folder of a study's files (runs, datasets, tables, figures, logs) when its config
+#: names none (config key results_root): config/config.yaml's, the published reference.
+DEFAULT_RESULTS_ROOT = "results"
+
 # Forcing axes of the forced study (not RunConfig fields: resolved at job time).
 FORCING_AXES = {
     "omega_ratio": "tone angular frequencies in units of the reference run's omega* (a list: "
@@ -53,7 +57,7 @@ PREPARATION_STRAIN = 10.0
 
 @dataclass(frozen=True)
 class Run:
-    """One run = one job = one file results/runs/<study>/<path>/run.nc."""
+    """One run = one job = one file <results root>/runs/<study>/<path>/run.nc."""
 
     study: str
     path: str                         # point_path(point)
@@ -66,6 +70,11 @@ class Run:
     @property
     def config(self) -> RunConfig:
         return RunConfig.from_dict(self.values)
+
+
+def results_root(config: Mapping[str, Any]) -> str:
+    """The config's results root (results_root), without a trailing slash."""
+    return str(config.get("results_root", DEFAULT_RESULTS_ROOT)).rstrip("/")
 
 
 def study_base(config: Mapping[str, Any], study: str) -> dict[str, Any]:
