@@ -24,7 +24,7 @@ $(BIN)/granwaves: pyproject.toml
 install: $(BIN)/granwaves
 
 figures: install
-	$(SNAKEMAKE) --config from_datasets=True --forcerun figure compare -- figures
+	$(SNAKEMAKE) figures --config from_datasets=True --forcerun figure compare
 
 reproduce: install
 	$(SNAKEMAKE) --config results_root=$(REPRODUCTION)

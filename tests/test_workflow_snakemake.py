@@ -457,8 +457,8 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}"}
 
     def figures(*args):
-        return subprocess.run([SNAKEMAKE, "--configfile", "config/replay.yaml", "--config",
-                               "from_datasets=True", *args, "figures"], cwd=clone, env=env,
+        return subprocess.run([SNAKEMAKE, "figures", "--configfile", "config/replay.yaml",
+                               "--config", "from_datasets=True", *args], cwd=clone, env=env,
                               capture_output=True, text=True, timeout=TIMEOUT_S)
 
     def jobs():

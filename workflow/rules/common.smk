@@ -37,10 +37,11 @@ from granwaves.pipeline.resolve import (  # noqa: E402
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 # Every file of this study lies under its results root (config key results_root): runs,
 # datasets, tables, figures and logs, so that two configs never touch each other's files.
-# A rule spells each of its paths f"{ROOT}/...", wildcards doubled: f"{ROOT}/runs/{{path}}".
+# Rules spell each of their paths f"{ROOT}/...", with wildcards doubled, as in
+# f"{ROOT}/runs/{{study}}/{{path}}/run.nc".
 ROOT = results_root(config)
 # from_datasets: draw the figures and the comparison from the datasets under ROOT, taken as
-# sources (no run, analysis or reduction rule is defined: the Snakefile leaves them out).
+# sources (the Snakefile then leaves out the rules of runs, analyses and reductions).
 FROM_DATASETS = config.get("from_datasets", False)
 RUN_ROOT = f"{ROOT}/runs"
 try:

@@ -96,6 +96,10 @@ rule code_stamp:
     wildcard_constraints:
         kind="analysis|reduction",
         code="[0-9a-f]{16}",
+    log:
+        f"{ROOT}/logs/code_stamp/{{kind}}-{{code}}.log",
     localrule: True
+    conda:
+        "../envs/granwaves.yaml"
     shell:
-        "touch {output}"
+        "touch {output} 2> {log}"
