@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import re
+import resource
 import shlex
 import shutil
 import subprocess
@@ -469,10 +470,13 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
                 if m.group(1) != "total"}
 
     assert jobs() == {"figure": 3, "compare": 1, "figures": 1}
-    start = time.monotonic()
+    # the work it takes (CPU seconds of Snakemake and its jobs), which a busy machine's
+    # wall clock would overstate
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = figures("-j2")
     assert res.returncode == 0, res.stderr[-3000:]
-    assert time.monotonic() - start < 60
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 60
     monkeypatch.chdir(clone)
     for number in (1, 2, 3):
         _check_figure(number)
