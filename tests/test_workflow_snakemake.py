@@ -413,6 +413,7 @@ def test_results_know_their_code(complete, tmp_path):
     each run file."""
     wd = tmp_path / "wf"
     shutil.copytree(complete, wd, symlinks=True)
+    assert smk(wd, "-j2").returncode == 0  # up to date, whatever earlier tests edited
     assert scheduled(wd) == {}
     n_runs = len(plan(yaml.safe_load((wd / "config" / "test.yaml").read_text())))
     after_runs = {"reduce_spontaneous", "reduce_forced", "reduce_rheology", "reduce_signals",
