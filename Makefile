@@ -1,5 +1,10 @@
-# Two entry points on a fresh machine (Python 3.11+ and pip only):
-#   make reproduce   install, then run the paper's study (snakemake -j2) -> results/figures/
+# Entry points on a fresh machine (Python 3.11+ and pip only; docs/results.md):
+#   make figures     install, then redraw every figure and the comparison table from the
+#                    published datasets in results/datasets (no simulation, no analysis)
+#   make reproduce   install, rerun the study from scratch into reproduction/ (the published
+#                    results/ untouched), then compare its headline numbers with the published
+#   make study       install, then run (or resume) the study of config/config.yaml into
+#                    results/: the published reference itself
 #   make test        install, then lint and run the default test suite
 # and `make plan`: what `make reproduce` would run (job counts) and what it costs.
 # JOBS=N runs N simulations at a time (one core each); CONFIG=file picks the study.
@@ -8,12 +13,13 @@ VENV ?= .venv
 BIN = $(VENV)/bin
 JOBS ?= 2
 CONFIG ?= config/config.yaml
+REPRODUCTION ?= reproduction
 SNAKEMAKE = PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local \
 	--configfile $(CONFIG)
 # The study's cost (it also reads the config first: a YAML error names its file and line)
 ESTIMATE = $(BIN)/granwaves workflow-estimate --summary -j$(JOBS) $(CONFIG)
 
-.PHONY: install plan reproduce test test-slow lint bench clean
+.PHONY: install plan figures reproduce study test test-slow lint bench clean
 
 $(BIN)/granwaves: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +33,16 @@ plan: install
 	$(ESTIMATE)
 	$(SNAKEMAKE) --dry-run --quiet rules
 
+figures: install
+	$(SNAKEMAKE) figures --config from_datasets=True --forcerun figure compare
+
 reproduce: install
+	$(ESTIMATE)
+	$(SNAKEMAKE) --config results_root=$(REPRODUCTION)
+	$(BIN)/granwaves reproduction-check results $(REPRODUCTION) \
+	  -o $(REPRODUCTION)/tables/reproduction-check.md
+
+study: install
 	$(ESTIMATE)
 	$(SNAKEMAKE)
 
@@ -43,5 +58,6 @@ test-slow: install
 bench: install
 	$(BIN)/python benchmarks/engine.py
 
+# Never the published results/: what runs make and git does not hold.
 clean:
-	rm -rf results logs .snakemake
+	rm -rf $(REPRODUCTION) results-tiny .snakemake

@@ -7,6 +7,9 @@
 # phi 0.76 and of the reference phi 0.78, spontaneous and forced, so that the pooling of
 # replicas runs (about +26 % of the cost). Its numbers test the plumbing, not the physics:
 # they miss the error budget of config/config.yaml by design.
+# Its own results root: the tiny study never touches the published reference in results/.
+results_root: results-tiny
+
 run_defaults:
   seed: 1
   n_grains: 400

@@ -10,6 +10,8 @@
     ├── StaleRunError       a run on disk that is not the run planned at its path
     ├── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
     └── InputFileError      a file given that is missing, unreadable or not of its kind
+    ├── StalePhysicsError   a run file made by another version of the engine's physics
+    └── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
 
 Each message names the key, the value and what is allowed. An error holds one message per
 problem (`problems`), so that a config with three bad keys says all three at once. They are
@@ -96,3 +98,10 @@ class InputFileError(GranwavesError):
     """A file given on the command line or in a config that is missing, cannot be read, or
     is not the kind of file asked for (not YAML, not netCDF, a run config where a workflow
     config belongs); the message names the file (and the line, for YAML)."""
+class StalePhysicsError(GranwavesError):
+    """Run files on disk made by another version of the engine's physics
+    (granwaves.pipeline.code_versions)."""
+
+    heading = ("run files on disk were made by another version of the engine's physics "
+               "(granwaves.versions.PHYSICS_VERSION); move each file named aside to keep it, "
+               "or delete it to rerun it, or check out the code it was made with")

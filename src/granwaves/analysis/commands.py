@@ -40,6 +40,8 @@ def _analyse(args) -> int:
     from granwaves.analysis.per_run import analyse_run, summarise
     from granwaves.io import read_netcdf, write_netcdf
 
+    from granwaves.versions import ANALYSIS_ATTR, analysis_code
+
     run = read_netcdf(args.run, "run file (granwaves simulate, docs/run-file.md)")
     analysis = analyse_run(run, estimator=args.estimator, segment_periods=args.segment_periods,
                            n_blocks=args.blocks, n_blocks_lockin=args.lockin_blocks)
@@ -47,6 +49,7 @@ def _analyse(args) -> int:
     print(json.dumps(summary, indent=2, default=str) if args.json else format_summary(summary))
     if args.output:
         analysis.attrs["history"] = f"granwaves analyse {args.run}"
+        analysis.attrs[ANALYSIS_ATTR] = analysis_code()
         write_netcdf(analysis, args.output)
     return 0
 

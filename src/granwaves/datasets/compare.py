@@ -195,6 +195,15 @@ def _series_points(forced: xr.Dataset) -> list[dict]:
     return [{k: v for k, v in p.items() if k != "omega_ratio"} for p in swept_values(forced)]
 
 
+def forced_series(forced: xr.Dataset) -> dict[str, list[int]]:
+    """{series: indices of its points} of the forced points (a series: one replica's runs,
+    its path without omega_ratio)."""
+    series: dict[str, list[int]] = {}
+    for j, p in enumerate(_series_points(forced)):
+        series.setdefault(point_path(p), []).append(j)
+    return series
+
+
 def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
                    rheology: xr.Dataset) -> list[tuple]:
     """Per forced series (one replica) and pooled per forced condition: the phase-zero
@@ -202,9 +211,7 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
     reference condition and the model's phase zero at the series' own phi_bulk."""
     law = rheology_of(rheology)
     points = _series_points(forced)
-    series: dict[str, list[int]] = {}
-    for j, p in enumerate(points):
-        series.setdefault(point_path(p), []).append(j)
+    series = forced_series(forced)
     spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
     by_condition: dict[str, list[tuple]] = {}
     rows = []
