@@ -14,6 +14,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reduce.smk"
 include: "workflow/rules/continuum.smk"
+include: "workflow/rules/dispersion.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/progress.smk"
 

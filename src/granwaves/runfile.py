@@ -665,8 +665,185 @@ _SIGNALS = FileSpec(
     )),),
 )
 
+#: The per-mode variables of a spontaneous run's analysis file (analysis/modes.py).
+MODE_ANALYSIS = FileSpec(
+    "The analysis file: the spectrum of every mode (spontaneous runs)",
+    "`granwaves analyse` adds these to a spontaneous run's analysis file (beside the mode-1 "
+    "spectrum and the attributes of docs/analysis.md): for each mode n and component of "
+    "u_hat, the damped-oscillator fit of its Welch PSD, and the polarisation of the mode "
+    "from the cross-spectrum of u_hat_x and u_hat_z over the half-power band of the u_hat_z "
+    "peak. A mode the fit cannot measure is NaN with the reason in `mode_status`.",
+    (Section("Coordinates", (
+        _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes"),
+        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        _e("mode_omega", "mode_omega", _OMEGA_UNITS, "angular frequency of mode_psd",
+           "uniform, 0 to the Nyquist frequency"),
+    )),
+     Section("Per mode and component", (
+         _e("mode_omega0", ("mode", "component"), _OMEGA_UNITS,
+            "omega_0 of the damped-oscillator fit of the PSD of u_hat (mode n)",
+            "NaN where the mode is not measured (mode_status)"),
+         _e("mode_omega0_stderr", ("mode", "component"), _OMEGA_UNITS,
+            "standard error of mode_omega0 (block spread)", "block spread / sqrt(n_blocks)"),
+         _e("mode_quality", ("mode", "component"), "1",
+            "quality factor Q of the damped-oscillator fit (mode n)", "NaN as mode_omega0"),
+         _e("mode_quality_stderr", ("mode", "component"), "1",
+            "standard error of mode_quality (block spread)", "block spread / sqrt(n_blocks)"),
+         _e("mode_status", ("mode", "component"), "1",
+            "ok, or why the mode is not measured",
+            "no fit / overdamped (Q < 1/2) / drowned (omega_0 block error > 50 %)"),
+         _e("mode_variance", ("mode", "component"), f"({_VELOCITY})^2", "variance of u_hat",
+            "over the record"),
+         _e("mode_psd", ("mode", "component", "mode_omega"), "(d/time)^2 per (rad/time)",
+            "Welch PSD D(omega) of u_hat (mode n)", "one-sided, integral = variance"),
+     )),
+     Section("Per mode", (
+         _e("mode_polarisation_amplitude", "mode", "1",
+            "|S_zx / S_zz|: |u_x / u_z| of the part of u_x coherent with u_z",
+            "cross-spectra summed over the half-power band of the u_hat_z peak"),
+         _e("mode_polarisation_amplitude_stderr", "mode", "1",
+            "standard error of mode_polarisation_amplitude (block spread)", "blocks"),
+         _e("mode_polarisation_phase", "mode", "rad",
+            "arg(S_zx / S_zz): phase of u_x relative to u_z (> 0: u_x leads)",
+            "u = Re[A exp(i omega t)], as the continuum model's u_x / u_z"),
+         _e("mode_polarisation_phase_stderr", "mode", "rad",
+            "standard error of mode_polarisation_phase (block spread)", "blocks"),
+         _e("mode_coherence", "mode", "1", "coherence |S_zx|^2 / (S_xx S_zz) in that band",
+            "1: u_x a linear response to u_z; 0: unrelated"),
+         _e("mode_coherence_stderr", "mode", "1",
+            "standard error of mode_coherence (block spread)", "blocks"),
+         _e("mode_polarisation_status", "mode", "1", "ok, or why there is no polarisation",
+            "no u_hat_z peak, or no cross-spectrum"),
+     ))),
+    (Section("Attributes", (
+        _attr("mode_n_blocks", "1", "blocks of the per-mode errors", "the analysis's"),
+        _attr("mode_estimator", "", "estimator of mode_omega0 and mode_quality",
+              OSCILLATOR_METHOD),
+    )),),
+)
+
+
+def _dispersion_model(dim: str, what: str) -> tuple[Entry, ...]:
+    """The continuum model's per-mode prediction along `dim` (run or condition)."""
+    prefix = "" if dim == "run" else "condition_"
+    g_dims = (dim, "mode", "g")
+    return (
+        _e(f"{prefix}model_omega0", g_dims, "1",
+           "model omega_0 / gamma_dot: oscillator fit of |chi_z|^2, forcing sin(n pi z/H)",
+           f"{what}; the DEM estimator on the model's forced spectrum between the walls"),
+        _e(f"{prefix}model_quality", g_dims, "1", "model Q of that oscillator fit", what),
+        _e(f"{prefix}model_omega0_free", g_dims, "1",
+           "model |omega| / gamma_dot of the free mode at k_n (its oscillator omega_0)",
+           f"{what}; sagittal dispersion relation at real k_n = n pi / H"),
+        _e(f"{prefix}model_quality_free", g_dims, "1",
+           "model |omega| / (2 Im omega) of the free mode at k_n (its oscillator Q)", what),
+        _e(f"{prefix}model_omega_phase_zero", (dim, "mode"), "1",
+           "model omega / gamma_dot where the forced u_hat_z is in phase with sin(n pi z/H)",
+           f"{what}; independent of g"),
+        _e(f"{prefix}model_omega_standing_wave", (dim, "mode"), "1",
+           "n pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): undamped", what),
+        _e(f"{prefix}base_state_omega0", (dim, "mode"), "1",
+           "base-state model omega_0 / gamma_dot (measured profiles)",
+           f"{what}; present when the base-state model is given", optional=True),
+        _e(f"{prefix}base_state_quality", (dim, "mode"), "1",
+           "base-state model Q (measured profiles)",
+           f"{what}; present when the base-state model is given", optional=True),
+    )
+
+
+def _pooled(name: str, dims, units: str, long_name: str) -> tuple[Entry, ...]:
+    return (_e(f"pooled_{name}", dims, units, f"{long_name}, pooled over replicas",
+               "analysis.pooling.pool_replicas of the measured replicas"),
+            _e(f"pooled_{name}_stderr", dims, units,
+               f"standard error of pooled_{name} (replicas)",
+               "within-run errors, widened by the scatter between replicas"))
+
+
+_DISPERSION = FileSpec(
+    "dispersion.nc",
+    "The dispersion relation over modes sin(n pi z / H): per spontaneous run (dim `run`) and "
+    "pooled per condition (its replicas, dim `condition`), each mode's omega_0 and Q (the "
+    "damped-oscillator fit, frequencies over the bulk shear rate) and polarisation, beside "
+    "the continuum model's prediction per mode at each run's own phi_bulk and shear rate, "
+    "for each g, from the free mode and from the forced resonance between the walls.",
+    (Section("Coordinates", (
+        *_run_coords("spontaneous", "run"),
+        _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes"),
+        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        _e("g", "g", "1", "bulk viscosity g of the model", "continuum.g_values, then "
+           "'fitted' where a fitted g is given"),
+        _e("g_value", "g", "1", "value of g", "the model's g"),
+        _e("condition", "condition", "1", "condition: the run path without its replica key",
+           "granwaves.points.condition_path"),
+        _e("condition_group", "condition", "1", "sweep groups holding the condition",
+           "comma-separated"),
+        _e("condition_swept_values", "condition", "1",
+           "the condition's swept values, JSON {key: value}", "the point without seed"),
+    )),
+     Section("Per run", (
+         _from_run("phi_bulk", "run"), _from_run("shear_rate_bulk", "run"),
+         _e("gap_height", "run", PARAMETER_UNITS["gap_height"], "H between the wall lines",
+            "the run's parameter"),
+         _e("wavenumber", ("run", "mode"), "1/d", "k_n = n pi / H", "of each mode"),
+         _e("omega0", ("run", "mode", "component"), "1",
+            "omega_0 / gamma_dot (bulk) of the damped-oscillator fit of u_hat's PSD",
+            "NaN where the mode is not measured (status)"),
+         _e("omega0_stderr", ("run", "mode", "component"), "1",
+            "standard error of omega_0 / gamma_dot (blocks)", "block spread"),
+         _e("quality", ("run", "mode", "component"), "1",
+            "quality factor Q of the damped-oscillator fit", "NaN as omega0"),
+         _e("quality_stderr", ("run", "mode", "component"), "1",
+            "standard error of Q (blocks)", "block spread"),
+         _e("status", ("run", "mode", "component"), "1", "ok, or why the mode is not measured",
+            "the analysis file's mode_status"),
+         _e("polarisation_amplitude", ("run", "mode"), "1",
+            "|u_x / u_z| of the mode (coherent part, cross-spectrum at the peak)",
+            "mode_polarisation_amplitude"),
+         _e("polarisation_amplitude_stderr", ("run", "mode"), "1",
+            "standard error of polarisation_amplitude (blocks)", "block spread"),
+         _e("polarisation_phase", ("run", "mode"), "rad",
+            "phase of u_x relative to u_z (> 0: u_x leads)", "mode_polarisation_phase"),
+         _e("polarisation_phase_stderr", ("run", "mode"), "rad",
+            "standard error of polarisation_phase (blocks)", "block spread"),
+         _e("coherence", ("run", "mode"), "1", "coherence of u_x and u_z at the peak",
+            "mode_coherence"),
+         *_dispersion_model("run", "at the run's phi_bulk and bulk shear rate"),
+         _e("model_polarisation_amplitude", ("run", "mode", "g"), "1",
+            "model |u_x / u_z| of the free mode at k_n", "sagittal null vector"),
+         _e("model_polarisation_phase", ("run", "mode", "g"), "rad",
+            "model arg(u_x / u_z) of the free mode at k_n", "> 0: u_x leads"),
+         _e("model_status", ("run", "g"), "1", "ok, or why the model has no prediction",
+            "e.g. phi_bulk beyond the fitted phi_c"),
+     )),
+     Section("Per condition (replicas pooled)", (
+         _e("condition_phi_bulk", "condition", "1", "mean measured bulk phi of the replicas",
+            "phi_bulk averaged"),
+         _e("condition_gap_height", "condition", PARAMETER_UNITS["gap_height"],
+            "H between the wall lines", "the condition's parameter"),
+         _e("condition_n_replicas", "condition", "1", "replicas of the condition",
+            "runs that differ only by their seed"),
+         _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
+            "replicas in which the mode is measured", "those pooled"),
+         *_pooled("omega0", ("condition", "mode", "component"), "1",
+                  "omega_0 / gamma_dot (bulk)"),
+         *_pooled("quality", ("condition", "mode", "component"), "1", "quality factor Q"),
+         *_pooled("polarisation_amplitude", ("condition", "mode"), "1", "|u_x / u_z|"),
+         *_pooled("polarisation_phase", ("condition", "mode"), "rad",
+                  "phase of u_x relative to u_z"),
+         *_dispersion_model("condition", "mean over the replicas of the per-run model"),
+     ))),
+    (Section("Attributes", (
+        *_DATASET_ATTRS,
+        _attr("scan_group", "", "the sweep group of the phi scan", "rheology.group"),
+        _attr("fitted_g_source", "", "where the fitted g comes from",
+              "a number or FILE:VARIABLE given to workflow-reduce, or none"),
+        *(_attr(f"rheology_{k}", "1", f"fitted {k} the model uses", "from rheology.nc")
+          for k in ("phi_c", "a", "b", "mu_c", "delta_mu")),
+    )),),
+)
+
 DATASETS = {"spontaneous": _SPONTANEOUS, "forced": _FORCED, "rheology": _RHEOLOGY,
-            "continuum": _CONTINUUM, "signals": _SIGNALS}
+            "continuum": _CONTINUUM, "signals": _SIGNALS, "dispersion": _DISPERSION}
 
 
 def _check_selections() -> None:
@@ -852,7 +1029,8 @@ def render_markdown() -> str:
               "| name | units | long_name | standard error |", "|---|---|---|---|"]
     lines += [f"| `{q.name}` | {q.units} | {q.long_name} | {q.stderr_long_name} |"
               for q in SPECTRUM_ESTIMATES]
-    lines += ["", "## The datasets (results/datasets/)", "",
+    lines += [""] + _file(MODE_ANALYSIS, "##")
+    lines += ["## The datasets (results/datasets/)", "",
               "Built by `granwaves workflow-reduce`; every variable and coordinate carries "
               "`units` and `long_name`.", ""]
     for spec in DATASETS.values():

@@ -52,12 +52,12 @@ ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), {
     "spectrum_blocks": "--blocks",
     "segment_periods": "--segment-periods",
 })
-DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
+DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
 DATASETS = expand("results/datasets/{name}.nc", name=DATASET_NAMES)
 TABLES = ["results/tables/rheology_fit.csv", "results/tables/runs.csv",
           "results/tables/comparison.md"]
-FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3), ext=("pdf", "png"))
-FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
+FIGURES = expand("results/figures/fig{n}.{ext}", n=(1, 2, 3, 4), ext=("pdf", "png"))
+FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3, 4)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
 if ("spontaneous", REFERENCE_PATH) not in RUNS:
     raise WorkflowError(f"figures.reference: {config['figures']['reference']!r} is no "

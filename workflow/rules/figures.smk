@@ -10,6 +10,7 @@ FIGURE_INPUTS = {
         "results/datasets/signals.nc",
     ],
     3: ["results/datasets/forced.nc", "results/datasets/continuum.nc"],
+    4: ["results/datasets/dispersion.nc"],
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.
@@ -18,6 +19,7 @@ FIGURE_OPTIONS = {
     1: _DPI,
     2: _DPI,
     3: cli_options(config["figures"], {"dpi": "--dpi", "fig3_phi": "--fig3-phi"}),
+    4: _DPI,
 }
 
 
@@ -33,7 +35,7 @@ rule figure:
     params:
         options=lambda w: FIGURE_OPTIONS[int(w.n)],
     wildcard_constraints:
-        n="[123]",
+        n="[1234]",
     log:
         "logs/figures/fig{n}.log",
     resources:

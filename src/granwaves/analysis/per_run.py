@@ -28,6 +28,7 @@ from granwaves.analysis.defaults import (
     OMEGA_STAR_ESTIMATORS,
     OMEGA_STAR_FALLBACK,
 )
+from granwaves.analysis.modes import mode_analysis
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import (
     COMPONENTS,
@@ -120,6 +121,7 @@ def analyse_run(ds: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR,
         value, stderr, used = choose_omega_star(out.attrs, estimator)
         out.attrs.update({"omega_star": value, "omega_star_stderr": stderr,
                           "omega_star_estimator": used, "omega_star_requested": estimator})
+        out = out.merge(mode_analysis(ds, out, n_blocks), combine_attrs="no_conflicts")
     steady = steady_state(ds)
     for key in STEADY_KEYS:
         out.attrs.update(steady[key].as_dict(key))

@@ -38,8 +38,9 @@ CHI_UNITS = "1/(rho gamma_dot)"  # velocity [d gamma_dot] per force density [rho
 
 def forced_profile(rheology: Rheology, phi: float, gap: float, omega: float,
                    direction: str = "z", resolution: int = DEFAULT_RESOLUTION,
-                   viscous_scale: float = 1.0):
-    """Complex velocity amplitudes on the collocation nodes, for a unit force density.
+                   viscous_scale: float = 1.0, mode: int = 1):
+    """Complex velocity amplitudes on the collocation nodes, for a unit force density with
+    the profile sin(mode pi z / H) (mode 1: the study's forcing; docs/continuum.md).
 
     Returns (z, u): z [d], shape [resolution + 1], from H down to 0; u, shape [2, resolution
     + 1] complex, rows (u_x, u_z) [d gamma_dot per rho d gamma_dot^2], with u(z, t) =
@@ -51,6 +52,7 @@ def forced_profile(rheology: Rheology, phi: float, gap: float, omega: float,
     require("direction", direction, f"one of {list(DIRECTIONS)}", direction in DIRECTIONS)
     require("resolution", resolution, "an integer >= 4",
             isinstance(resolution, int | np.integer) and resolution >= 4)
+    _require_mode(mode)
     n = int(resolution)
     z = 0.5 * gap * (1.0 + chebyshev.nodes(n))
     d2 = (2.0 / gap) ** 2 * np.linalg.matrix_power(chebyshev.differentiation_matrix(n), 2)
@@ -58,7 +60,7 @@ def forced_profile(rheology: Rheology, phi: float, gap: float, omega: float,
                 - np.kron(stress_matrix(loc, omega, viscous_scale), d2))
     rhs = np.zeros(2 * (n + 1), complex)
     row0 = DIRECTIONS.index(direction) * (n + 1)
-    rhs[row0:row0 + n + 1] = -1j * np.sin(math.pi * z / gap)
+    rhs[row0:row0 + n + 1] = -1j * np.sin(mode * math.pi * z / gap)
     for wall in (0, n, n + 1, 2 * n + 1):  # u_x, u_z = 0 at z = H (node 0) and z = 0 (node n)
         operator[wall] = 0.0
         operator[wall, wall] = 1.0
@@ -69,33 +71,42 @@ def forced_profile(rheology: Rheology, phi: float, gap: float, omega: float,
 
 def projected_amplitude(rheology: Rheology, phi: float, gap: float, omega: float,
                         direction: str = "z", resolution: int = DEFAULT_RESOLUTION,
-                        viscous_scale: float = 1.0) -> np.ndarray:
-    """(u_hat_x, u_hat_z), shape [2] complex: projections on sin(pi z / H), unit force density.
+                        viscous_scale: float = 1.0, mode: int = 1) -> np.ndarray:
+    """(u_hat_x, u_hat_z), shape [2] complex: projections on sin(mode pi z / H) of the
+    response to the force profile sin(mode pi z / H), unit force density.
 
-    u_hat = (2 / H) int_0^H u sin(pi z / H) dz, by Clenshaw-Curtis quadrature on the nodes.
+    u_hat = (2 / H) int_0^H u sin(mode pi z / H) dz, by Clenshaw-Curtis quadrature on the
+    nodes (a mode of a few wavelengths needs a resolution of ~16 per mode number).
     """
-    z, u = forced_profile(rheology, phi, gap, omega, direction, resolution, viscous_scale)
+    z, u = forced_profile(rheology, phi, gap, omega, direction, resolution, viscous_scale,
+                          mode)
     weights = chebyshev.clenshaw_curtis_weights(resolution)  # on [-1, 1]: dz = (H/2) dx
-    return u @ (weights * np.sin(math.pi * z / gap))
+    return u @ (weights * np.sin(mode * math.pi * z / gap))
 
 
-def _amplitudes(rheology, phi, gap, omegas, direction, resolution, viscous_scale):
+def _require_mode(mode) -> None:
+    require("mode", mode, "an integer >= 1 (the force profile sin(mode pi z / H))",
+            isinstance(mode, int | np.integer) and mode >= 1)
+
+
+def _amplitudes(rheology, phi, gap, omegas, direction, resolution, viscous_scale, mode):
     return np.array([projected_amplitude(rheology, phi, gap, w, direction, resolution,
-                                         viscous_scale) for w in omegas])
+                                         viscous_scale, mode) for w in omegas])
 
 
 def standing_wave_frequency(rheology: Rheology, phi: float, gap: float, mode: int = 1) -> float:
     """omega_n = n pi c / H [gamma_dot], c = sqrt(f'(phi)) [d gamma_dot]: the undamped
     resonance of the mode sin(n pi z / H), the model's prediction with no free parameter."""
     gap = require_positive("gap (H)", gap)
-    require("mode", mode, "an integer >= 1", isinstance(mode, int) and mode >= 1)
+    _require_mode(mode)
     return mode * math.pi * math.sqrt(rheology.at(phi).f_prime) / gap
 
 
 def resonance_curves(rheology: Rheology, phi: float, gap: float, omega,
                      direction: str = "z", resolution: int = DEFAULT_RESOLUTION,
-                     viscous_scale: float = 1.0) -> xr.Dataset:
-    """Amplitude and phase of u_hat_x and u_hat_z versus omega, for the force along `direction`.
+                     viscous_scale: float = 1.0, mode: int = 1) -> xr.Dataset:
+    """Amplitude and phase of u_hat_x and u_hat_z versus omega, for the force along `direction`
+    (profile and projection sin(mode pi z / H)).
 
     omega: angular frequencies > 0 [gamma_dot], shape [n_omega]. The solution is computed at
     three resolutions (resolution / 2, 3 resolution / 4, resolution); the largest relative
@@ -112,8 +123,8 @@ def resonance_curves(rheology: Rheology, phi: float, gap: float, omega,
     require("resolution", resolution, "an integer >= 8",
             isinstance(resolution, int | np.integer) and resolution >= 8)
     levels = (resolution // 2, (3 * resolution) // 4, int(resolution))
-    coarse, medium, fine = (_amplitudes(rheology, phi, gap, omegas, direction, n, viscous_scale)
-                            for n in levels)
+    coarse, medium, fine = (_amplitudes(rheology, phi, gap, omegas, direction, n, viscous_scale,
+                                        mode) for n in levels)
     scale = np.abs(fine).max(axis=1)
     change = float((np.abs(fine - medium).max(axis=1) / scale).max())
     change_coarse = float((np.abs(medium - coarse).max(axis=1) / scale).max())
@@ -137,13 +148,14 @@ def resonance_curves(rheology: Rheology, phi: float, gap: float, omega,
     attrs = {
         **provenance_attrs(), "model": "granwaves.continuum.forced.resonance_curves",
         "phi": local.phi, "gap": float(gap), "forcing_direction": direction,
-        "forcing_profile": "sin(pi z / H), no-slip walls at z = 0 and z = H",
+        "forcing_profile": f"sin({mode} pi z / H), no-slip walls at z = 0 and z = H",
+        "mode": int(mode),
         "units_system": "rho = d = gamma_dot = 1 (grain density, diameter, base shear rate)",
         "resolution": int(resolution), "resolutions_checked": list(levels),
         "convergence_relative_change": change,
         "convergence_relative_change_coarse": change_coarse,
         "viscous_scale": float(viscous_scale),
-        "standing_wave_frequency": standing_wave_frequency(rheology, phi, gap),
+        "standing_wave_frequency": standing_wave_frequency(rheology, phi, gap, mode),
         "sound_speed": math.sqrt(local.f_prime), "f": local.f, "f_prime": local.f_prime,
         "mu": local.mu, "mu_prime": local.mu_prime,
         # g is the scalar coordinate, so that curves for several g concatenate along it.
@@ -181,18 +193,18 @@ def resonance_peak(rheology: Rheology, phi: float, gap: float, direction: str = 
 
 def zero_phase_frequency(rheology: Rheology, phi: float, gap: float, direction: str = "z",
                          viscous_scale: float = 1.0, search=(0.5, 2.0),
-                         resolution: int = DEFAULT_RESOLUTION) -> float:
+                         resolution: int = DEFAULT_RESOLUTION, mode: int = 1) -> float:
     """omega [gamma_dot] where the phase of u_hat_z crosses zero (velocity in phase with the
-    force), the sign change nearest to pi c / H within search * pi c / H.
+    force), the sign change nearest to n pi c / H within search * n pi c / H (n = mode).
 
     It does not depend on g: g only adds the real term 2 g f k^2 to M_zz, and alpha_z =
     -arg(M_zz - M_xz M_zx / M_xx) (docs/continuum.md), so the zero of Im(...) is g-free.
     """
-    omega0 = standing_wave_frequency(rheology, phi, gap)
+    omega0 = standing_wave_frequency(rheology, phi, gap, mode)
 
     def phase(omega):
         amp = projected_amplitude(rheology, phi, gap, omega, direction, resolution,
-                                  viscous_scale)[1]
+                                  viscous_scale, mode)[1]
         return float(response_from_complex_amplitude(amp, 1.0)[1])
 
     grid = omega0 * np.geomspace(search[0], search[1], 61)
@@ -201,7 +213,7 @@ def zero_phase_frequency(rheology: Rheology, phi: float, gap: float, direction: 
     crossings = [i for i in range(grid.size - 1) if values[i] > 0 >= values[i + 1]
                  and values[i] - values[i + 1] < math.pi]
     if not crossings:
-        raise ModelInputError([f"phase_z: no zero crossing within {search} pi c / H "
+        raise ModelInputError([f"phase_z: no zero crossing within {search} n pi c / H "
                                f"= [{grid[0]:.4g}, {grid[-1]:.4g}] gamma_dot; allowed: a "
                                "resonant state (widen `search`)"])
     i = min(crossings, key=lambda j: abs(math.log(grid[j] / omega0)))

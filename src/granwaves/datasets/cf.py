@@ -24,7 +24,8 @@ DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bul
                 "forced": ("response_z", "phase_z", "response_x"),
                 "rheology": ("phi_c", "b", "mu_c"),
                 "continuum": ("amplitude", "omega_resonance"),
-                "signals": ("u_hat_z", "autocorrelation", "grain_x")}
+                "signals": ("u_hat_z", "autocorrelation", "grain_x"),
+                "dispersion": ("omega0", "model_omega0")}
 
 
 def var(dims, values, units: str, long_name: str, **attrs):

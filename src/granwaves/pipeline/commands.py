@@ -3,8 +3,8 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
 `granwaves analyse` itself (granwaves.analysis.commands).
 
     workflow-config    resolved run config (YAML) of one job; forced tones from the reference
-    workflow-reduce    spontaneous | forced | rheology | signals | continuum datasets
-    workflow-figure    Fig. 1, 2 or 3 from datasets (PDF + PNG)
+    workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion
+    workflow-figure    Fig. 1, 2, 3 or 4 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
@@ -25,6 +25,8 @@ from granwaves.datasets.defaults import (
 )
 from granwaves.errors import DatasetError
 
+FIGURE_NUMBERS = (1, 2, 3, 4)
+
 
 def register(sub) -> None:
     p = sub.add_parser("workflow-config", help="write the resolved config of one run")
@@ -38,8 +40,9 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
-                                    "continuum"])
-    p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced)")
+                                    "continuum", "dispersion"])
+    p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced, "
+                   "dispersion)")
     p.add_argument("--manifest", help="JSON list of {path, groups, point[, forcing]}, one per "
                    "analysis file (spontaneous, forced)")
     p.add_argument("--spontaneous", help="spontaneous.nc")
@@ -47,9 +50,11 @@ def register(sub) -> None:
     p.add_argument("--rheology", help="rheology.nc")
     p.add_argument("--reference", help="reference run file (signals)")
     p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
-    p.add_argument("--group", help="sweep group (rheology, signals)")
+    p.add_argument("--group", help="sweep group (rheology, signals; dispersion: the phi scan)")
     p.add_argument("--g-values", type=float, nargs="+", default=list(DEFAULT_G_VALUES),
-                   help="g of the model curves (continuum)")
+                   help="g of the model curves (continuum, dispersion)")
+    p.add_argument("--fitted-g", help="the fitted g, a number or FILE.nc:VARIABLE (a scalar "
+                   "variable), added to the model's g (dispersion)")
     p.add_argument("--omega-ratio-min", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[0],
                    help="lowest frequency of the model curves [pi c / H] (continuum)")
     p.add_argument("--omega-ratio-max", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[1],
@@ -59,8 +64,8 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True)
     p.set_defaults(func=_reduce)
 
-    p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2 or 3 from datasets")
-    p.add_argument("number", type=int, choices=[1, 2, 3])
+    p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2, 3 or 4 from datasets")
+    p.add_argument("number", type=int, choices=FIGURE_NUMBERS)
     p.add_argument("--datasets", nargs="+", required=True, help="netCDF datasets it reads")
     p.add_argument("--dpi", type=int, default=150)
     p.add_argument("--fig3-phi", type=float, default=0.78)
@@ -91,7 +96,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="comparison.md")
     p.set_defaults(func=_compare)
 
-    p = sub.add_parser("workflow-check", help="the five datasets and three figures of a "
+    p = sub.add_parser("workflow-check", help="the datasets and figures of a "
                        "finished workflow exist and hold finite numbers")
     p.add_argument("results", nargs="?", default="results")
     p.set_defaults(func=_check)
@@ -152,7 +157,7 @@ def _needs(args, *names) -> None:
 
 
 def _reduce(args) -> int:
-    from granwaves.datasets import model, rheology_fit, runs, signals
+    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
     from granwaves.io import write_netcdf
 
     if args.kind in ("spontaneous", "forced"):
@@ -162,6 +167,11 @@ def _reduce(args) -> int:
     elif args.kind == "rheology":
         _needs(args, "spontaneous", "group")
         ds = rheology_fit.reduce_rheology(_open(args.spontaneous), args.group)
+    elif args.kind == "dispersion":
+        _needs(args, "analyses", "manifest", "rheology")
+        ds = dispersion.reduce_dispersion(args.analyses, json.loads(args.manifest),
+                                          _open(args.rheology), args.g_values, args.fitted_g,
+                                          args.group or "")
     elif args.kind == "signals":
         _needs(args, "reference", "reference_path", "spontaneous", "group")
         ds = signals.reduce_signals(_open(args.reference), args.reference_path,
@@ -271,7 +281,7 @@ def _check(args) -> int:
                 problems.append(f"{file}: {key} holds no finite number")
         print(f"{file}: " + ", ".join(f"{k} {np.nanmean(ds[k].values):.4g}" for k in keys
                                       if k in ds))
-    for n in (1, 2, 3):
+    for n in FIGURE_NUMBERS:
         for ext in ("pdf", "png"):
             fig = root / "figures" / f"fig{n}.{ext}"
             if not fig.exists() or fig.stat().st_size == 0:

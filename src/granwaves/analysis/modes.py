@@ -1,0 +1,199 @@
+"""The spontaneous spectrum of every mode sin(n pi z / H): the measured dispersion relation
+(docs/analysis.md, "Modes").
+
+    mode_analysis(ds, mode1_z, n_blocks) -> Dataset    variables on dims (mode, component)
+
+For n = 1..n_modes and each component c of the run file's projections u_hat_c(n, t):
+
+- omega_0 and Q of the damped-oscillator fit of the Welch PSD, with block errors: the study's
+  estimator (analysis.spectra.analyse_spontaneous, "damped_oscillator_fit"), run on the mode's
+  own series with the same defaults (Welch segments of SEGMENT_PERIODS periods of that
+  series' own omega*, shortened to fit the blocks). Mode 1 of u_hat_z is the analysis's own
+  spectrum (`mode1_z`, with its segment retries), so that it is the number spontaneous.nc
+  holds.
+- A mode that the fit cannot measure is NaN with the reason in `mode_status`: the fit failed,
+  Q < 1/2 (overdamped: no oscillation in time, the line's maximum is set by its width), or
+  the block error of omega_0 is above MAX_RELATIVE_ERROR (drowned in noise).
+- The polarisation of each mode from the cross-spectrum of u_hat_x and u_hat_z, summed over
+  the half-power band of the u_hat_z peak, omega_0 (1 -/+ 1/(2Q)) (at least its nearest bin):
+  r = S_zx / S_zz, the complex ratio u_x / u_z of the part of u_x coherent with u_z
+  (u = Re[A exp(i omega t)]: arg r > 0 when u_x leads u_z; the continuum model's u_x / u_z
+  of the free mode is the same quantity), reported as |r| and arg r, and the coherence
+  gamma^2 = |S_zx|^2 / (S_xx S_zz) in that band (1: u_x is a linear response to u_z; 0:
+  unrelated). Block errors as for the spectra (the phase spread taken about the whole
+  record's phase).
+
+Frequencies in rad per code time (the run file's), as the rest of the analysis file.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+from scipy import signal as sps
+
+from granwaves.analysis.blocks import from_blocks
+from granwaves.analysis.series import AnalysisError, block_slices
+from granwaves.analysis.summary import COMPONENTS, spontaneous_spectrum
+from granwaves.runfile import MODE_ANALYSIS
+
+# Below this Q the oscillator has no oscillation in time (real poles): not a mode.
+MIN_QUALITY = 0.5
+# A mode whose omega_0 has a larger relative block error is not resolved from the noise.
+MAX_RELATIVE_ERROR = 0.5
+# The stored PSDs: on a common uniform axis from 0 to the Nyquist frequency.
+N_PSD = 400
+
+
+def _unmeasured(q: float, omega0: float, stderr: float, status: str) -> str:
+    """Why the fit of a mode is not a measurement, or "" if it is."""
+    if not math.isfinite(omega0):
+        return f"no fit: {status}"
+    if q < MIN_QUALITY:
+        return f"overdamped: Q = {q:.3g} < {MIN_QUALITY:g} (omega_0 = {omega0:.4g})"
+    if not stderr <= MAX_RELATIVE_ERROR * omega0:
+        return (f"drowned: block error of omega_0 {stderr:.3g} above {MAX_RELATIVE_ERROR:g} x "
+                f"omega_0 = {omega0:.4g}")
+    return ""
+
+
+def _fit_of(spectrum: xr.Dataset) -> tuple[dict, str]:
+    """{omega0, omega0_stderr, quality, quality_stderr} of a spectrum and its status."""
+    a = spectrum.attrs
+    values = {"omega0": float(a["omega0_oscillator"]),
+              "omega0_stderr": float(a["omega0_oscillator_stderr"]),
+              "quality": float(a["quality_oscillator"]),
+              "quality_stderr": float(a["quality_oscillator_stderr"])}
+    why = _unmeasured(values["quality"], values["omega0"], values["omega0_stderr"],
+                      str(a["peak_fit_status"]))
+    if why:
+        values = dict.fromkeys(values, math.nan)
+    return values, why or "ok"
+
+
+def _band_spectra(uz, ux, dt, nperseg, omega0, quality):
+    """(S_zz, S_xx, S_zx) of the record [..., n_time] summed over omega0 (1 -/+ 1/(2Q))."""
+    kw = {"fs": 1.0 / dt, "window": "hann", "nperseg": nperseg, "noverlap": nperseg // 2,
+          "detrend": "constant", "axis": -1}
+    freq, s_zz = sps.welch(uz, **kw)
+    _, s_xx = sps.welch(ux, **kw)
+    _, s_zx = sps.csd(uz, ux, **kw)  # conj(Z) X: u_x = r u_z gives r S_zz
+    omega = 2 * np.pi * freq
+    band = np.abs(omega - omega0) <= omega0 / (2 * quality)
+    if not band.any():
+        band = np.abs(omega - omega0) == np.abs(omega - omega0).min()
+    return (s.sum(axis=-1) for s in (s_zz[..., band], s_xx[..., band], s_zx[..., band]))
+
+
+def polarisation(time, u_z, u_x, nperseg: int, omega0: float, quality: float,
+                 n_blocks: int) -> dict:
+    """The polarisation of one mode (module docstring): {amplitude, phase, coherence} and
+    their _stderr (block spread), from u_z, u_x [n_time] sampled at `time` [code time], Welch
+    segments of nperseg samples, the band of the u_z peak (omega0 [rad per code time], Q)."""
+    dt = float(time[1] - time[0])
+    blocks = block_slices(u_z.size, n_blocks, nperseg, "the polarisation")
+    series = np.stack([u_z, u_x])
+    whole = _band_spectra(series[0], series[1], dt, nperseg, omega0, quality)
+    per_block = _band_spectra(np.stack([u_z[b] for b in blocks]),
+                              np.stack([u_x[b] for b in blocks]), dt, nperseg, omega0, quality)
+
+    def measures(s_zz, s_xx, s_zx):
+        r = s_zx / s_zz
+        return np.abs(r), r, np.abs(s_zx) ** 2 / (s_xx * s_zz)
+
+    amp, r, coh = measures(*whole)
+    amp_b, r_b, coh_b = measures(*per_block)
+    phase = float(np.angle(r))
+    phase_b = phase + np.angle(r_b / r)  # spread about the record's phase: no 2 pi wrap
+    out = {}
+    for name, full, blocks_ in (("amplitude", amp, amp_b), ("phase", phase, phase_b),
+                                ("coherence", coh, coh_b)):
+        est = from_blocks(np.asarray(blocks_, dtype=float), "cross_spectrum_band",
+                          "1", value=float(full))
+        out[name], out[f"{name}_stderr"] = est.value, est.stderr
+    return out
+
+
+def _spectrum_or_reason(ds, component, mode, n_blocks):
+    try:
+        return spontaneous_spectrum(ds, component, mode, n_blocks=n_blocks,
+                                    require_peak_fits=False), ""
+    except AnalysisError as err:
+        return None, f"no spectrum: {err}"
+
+
+def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Dataset:
+    """The per-mode variables of a spontaneous run's analysis file (runfile.MODE_ANALYSIS).
+
+    ds: the run file; mode1_z: its mode-1 u_hat_z spectrum (summary.spontaneous_spectrum, as
+    the analysis made it); n_blocks: blocks of the error estimates. Returns a Dataset with
+    coords mode, component, mode_omega and the MODE_ANALYSIS variables, every mode present
+    (NaN and a reason where a mode is not measured).
+    """
+    modes = [int(n) for n in np.atleast_1d(ds["mode"].values)]
+    time = ds["time"].values
+    dt = float(time[1] - time[0])
+    grid = np.linspace(0.0, np.pi / dt, N_PSD)
+    shape = (len(modes), len(COMPONENTS))
+    fits = {k: np.full(shape, np.nan) for k in ("omega0", "omega0_stderr", "quality",
+                                                "quality_stderr")}
+    status = np.full(shape, "", dtype=object)
+    variance = np.full(shape, np.nan)
+    psd = np.full((*shape, N_PSD), np.nan)
+    pol = {k: np.full(len(modes), np.nan) for k in ("amplitude", "amplitude_stderr", "phase",
+                                                   "phase_stderr", "coherence",
+                                                   "coherence_stderr")}
+    pol_status = np.full(len(modes), "", dtype=object)
+    for i, n in enumerate(modes):
+        nperseg_z = None
+        for j, c in enumerate(COMPONENTS):
+            series = ds[f"u_hat_{c}"].sel(mode=n).values
+            variance[i, j] = float(np.var(series))
+            spec, why = ((mode1_z, "") if (c, n) == ("z", 1)
+                         else _spectrum_or_reason(ds, c, n, n_blocks))
+            if spec is None:
+                status[i, j] = why
+                continue
+            values, status[i, j] = _fit_of(spec)
+            for k, v in values.items():
+                fits[k][i, j] = v
+            psd[i, j] = np.interp(grid, spec["omega"].values, spec["psd"].values,
+                                  right=np.nan)
+            if c == "z":
+                nperseg_z = int(spec.attrs["setting_welch_nperseg"])
+        z = COMPONENTS.index("z")
+        if not np.isfinite(fits["omega0"][i, z]):
+            pol_status[i] = f"no u_hat_z peak: {status[i, z]}"
+            continue
+        try:
+            res = polarisation(time, ds["u_hat_z"].sel(mode=n).values,
+                               ds["u_hat_x"].sel(mode=n).values, nperseg_z,
+                               fits["omega0"][i, z], fits["quality"][i, z], n_blocks)
+        except AnalysisError as err:
+            pol_status[i] = f"no cross-spectrum: {err}"
+            continue
+        for k, v in res.items():
+            pol[k][i] = v
+        pol_status[i] = "ok"
+    arrays = {
+        "mode_omega0": fits["omega0"], "mode_omega0_stderr": fits["omega0_stderr"],
+        "mode_quality": fits["quality"], "mode_quality_stderr": fits["quality_stderr"],
+        "mode_status": status.astype(str), "mode_variance": variance, "mode_psd": psd,
+        **{f"mode_polarisation_{k}": v for k, v in pol.items()
+           if not k.startswith("coherence")},
+        "mode_coherence": pol["coherence"], "mode_coherence_stderr": pol["coherence_stderr"],
+        "mode_polarisation_status": pol_status.astype(str),
+    }
+    spec = MODE_ANALYSIS.variable_entries()
+    coords = {"mode": modes, "component": list(COMPONENTS), "mode_omega": grid}
+    return xr.Dataset(
+        {name: (spec[name].dims, arrays[name], {"units": spec[name].units,
+                                                "long_name": spec[name].long_name})
+         for name in arrays},
+        coords={name: (spec[name].dims, values, {"units": spec[name].units,
+                                                 "long_name": spec[name].long_name})
+                for name, values in coords.items()},
+        attrs={"mode_n_blocks": int(n_blocks),
+               "mode_estimator": "damped_oscillator_fit"})

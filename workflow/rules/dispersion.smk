@@ -1,0 +1,26 @@
+# The dispersion relation over modes sin(n pi z/H) (docs/workflow.md): every spontaneous
+# run's per-mode spectra, pooled over replicas, beside the continuum model's prediction per
+# mode at each run's own phi and shear rate, for the g values of the model curves.
+
+
+rule reduce_dispersion:
+    input:
+        analyses=study_files("spontaneous", "analysis.nc"),
+        rheology="results/datasets/rheology.nc",
+    output:
+        "results/datasets/dispersion.nc",
+    params:
+        manifest=manifest("spontaneous"),
+        group=config["rheology"]["group"],
+        options=cli_options(config["continuum"], {"g_values": "--g-values"}),
+    log:
+        "logs/reduce/dispersion.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-reduce dispersion --analyses {input.analyses}"
+        " --manifest {params.manifest} --rheology {input.rheology} --group {params.group}"
+        " {params.options} -o {output} 2> {log}"
