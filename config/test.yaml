@@ -15,6 +15,7 @@ run_defaults:
   transient_strain: 10.0
   samples_per_strain: 40.0
   checkpoint_every_strain: 0.0
+  n_modes: 4                  # the dispersion relation over modes 1..4 (dispersion.nc, Fig. 4)
 
 analysis:
   omega_star_estimator: gaussian_peak

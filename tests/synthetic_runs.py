@@ -184,12 +184,12 @@ SYNTHETIC_CONFIG = {
 
 def build_datasets(root, estimator: str = "gaussian_peak"):
     """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses (omega* by `estimator`),
-    reduce: the five datasets.
+    reduce: the six datasets.
 
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
-    from granwaves.datasets import model, rheology_fit, runs, signals
+    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
@@ -223,6 +223,9 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     out["rheology"] = rheology_fit.reduce_rheology(out["spontaneous"], "phi_scan")
     out["continuum"] = model.reduce_continuum(out["rheology"], out["spontaneous"],
                                               out["forced"], [2.0, 0.0], n_omega=40)
+    out["dispersion"] = dispersion.reduce_dispersion(
+        files("spontaneous"), manifest("spontaneous"), out["rheology"], [2.0, 0.0],
+        fitted_g="1.0", scan_group="phi_scan")
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
         out["signals"] = signals.reduce_signals(ref.load(), ref_path, out["spontaneous"],

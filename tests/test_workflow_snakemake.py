@@ -138,7 +138,7 @@ def test_plotting_option_reruns_only_that_figure(complete):
     cfg = variant_config(complete, "fig3.yaml", lambda c: c["figures"].update(fig3_phi=0.76))
     assert scheduled(complete, cfg) == {"figure": 1, "all": 1}
     cfg = variant_config(complete, "dpi.yaml", lambda c: c["figures"].update(dpi=120))
-    assert scheduled(complete, cfg) == {"figure": 3, "all": 1}
+    assert scheduled(complete, cfg) == {"figure": 4, "all": 1}
 
 
 def test_figure_code_change_reruns_only_figures(complete):
@@ -182,11 +182,12 @@ def test_lint_is_clean(workdir):
     assert "Lints for" not in res.stdout + res.stderr
 
 
-def test_report_holds_the_three_figures(complete):
+def test_report_holds_the_four_figures(complete):
     res = smk(complete, "--report", "report.html")
     assert res.returncode == 0, res.stderr[-2000:]
     html = (complete / "report.html").read_text(errors="replace")
-    for name in ("fig1.png", "fig2.png", "fig3.png", "rheology_fit.csv", "runs.csv"):
+    for name in ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "rheology_fit.csv",
+                 "runs.csv"):
         assert name in html
 
 
@@ -279,7 +280,7 @@ def test_every_workflow_command_runs_through_the_real_cli(workdir, tmp_path, mon
     for command in ("workflow-estimate", "workflow-progress"):
         assert main([command, str(wd / "config" / "replay.yaml")]) == 0
     assert main(["workflow-check", "results"]) == 0
-    for number in (1, 2, 3):
+    for number in (1, 2, 3, 4):
         _check_figure(number)
     Path("results/figures/fig3.pdf").unlink()
     assert main(["workflow-check", "results"]) == 1

@@ -691,7 +691,8 @@ MODE_ANALYSIS = FileSpec(
             "standard error of mode_quality (block spread)", "block spread / sqrt(n_blocks)"),
          _e("mode_status", ("mode", "component"), "1",
             "ok, or why the mode is not measured",
-            "no fit / overdamped (Q < 1/2) / drowned (omega_0 block error > 50 %)"),
+            "no fit / overdamped (Q < 1/2) / no peak (omega_0 outside the searched band) / "
+            "drowned (line < 2 x its background, or omega_0 block error > 50 %)"),
          _e("mode_variance", ("mode", "component"), f"({_VELOCITY})^2", "variance of u_hat",
             "over the record"),
          _e("mode_psd", ("mode", "component", "mode_omega"), "(d/time)^2 per (rad/time)",

@@ -12,8 +12,10 @@ For n = 1..n_modes and each component c of the run file's projections u_hat_c(n,
   spectrum (`mode1_z`, with its segment retries), so that it is the number spontaneous.nc
   holds.
 - A mode that the fit cannot measure is NaN with the reason in `mode_status`: the fit failed,
-  Q < 1/2 (overdamped: no oscillation in time, the line's maximum is set by its width), or
-  the block error of omega_0 is above MAX_RELATIVE_ERROR (drowned in noise).
+  Q < 1/2 (overdamped: no oscillation in time, the line's maximum is set by its width),
+  omega_0 outside the band searched for the peak (a quarter to 4 x the series' omega*), or
+  drowned in noise: the fitted line under MIN_CONTRAST x its background in that band, or a
+  block error of omega_0 above MAX_RELATIVE_ERROR.
 - The polarisation of each mode from the cross-spectrum of u_hat_x and u_hat_z, summed over
   the half-power band of the u_hat_z peak, omega_0 (1 -/+ 1/(2Q)) (at least its nearest bin):
   r = S_zx / S_zz, the complex ratio u_x / u_z of the part of u_x coherent with u_z
@@ -43,16 +45,36 @@ from granwaves.runfile import MODE_ANALYSIS
 MIN_QUALITY = 0.5
 # A mode whose omega_0 has a larger relative block error is not resolved from the noise.
 MAX_RELATIVE_ERROR = 0.5
+# A fitted line less than this many times its background in the searched band is no peak.
+MIN_CONTRAST = 2.0
 # The stored PSDs: on a common uniform axis from 0 to the Nyquist frequency.
 N_PSD = 400
 
 
-def _unmeasured(q: float, omega0: float, stderr: float, status: str) -> str:
-    """Why the fit of a mode is not a measurement, or "" if it is."""
+def _contrast(spectrum: xr.Dataset) -> float:
+    """Height of the fitted line over its lowest value in the searched band (its background)."""
+    hi = float(np.atleast_1d(spectrum.attrs["setting_peak_search_range"])[-1])
+    omega = spectrum["omega"].values
+    line = spectrum["psd_oscillator_fit"].values[(omega > 0) & (omega <= hi)]
+    return float(line.max() / line.min()) if line.size and line.min() > 0 else math.nan
+
+
+def _unmeasured(spectrum: xr.Dataset) -> str:
+    """Why the oscillator fit of a mode's spectrum is not a measurement, or "" if it is."""
+    a = spectrum.attrs
+    omega0, q = float(a["omega0_oscillator"]), float(a["quality_oscillator"])
+    stderr = float(a["omega0_oscillator_stderr"])
+    lo, hi = (float(v) for v in np.atleast_1d(a["setting_peak_search_range"]))
     if not math.isfinite(omega0):
-        return f"no fit: {status}"
+        return f"no fit: {a['peak_fit_status']}"
     if q < MIN_QUALITY:
         return f"overdamped: Q = {q:.3g} < {MIN_QUALITY:g} (omega_0 = {omega0:.4g})"
+    if not lo <= omega0 <= hi:
+        return f"no peak: omega_0 = {omega0:.4g} outside the searched band ({lo:.4g}, {hi:.4g})"
+    contrast = _contrast(spectrum)
+    if not contrast >= MIN_CONTRAST:
+        return (f"drowned: the fitted peak is {contrast:.3g} x its background (< "
+                f"{MIN_CONTRAST:g}; omega_0 = {omega0:.4g})")
     if not stderr <= MAX_RELATIVE_ERROR * omega0:
         return (f"drowned: block error of omega_0 {stderr:.3g} above {MAX_RELATIVE_ERROR:g} x "
                 f"omega_0 = {omega0:.4g}")
@@ -66,8 +88,7 @@ def _fit_of(spectrum: xr.Dataset) -> tuple[dict, str]:
               "omega0_stderr": float(a["omega0_oscillator_stderr"]),
               "quality": float(a["quality_oscillator"]),
               "quality_stderr": float(a["quality_oscillator_stderr"])}
-    why = _unmeasured(values["quality"], values["omega0"], values["omega0_stderr"],
-                      str(a["peak_fit_status"]))
+    why = _unmeasured(spectrum)
     if why:
         values = dict.fromkeys(values, math.nan)
     return values, why or "ok"

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -121,7 +122,7 @@ def _pool(values, stderrs, dof):
     ok = np.isfinite(values) & np.isfinite(stderrs) & (stderrs > 0)
     if not ok.any():
         return math.nan, math.nan, 0
-    p = pool_replicas(values[ok], stderrs[ok], dof)
+    p = pool_replicas(values[ok], stderrs[ok], np.asarray(dof)[ok])
     return p.value, p.stderr, int(ok.sum())
 
 
@@ -194,10 +195,9 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
                 pooled_pol[q][c, i], pooled_pol[f"{q}_stderr"][c, i] = value, err
 
     def condition_mean(values):
-        with np.errstate(invalid="ignore"):
-            return np.stack([np.nanmean(values[m], axis=0) if np.isfinite(values[m]).any()
-                             else np.full(values.shape[1:], np.nan)
-                             for m in groups.values()])
+        with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.stack([np.nanmean(values[m], axis=0) for m in groups.values()])
 
     data = {
         "phi_bulk": _entry("phi_bulk", phi), "shear_rate_bulk": _entry("shear_rate_bulk", rate),
