@@ -14,6 +14,7 @@ import json
 
 import matplotlib.lines as mlines
 import numpy as np
+from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
 from granwaves.figures.common import metadata_of, save, subplots
 
@@ -32,7 +33,8 @@ def _scan_conditions(ds) -> list[int]:
                if group in str(ds["condition_group"].values[c]).split(",")] \
         or list(range(ds.sizes["condition"]))
     gap = min(float(ds["condition_gap_height"].values[c]) for c in in_scan)
-    return [c for c in in_scan if float(ds["condition_gap_height"].values[c]) == gap]
+    scan = [c for c in in_scan if float(ds["condition_gap_height"].values[c]) == gap]
+    return sorted(scan, key=lambda c: float(ds["condition_phi_bulk"].values[c]))
 
 
 def _gap_pairs(ds, scan: list[int]) -> list[tuple[int, int]]:
@@ -110,6 +112,9 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
                       transform=axis.transAxes, ha="center", va="center", fontsize=9)
     for axis in (ax, cx):
         axis.set_yscale("log")
+        axis.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        axis.yaxis.set_major_formatter(ScalarFormatter())
+        axis.yaxis.set_minor_formatter(NullFormatter())
         axis.set_ylabel(r"$\omega_0 / \dot\gamma$ (bulk shear rate)")
     for axis in (bx, dx):
         axis.set_ylabel(r"quality factor $Q$")
@@ -124,8 +129,8 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     if pairs:
         handles, _ = cx.get_legend_handles_labels()
         cx.legend(handles=handles + styles, fontsize=6, loc="upper left")
-    fig.suptitle("Errors: replicas pooled (standard error); model at the replicas' bulk phi "
-                 "and shear rate, forced resonance of sin(n pi z/H) between the walls",
+    fig.suptitle(r"Errors: replicas pooled (standard error). Model: forced resonance of "
+                 r"$\sin(n\pi z/H)$ between the walls, at the replicas' bulk $\phi$",
                  fontsize=8)
     fig.tight_layout()
     save(fig, pdf, png, dpi, metadata_of({"dispersion": ds}, "granwaves Fig. 4"))
