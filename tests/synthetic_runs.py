@@ -189,6 +189,7 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
+    from granwaves.datasets.cf import open_dataset
     from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
@@ -200,8 +201,10 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
         if run.study == "spontaneous":
             cfg = run.config
         else:
-            ref = xr.open_dataset(root / "spontaneous" / run.reference / "run.nc").load()
-            ana = xr.open_dataset(root / "spontaneous" / run.reference / "analysis.nc").load()
+            # loaded and closed: a handle left open to be collected later can crash netCDF4
+            # while the same file is opened again (a segfault, seen in the dispersion reduce)
+            ref = open_dataset(root / "spontaneous" / run.reference / "run.nc")
+            ana = open_dataset(root / "spontaneous" / run.reference / "analysis.nc")
             cfg = forced_run_config(run.values, run.forcing, pressure=ref.attrs["pressure"],
                                     number_density=ref.attrs["number_density"],
                                     omega_star=ana.attrs["omega_star"],
