@@ -301,6 +301,10 @@ def fit_oscillator_peak(omega, psd, guess_centre: float, guess_fwhm: float,
     if not sol.success:
         raise AnalysisError(f"damped-oscillator fit did not converge: {sol.message}")
     amp, w0, q, base = (float(v) for v in np.exp(sol.x))
+    if not all(0 < v < np.inf for v in (amp, w0, q)):
+        # a noise spectrum with no peak sends the line's parameters to 0 or infinity
+        raise AnalysisError(f"damped-oscillator fit: no finite line (omega0={w0:.3g}, "
+                            f"Q={q:.3g}); allowed: a spectrum with a peak")
     peak, fwhm = oscillator_peak_and_fwhm(w0, q, line_shape)
     return OscillatorFit(w0, q, amp, base, peak, fwhm, line_shape, (float(x[0]), float(x[-1])))
 
