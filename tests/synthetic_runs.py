@@ -189,8 +189,8 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
-    from granwaves.datasets.cf import open_dataset
     from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets.cf import open_dataset
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
