@@ -28,6 +28,7 @@ if not FROM_DATASETS:
     include: "workflow/rules/simulate.smk"
     include: "workflow/rules/reduce.smk"
     include: "workflow/rules/continuum.smk"
+    include: "workflow/rules/dispersion.smk"
     include: "workflow/rules/progress.smk"
 
 

@@ -20,6 +20,7 @@ run_defaults:
   transient_strain: 10.0
   samples_per_strain: 40.0
   checkpoint_every_strain: 0.0
+  n_modes: 4                  # the dispersion relation over modes 1..4 (dispersion.nc, Fig. 4)
 
 path_keys: [phi, seed]        # as config/config.yaml: every path names its replica
 

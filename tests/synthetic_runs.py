@@ -188,12 +188,13 @@ SYNTHETIC_CONFIG = {
 
 def build_datasets(root, estimator: str = "gaussian_peak"):
     """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses (omega* by `estimator`),
-    reduce: the five datasets.
+    reduce: the six datasets.
 
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
-    from granwaves.datasets import model, rheology_fit, runs, signals
+    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets.cf import open_dataset
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
@@ -204,8 +205,10 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
         if run.study == "spontaneous":
             cfg = run.config
         else:
-            ref = xr.open_dataset(root / "spontaneous" / run.reference / "run.nc").load()
-            ana = xr.open_dataset(root / "spontaneous" / run.reference / "analysis.nc").load()
+            # loaded and closed: a handle left open to be collected later can crash netCDF4
+            # while the same file is opened again (a segfault, seen in the dispersion reduce)
+            ref = open_dataset(root / "spontaneous" / run.reference / "run.nc")
+            ana = open_dataset(root / "spontaneous" / run.reference / "analysis.nc")
             cfg = forced_run_config(run.values, run.forcing, pressure=ref.attrs["pressure"],
                                     number_density=ref.attrs["number_density"],
                                     omega_star=ana.attrs["omega_star"],
@@ -227,6 +230,9 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     out["rheology"] = rheology_fit.reduce_rheology(out["spontaneous"], "phi_scan")
     out["continuum"] = model.reduce_continuum(out["rheology"], out["spontaneous"],
                                               out["forced"], [2.0, 0.0], n_omega=40)
+    out["dispersion"] = dispersion.reduce_dispersion(
+        files("spontaneous"), manifest("spontaneous"), out["rheology"], [2.0, 0.0],
+        fitted_g="1.0", scan_group="phi_scan")
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
         out["signals"] = signals.reduce_signals(ref.load(), ref_path, out["spontaneous"],

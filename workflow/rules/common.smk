@@ -70,12 +70,12 @@ ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), {
     "spectrum_blocks": "--blocks",
     "segment_periods": "--segment-periods",
 })
-DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals")
+DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
 COMPARISON = f"{ROOT}/tables/comparison.md"
 TABLES = [f"{ROOT}/tables/rheology_fit.csv", f"{ROOT}/tables/runs.csv", COMPARISON]
-FIGURES = expand(f"{ROOT}/figures/fig{{n}}.{{ext}}", n=(1, 2, 3), ext=("pdf", "png"))
-FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3)}
+FIGURES = expand(f"{ROOT}/figures/fig{{n}}.{{ext}}", n=(1, 2, 3, 4), ext=("pdf", "png"))
+FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3, 4)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
 if ("spontaneous", REFERENCE_PATH) not in RUNS:
     raise WorkflowError(f"figures.reference: {config['figures']['reference']!r} is no "

@@ -12,6 +12,7 @@ FIGURE_INPUTS = {
         f"{ROOT}/datasets/signals.nc",
     ],
     3: [f"{ROOT}/datasets/forced.nc", f"{ROOT}/datasets/continuum.nc"],
+    4: [f"{ROOT}/datasets/dispersion.nc"],
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.
@@ -20,6 +21,7 @@ FIGURE_OPTIONS = {
     1: _DPI,
     2: _DPI,
     3: cli_options(config["figures"], {"dpi": "--dpi", "fig3_phi": "--fig3-phi"}),
+    4: _DPI,
 }
 
 
@@ -36,7 +38,7 @@ rule figure:
     params:
         options=lambda w: FIGURE_OPTIONS[int(w.n)],
     wildcard_constraints:
-        n="[123]",
+        n="[1234]",
     log:
         f"{ROOT}/logs/figures/fig{{n}}.log",
     resources:

@@ -39,7 +39,6 @@ def register(sub) -> None:
 def _analyse(args) -> int:
     from granwaves.analysis.per_run import analyse_run, summarise
     from granwaves.io import read_netcdf, write_netcdf
-
     from granwaves.versions import ANALYSIS_ATTR, analysis_code
 
     run = read_netcdf(args.run, "run file (granwaves simulate, docs/run-file.md)")

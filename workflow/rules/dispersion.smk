@@ -1,0 +1,27 @@
+# The dispersion relation over modes sin(n pi z/H) (docs/workflow.md): every spontaneous
+# run's per-mode spectra, pooled over replicas, beside the continuum model's prediction per
+# mode at each run's own phi and shear rate, for the g values of the model curves.
+
+
+rule reduce_dispersion:
+    input:
+        code=CODE_STAMPS["reduction"],
+        analyses=study_files("spontaneous", "analysis.nc"),
+        rheology=f"{ROOT}/datasets/rheology.nc",
+    output:
+        f"{ROOT}/datasets/dispersion.nc",
+    params:
+        manifest=manifest("spontaneous"),
+        group=config["rheology"]["group"],
+        options=cli_options(config["continuum"], {"g_values": "--g-values"}),
+    log:
+        f"{ROOT}/logs/reduce/dispersion.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-reduce dispersion --analyses {input.analyses}"
+        " --manifest {params.manifest} --rheology {input.rheology} --group {params.group}"
+        " {params.options} -o {output} 2> {log}"
