@@ -179,7 +179,7 @@ def test_figure_code_change_reruns_only_figures(complete):
     shared = complete / "src/granwaves/figures/common.py"   # the figures' shared style
     time.sleep(1.1)
     shared.write_text(shared.read_text() + "\n")
-    assert scheduled(complete) == {"figure": 3, "all": 1}
+    assert scheduled(complete) == {"figure": 4, "all": 1}
 
 
 @pytest.mark.parametrize("edit, names", [
@@ -435,10 +435,10 @@ def test_two_configs_never_touch_each_others_files(workdir, tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     assert _files(wd / ROOT) == before
     assert scheduled(wd) == {}
-    path = "runs/spontaneous/phi~0.78/config.yaml"
+    path = "runs/spontaneous/phi~0.78/seed~1/config.yaml"
     assert yaml.safe_load((wd / ROOT / path).read_text())["n_grains"] == 400
     assert yaml.safe_load((wd / "results-other" / path).read_text())["n_grains"] == 600
-    assert (wd / "results-other/logs/simulate/spontaneous/phi~0.78.log").exists()
+    assert (wd / "results-other/logs/simulate/spontaneous/phi~0.78/seed~1.log").exists()
 
 
 def test_results_know_their_code(complete, tmp_path):
@@ -479,7 +479,7 @@ def test_results_know_their_code(complete, tmp_path):
     out = res.stdout + res.stderr
     assert res.returncode != 0 and "Job stats" not in out
     assert "made by another version of the engine's physics" in out
-    assert f"{ROOT}/runs/spontaneous/phi~0.74/run.nc: physics version 1 on disk, 2 now" in out
+    assert f"{ROOT}/runs/spontaneous/phi~0.74/seed~1/run.nc: physics version 1 on disk, 2 now" in out
 
 
 def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypatch):
@@ -505,7 +505,7 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
                 re.finditer(r"^(\w+)\s+(\d+)$", res.stdout + res.stderr, re.M)
                 if m.group(1) != "total"}
 
-    assert jobs() == {"figure": 3, "compare": 1, "figures": 1}
+    assert jobs() == {"figure": 4, "compare": 1, "figures": 1}
     # the work it takes (CPU seconds of Snakemake and its jobs), which a busy machine's
     # wall clock would overstate
     before = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -17,7 +17,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from granwaves.config import TONE_DIRECTIONS, RunConfig, Tone
+from granwaves.config import RECORD_KEYS, TONE_DIRECTIONS, RunConfig, Tone
 from granwaves.errors import ConfigError, GranwavesError, PlanError
 from granwaves.pipeline.sweep import expand_group, reduce_point
 from granwaves.points import normalise, point_path
@@ -39,11 +39,6 @@ FORCING_AXES = {
 # Keys named in every run's path even where they equal the base (a phi~0.78/ folder reads
 # better than base/).
 DEFAULT_PATH_KEYS = ("phi",)
-
-# RunConfig fields that change how a run is recorded, not the system it simulates: a forced
-# run's reference is the spontaneous run that agrees with it on every other field.
-RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_modes",
-               "profile_bin_width", "checkpoint_every_strain", "threads")
 
 # Cost of a study run per free-grain step [ns]: the CPU time of one of two runs side by side
 # on a 2-core machine (`snakemake -j2`), measured on the studies' own runs (BENCHMARKS.md,
