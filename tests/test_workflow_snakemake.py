@@ -479,7 +479,8 @@ def test_results_know_their_code(complete, tmp_path):
     out = res.stdout + res.stderr
     assert res.returncode != 0 and "Job stats" not in out
     assert "made by another version of the engine's physics" in out
-    assert f"{ROOT}/runs/spontaneous/phi~0.74/seed~1/run.nc: physics version 1 on disk, 2 now" in out
+    assert (f"{ROOT}/runs/spontaneous/phi~0.74/seed~1/run.nc: physics version 1 on disk, 2 now"
+            in out)
 
 
 def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypatch):

@@ -716,7 +716,8 @@ _RHEOLOGY = FileSpec(
     )),),
 )
 
-_G_FIT = {"g_fitted": "bulk viscosity g fitted to the forced response (dissipative part, "
+#: long_name of each g-fit variable of continuum.nc (the contract and the dataset use these).
+G_FIT_LONG_NAMES = {"g_fitted": "bulk viscosity g fitted to the forced response (dissipative part, "
                        "profile likelihood)",
           "g_one_sigma_low": "lower end of g's 68.27 % profile-likelihood interval",
           "g_one_sigma_high": "upper end of g's 68.27 % profile-likelihood interval",
@@ -786,7 +787,7 @@ _CONTINUUM = FileSpec(
          _e("omega_paper", ("phi", "omega_index"), _PAPER_OMEGA,
             "omega d sqrt(rho/P) of the model curves", "paper units"),
          *(_e(k, "phi", "1", v, "continuum.g_fit.fit_g_at_state; NaN where it could not be "
-              "fitted", family="g_<field>") for k, v in _G_FIT.items()),
+              "fitted", family="g_<field>") for k, v in G_FIT_LONG_NAMES.items()),
          _e("g_fit_message", "phi", "1", "the g fit's flags", "goodness of fit, bounds "
             "reached, or why no fit"),
          _e("omega_1", "phi_grid", "1", "pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): "

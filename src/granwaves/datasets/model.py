@@ -37,6 +37,7 @@ from granwaves.datasets.defaults import (
 )
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.points import REPLICA_KEY, condition_path
+from granwaves.runfile import G_FIT_LONG_NAMES
 
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
@@ -188,15 +189,7 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     model_g = float(g_values[0])
     per_run, pooled = _per_run(law, spontaneous, model_g)
     dims = ("phi", "g", "omega_index", "component")
-    g_long = {"g_fitted": "bulk viscosity g fitted to the forced response (dissipative part, "
-                          "profile likelihood)",
-              "g_one_sigma_low": "lower end of g's 68.27 % profile-likelihood interval",
-              "g_one_sigma_high": "upper end of g's 68.27 % profile-likelihood interval",
-              "g_95_low": "lower end of g's 95 % profile-likelihood interval",
-              "g_95_high": "upper end of g's 95 % profile-likelihood interval",
-              "g_fit_chi2_per_dof": "chi^2 per degree of freedom of the g fit",
-              "g_frequency_scale": "frequency scale s of the g fit (model read at omega / s)",
-              "g_reactive_scale": "reactive scale B of the g fit"}
+    g_long = G_FIT_LONG_NAMES
     data = {
         "amplitude": var(dims, amp, "sqrt(P/rho) per (P/d)",
                          "model |u_hat| / F, projection on sin(pi z/H)"),
