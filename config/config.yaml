@@ -6,54 +6,34 @@
 # that differ from its study's base: results/runs/<study>/<key~value>/.../run.nc.
 #
 # ------------------------------------------------------------------ error budget (sizing)
-# Targets (error_budget below, checked in results/tables/comparison.md): omega* with a
-# standard error <= 5 % at every phi; forced amplitudes <= 10 %.
-# omega* is the paper's: the first maximum of the autocorrelation of u_hat_z; its error is
-# the delete-one-block jackknife over 4 blocks: omega* of the record without block k, from
-# the pooled autocovariance of the other three, k = 1..4 (docs/model.md, "Block errors and
-# jackknife"); the spectral estimators' errors are the spread of the 4 block values
-# (Student-t, 3 dof). From a spectral peak of FWHM G, a record of
-# T strain units spans N = G T / 2pi independent frequency bins, so a centre is known to
-#     s ~ (G/omega*) / sqrt(N) = sqrt(2 pi (G/omega*) / (omega*_code T)),
-# omega*_code = omega*/gamma_dot, and the ACF's first maximum does about as well. Measured in
-# the paper cell before the jackknife (block standard errors of ACF max / Gaussian PSD peak
-# / damped-oscillator fit):
-#   phi_bulk 0.752, T = 1200: 1.8 / 2.8 / 2.0 %   (omega*_code 1.33, G/omega* 0.32)
-#   phi_bulk 0.762, T = 800:  1.7 / 1.1 / 2.6 %   (kn 5e4; 4.6 / 3.5 / 2.0 % at kn 1e5)
-#   phi_bulk 0.779, T = 800:  1.9 / 24 / 2.1 %    (e = 0.9: the block Gaussian fits scatter)
-#   phi_bulk 0.781, T = 800:  NaN / 4.8 / 1.0 %   (e = 0.5: one block's ACF lobe is not
-#                                                  significant, so no block error: hence
-#                                                  the jackknife, whose pooled blocks hold
-#                                                  a clear lobe)
-# so T = 800 (1200 at 0.74, the slowest oscillation) holds 5 % where the block estimates
-# exist; the Gaussian peak, fragile on 200-strain blocks, mainly gives the FWHM, and the
-# damped-oscillator fit is the steadiest (its omega_0 sits 5-14 % below the ACF maximum).
-# The datasets carry every estimator with its standard error, so the budget is checked,
-# not assumed.
-# Forced amplitudes: the lock-in error is sqrt(4 pi / (G T)) times the rms spontaneous
-# u_hat_z over the response. Measured in the paper cell (phi 0.78, T = 300, three tones of
-# 0.025 P/d): 1.2-1.7 % at 0.55-1.8 omega*; at 0.025/sqrt(3) per tone (below) that is
-# 2-3 %, and the tails (omega_ratio 0.4, 2.35; responses ~2x weaker) ~6 %: T = 300 holds
-# 10 % with little to spare. If forced.nc shows an error e > 10 %, scale record_strain by
-# (e/0.1)^2.
-# Tones per run: three well separated, incommensurate tones share one record, cutting the
-# forced cost by 3. Their summed forcing shifts the mean state (paper cell, phi 0.78, same
-# L: three tones of 0.025 P/d raised the bulk phi by 0.002 and P by 10-28 % over one tone), so
-# each tone gets 0.025/sqrt(3) P/d: the total power of the paper's single tone, at sqrt(3)
-# the relative noise (still within the 10 % budget; the one-tone and three-tone responses
-# agree: tests/test_engine_multitone.py).
+# Targets (error_budget below, checked in results/tables/comparison.md): omega_0 of every
+# spontaneous condition, its replicas pooled, with a relative standard error <= 5 %; forced
+# |chi_z| <= 10 % per point.
+# Frequencies are omega_0 (and Q, FWHM = omega_0/Q) of one damped-oscillator fit of the PSD
+# peak of u_hat_z: the estimator the model and the forced runs are compared with; the paper's
+# ACF first maximum is kept beside it (docs/analysis.md, "Replicas and conditions").
+# Replicas: every spontaneous condition runs as three independent packings (seed 1, 2, 3),
+# and so does the forced reference series (phi 0.78, e = 0.5); a condition's error pools the
+# replicas' block errors (2 blocks each) with their scatter (random effects; the scatter of
+# the base state between packings is the larger part: P scatters ~7 % at one L).
+# Record per replica: from a peak of FWHM G, a record of T strain spans N = G T / 2pi
+# independent frequency bins, so one run's centre is known to ~ sqrt(2 pi (G/omega_0) /
+# (omega_0 T)) (omega_0 in units of gamma_dot): at phi 0.78 (omega_0 ~ 4.2, G/omega_0 ~ 0.6)
+# 150 strain gives ~8 % per replica, ~5 % pooled before the scatter; measured in the study:
+# 0.5-3.0 % pooled at every condition. phi 0.74 (omega_0 ~ 1.5) records 300 strain, the H = 80
+# runs (half the frequency) 200-480. Forced: 80-100 strain per run; the reference study's
+# tails missed 10 % at 1-5 points per series (10.2-13.8 %): scale record_strain by (e/0.1)^2.
+# Tones per run: three well separated, incommensurate tones share one record, each at
+# 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
+# raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).
 # A forced run keeps its reference's cell length (cell_length): the same volume, not a
-# feedback of its own (P moves ~5 % per 0.001 of bulk phi). Its bulk phi can still differ
-# by ~0.002 (the wall layers remember their history; the forcing shifts them): forced.nc
-# records phi_bulk and P per point.
-# kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3
-# (P/(rho d^2 gd^2) ~ 10 at 0.74 to ~350 at 0.80; dt grows as kn^-1/2, so the softest
-# grains the paper allows are the cheapest).
-# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the 22.7 ns
-# per particle-step two jobs side by side each get on an idle 2-core machine):
-# 1.01 CPU-hours spontaneous (35 runs) + 0.31 CPU-hours forced (31 runs) = 1.33 CPU-hours,
-# ~0.66 h with -j2 (replicas of every condition, H = 80 runs);
-# 6.1 CPU-hours at the earlier time step of 0.02 t_c (BENCHMARKS.md, "Workflow").
+# feedback of its own; its bulk phi can still differ by ~0.002 (forced.nc records phi_bulk
+# and P per point).
+# kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
+# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates
+# measured on this study's own runs, 34.6 ns per particle-step for two jobs side by side at
+# dt_fraction 0.08): 2.15 CPU-hours, ~1.08 h with -j2 on an idle 2-core machine; the five
+# H = 80 runs are 35 % of it (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
@@ -80,7 +60,7 @@ path_keys: [phi, seed]        # every run path names its phi and its replica
 studies:
   spontaneous:
     base:
-      record_strain: 150.0    # per replica: 3 x 150 strain per condition (budget above)
+      record_strain: 150.0    # per replica (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
         axes:
