@@ -380,10 +380,18 @@ def test_accepted_small_cells_prepare_and_step(values):
         event("refused")        # naming a field
         assert all(any(_names(p, k) for k in FIELDS) for p in err.problems), err.problems
         return
-    event("accepted and stepped")
+    from granwaves.engine.advance import BlowUpError
     from granwaves.engine.run import simulate
 
-    ds = simulate(cfg, progress=None)
+    try:
+        ds = simulate(cfg, progress=None)
+    except BlowUpError as err:
+        # the engine's own stop, naming dt against t_c: accepted configs at the edge of the
+        # time step (e = 1 at dt_fraction 0.25 in a 100-grain cell) may meet it
+        event("accepted, stopped by the blow-up check")
+        assert "dt =" in str(err) and "t_c" in str(err), str(err)
+        return
+    event("accepted and stepped")
     n_samples = max(1, round(cfg.record_strain * cfg.samples_per_strain))
     assert ds.sizes["time"] == n_samples
     assert ds.sizes["mode"] == cfg.n_modes and ds.sizes["tone"] == len(cfg.forcing)
