@@ -14,8 +14,9 @@ BIN = $(VENV)/bin
 JOBS ?= 2
 CONFIG ?= config/config.yaml
 REPRODUCTION ?= reproduction
-SNAKEMAKE = PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local \
-	--configfile $(CONFIG)
+# (--configfile and --config take several values: a target goes before them)
+SNAKEMAKE = PATH="$(abspath $(BIN)):$$PATH" $(BIN)/snakemake -j$(JOBS) --profile profiles/local
+CONFIGFILE = --configfile $(CONFIG)
 # The study's cost (it also reads the config first: a YAML error names its file and line)
 ESTIMATE = $(BIN)/granwaves workflow-estimate --summary -j$(JOBS) $(CONFIG)
 
@@ -31,20 +32,20 @@ install: $(BIN)/granwaves
 
 plan: install
 	$(ESTIMATE)
-	$(SNAKEMAKE) --dry-run --quiet rules
+	$(SNAKEMAKE) $(CONFIGFILE) --dry-run --quiet rules
 
 figures: install
-	$(SNAKEMAKE) figures --config from_datasets=True --forcerun figure compare
+	$(SNAKEMAKE) figures $(CONFIGFILE) --config from_datasets=True --forcerun figure compare
 
 reproduce: install
 	$(ESTIMATE)
-	$(SNAKEMAKE) --config results_root=$(REPRODUCTION)
+	$(SNAKEMAKE) $(CONFIGFILE) --config results_root=$(REPRODUCTION)
 	$(BIN)/granwaves reproduction-check results $(REPRODUCTION) \
 	  -o $(REPRODUCTION)/tables/reproduction-check.md
 
 study: install
 	$(ESTIMATE)
-	$(SNAKEMAKE)
+	$(SNAKEMAKE) $(CONFIGFILE)
 
 lint: install
 	$(BIN)/ruff check .
