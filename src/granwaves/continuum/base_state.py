@@ -68,12 +68,11 @@ import numpy as np
 import scipy.linalg
 import xarray as xr
 from scipy.interpolate import CubicSpline
-from scipy.optimize import brentq
 from scipy.signal import savgol_filter
 
 from granwaves.analysis.spectra import fit_oscillator_peak
 from granwaves.continuum import chebyshev
-from granwaves.continuum.forced import DIRECTIONS
+from granwaves.continuum.forced import DIRECTIONS, phase_zero_crossing
 from granwaves.continuum.per_run import N_SPECTRUM, SPECTRUM_SPAN
 from granwaves.continuum.rheology_law import ModelInputError, Rheology, require, require_positive
 from granwaves.io import provenance_attrs
@@ -446,17 +445,10 @@ def _phase_z(system, base, omega, mode):
 def _zero_phase(system: _Collocation, base: BaseState, omega_ref: float, mode: int,
                 search=(0.5, 2.0)) -> float:
     """The sign change of the phase of u_hat_z nearest to omega_ref within search * omega_ref
-    (as forced.zero_phase_frequency)."""
-    grid = omega_ref * np.geomspace(search[0], search[1], 61)
-    values = np.array([_phase_z(system, base, w, mode) for w in grid])
-    crossings = [i for i in range(grid.size - 1) if values[i] > 0 >= values[i + 1]
-                 and values[i] - values[i + 1] < math.pi]
-    if not crossings:
-        raise ModelInputError([f"phase_z of mode {mode}: no zero crossing within {search} x "
-                               f"{omega_ref:.4g} gamma_ref; allowed: a resonant state"])
-    i = min(crossings, key=lambda j: abs(math.log(grid[j] / omega_ref)))
-    return brentq(lambda w: _phase_z(system, base, w, mode), grid[i], grid[i + 1],
-                  xtol=1e-12 * omega_ref, rtol=1e-12)
+    (forced.phase_zero_crossing, as forced.zero_phase_frequency)."""
+    return phase_zero_crossing(lambda w: _phase_z(system, base, w, mode), omega_ref, search,
+                               f"phase_z of mode {mode}: no zero crossing within {search} x "
+                               f"{omega_ref:.4g} gamma_ref")
 
 
 def mode_prediction(rheology: Rheology, base: BaseState, n_modes: int = 4,

@@ -207,17 +207,24 @@ def zero_phase_frequency(rheology: Rheology, phi: float, gap: float, direction: 
                                   viscous_scale, mode)[1]
         return float(response_from_complex_amplitude(amp, 1.0)[1])
 
-    grid = omega0 * np.geomspace(search[0], search[1], 61)
+    return phase_zero_crossing(phase, omega0, search,
+                               f"phase_z: no zero crossing within {search} n pi c / H")
+
+
+def phase_zero_crossing(phase, omega_ref: float, search, problem: str) -> float:
+    """omega where phase(omega) [rad] falls through zero, the sign change nearest to
+    omega_ref within search * omega_ref (61 log-spaced points, then brentq to 1e-12);
+    ModelInputError starting with `problem` where there is none."""
+    grid = omega_ref * np.geomspace(search[0], search[1], 61)
     values = np.array([phase(w) for w in grid])
     # a genuine crossing, not the wrap of the phase at +-pi
     crossings = [i for i in range(grid.size - 1) if values[i] > 0 >= values[i + 1]
                  and values[i] - values[i + 1] < math.pi]
     if not crossings:
-        raise ModelInputError([f"phase_z: no zero crossing within {search} n pi c / H "
-                               f"= [{grid[0]:.4g}, {grid[-1]:.4g}] gamma_dot; allowed: a "
-                               "resonant state (widen `search`)"])
-    i = min(crossings, key=lambda j: abs(math.log(grid[j] / omega0)))
-    return brentq(phase, grid[i], grid[i + 1], xtol=1e-12 * omega0, rtol=1e-12)
+        raise ModelInputError([f"{problem} = [{grid[0]:.4g}, {grid[-1]:.4g}] gamma_dot; "
+                               "allowed: a resonant state (widen `search`)"])
+    i = min(crossings, key=lambda j: abs(math.log(grid[j] / omega_ref)))
+    return brentq(phase, grid[i], grid[i + 1], xtol=1e-12 * omega_ref, rtol=1e-12)
 
 
 def frequency_prediction(rheology: Rheology, phi, gap: float,
