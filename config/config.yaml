@@ -53,6 +53,9 @@ run_defaults:                 # every run (RunConfig fields, code units rho = d 
                               # layers form (L is fed back from 50 to 90)
   samples_per_strain: 50.0    # Nyquist 157 rad/strain >> omega* (< 20)
   checkpoint_every_strain: 20.0
+  neighbour_skin: 0.3         # [d] at dt_fraction 0.08 the list is rebuilt every ~30 steps
+                              # at 0.1 d: 0.3 d is ~6 % faster per particle-step at 2000 and
+                              # 8000 grains (BENCHMARKS.md, "Skin at the study's time step")
   n_modes: 4                  # the dispersion relation over modes n = 1..4
 
 path_keys: [phi, seed]        # every run path names its phi and its replica
@@ -60,16 +63,22 @@ path_keys: [phi, seed]        # every run path names its phi and its replica
 studies:
   spontaneous:
     base:
-      record_strain: 150.0    # per replica (budget above)
+      record_strain: 100.0    # per replica at phi 0.78 and its variants (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
         axes:
-          phi: [0.77, 0.78]
+          phi: [0.78]
           seed: &replicas [1, 2, 3]   # independent packings of each condition
+      - name: phi_scan        # narrower peaks: 150 strain keeps 16-period Welch segments
+        axes:
+          phi: [0.77]
+          record_strain: [150.0]
+          seed: *replicas
       - name: phi_scan        # kappa_n ~ 2e3 (P ~ 25 at kn 1e5 gave kappa_n 4e3)
         axes:
           phi: [0.76]
           kn: [5.0e+4]
+          record_strain: [150.0]
           seed: *replicas
       - name: phi_scan        # the slowest oscillation (omega* ~ 1.3); the bulk compacts for
         axes:                 # ~200 strain: L is fed back from 125 to 225
@@ -78,15 +87,17 @@ studies:
           transient_strain: [250.0]
           record_strain: [300.0]
           seed: *replicas
-      - name: phi_scan        # near jamming: stiffer grains keep kappa_n ~ 2e3
-        axes:
+      - name: phi_scan        # near jamming: stiffer grains keep kappa_n ~ 2e3; faster,
+        axes:                 # broader peaks: shorter records meet the budget
           phi: [0.79]
           kn: [3.0e+5]
+          record_strain: [75.0]
           seed: *replicas
       - name: phi_scan
         axes:
           phi: [0.80]
           kn: [6.0e+5]
+          record_strain: [60.0]
           seed: *replicas
       - name: variants        # Fig. 1c: (kappa_n, kappa_t, e) at phi ~ 0.78
         axes:
@@ -136,7 +147,7 @@ studies:
       - name: variants        # Fig. 3's reference series (e = 0.5), three replicas
         axes:
           phi: [0.78]
-          record_strain: [100.0]
+          record_strain: [130.0]
           seed: *replicas
           omega_ratio: &tones_reference
             - [0.40, 0.97, 1.61]
@@ -146,7 +157,8 @@ studies:
       - name: variants        # e and kn at phi ~ 0.78; the other series have three runs of
         axes:                 # tones (9 from 0.55 to 2.35 omega*, 5 in the g fit's window)
           phi: [0.78]
-          restitution: [0.1, 0.9]
+          restitution: [0.1]
+          record_strain: [160.0]
           omega_ratio: &tones
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
@@ -154,12 +166,19 @@ studies:
       - name: variants
         axes:
           phi: [0.78]
-          kn: [5.0e+5]
+          restitution: [0.9]
+          record_strain: [110.0]
           omega_ratio: *tones
-      - name: variants        # linearity: chi must not depend on F (the tones near resonance)
+      - name: variants
         axes:
           phi: [0.78]
-          forcing_amplitude: [0.0072, 0.0288]
+          kn: [5.0e+5]
+          record_strain: [120.0]
+          omega_ratio: *tones
+      - name: variants        # linearity: chi must not depend on F over the amplitudes used
+        axes:                 # (F and 2F: a quadratic correction shows 4x more at 2F than
+          phi: [0.78]         # at F/2, and F/2 would need 4x the record for its budget)
+          forcing_amplitude: [0.0288]
           omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
@@ -167,11 +186,13 @@ studies:
         axes:
           phi: [0.76]
           kn: [5.0e+4]
+          record_strain: [150.0]
           omega_ratio: *tones
       - name: g_fit
         axes:
           phi: [0.80]
           kn: [6.0e+5]
+          record_strain: [110.0]
           omega_ratio: *tones
 
 analysis:

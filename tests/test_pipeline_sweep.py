@@ -17,7 +17,14 @@ from granwaves.pipeline.resolve import (
     plan,
     runtime_minutes,
 )
-from granwaves.points import canonical, normalise, parse_value, point_path
+from granwaves.points import (
+    canonical,
+    condition_path,
+    group_replicas,
+    normalise,
+    parse_value,
+    point_path,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 REL_TOL = 1e-12
@@ -56,6 +63,22 @@ def test_plan_dedupes_and_links_forced_runs_to_their_reference():
     assert forced.point == {"omega_ratio": [0.5, 1.5], "phi": 0.76, "record_strain": 50}
     assert forced.forcing == {"omega_ratio": [0.5, 1.5], "forcing_amplitude": 0.025}
     assert runs[("spontaneous", "phi~0.76")].point == {"phi": 0.76}
+
+
+def test_forced_reference_is_the_planned_condition_whatever_its_record():
+    config = _config()
+    config["studies"]["spontaneous"]["sweeps"] = [
+        {"name": "s", "axes": {"phi": [0.76], "record_strain": [150.0],
+                               "transient_strain": [250.0]}}]
+    runs = {(r.study, r.path): r for r in plan(config)}
+    spontaneous = [path for study, path in runs if study == "spontaneous"]
+    assert spontaneous == ["phi~0.76/record_strain~150/transient_strain~250"]
+    assert runs[("forced", "omega_ratio~0.5+1.5/phi~0.76")].reference == spontaneous[0]
+    # another physics (kn) still plans a reference of its own at the base record
+    config["studies"]["forced"]["sweeps"][0]["axes"]["kn"] = [5.0e4]
+    runs = {(r.study, r.path): r for r in plan(config)}
+    assert runs[("forced", "kn~50000/omega_ratio~0.5+1.5/phi~0.76")].reference == \
+        "kn~50000/phi~0.76"
 
 
 def test_forced_tones_from_reference():
@@ -112,10 +135,16 @@ def test_schema_defaults_are_the_packages():
 
 
 def test_replicas_of_a_condition_are_grouped_by_everything_but_the_seed():
-    from granwaves.points import condition_path, group_replicas
 
     points = [{"phi": 0.78, "seed": 1}, {"phi": 0.8, "seed": 1}, {"phi": 0.78, "seed": 2},
               {"phi": 0.78, "restitution": 0.1, "seed": 1}, {"phi": 0.780, "seed": 3}]
     assert group_replicas(points) == {"phi~0.78": [0, 2, 4], "phi~0.8": [1],
                                       "phi~0.78/restitution~0.1": [3]}
     assert condition_path({"seed": 2}) == "base"
+
+
+def test_a_condition_is_its_physics_not_its_seed_or_record():
+    points = [{"phi": 0.76, "seed": 1, "record_strain": 150.0},
+              {"phi": 0.76, "seed": 2, "neighbour_skin": 0.3}, {"phi": 0.76, "kn": 5e4}]
+    assert condition_path(points[0]) == "phi~0.76"
+    assert group_replicas(points) == {"phi~0.76": [0, 1], "kn~50000/phi~0.76": [2]}

@@ -49,7 +49,7 @@ MIN_RESTITUTION = 1.0e-3
 # RunConfig fields that change how a run is recorded, not the system it simulates: a forced
 # run's reference is the spontaneous run that agrees with it on every other field.
 RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_modes",
-               "profile_bin_width", "checkpoint_every_strain", "threads")
+               "profile_bin_width", "checkpoint_every_strain", "threads", "neighbour_skin")
 
 
 @dataclass(frozen=True)

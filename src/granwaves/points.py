@@ -17,6 +17,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from granwaves.config import RECORD_KEYS
 from granwaves.errors import SweepError
 
 PAIR_SEP = "~"
@@ -91,8 +92,10 @@ REPLICA_KEY = "seed"
 
 
 def condition_point(point: Mapping[str, Any]) -> dict[str, Any]:
-    """The point of a run's condition: its point without the replica key."""
-    return {k: v for k, v in point.items() if k != REPLICA_KEY}
+    """The point of a run's condition: its point without the replica key and the record
+    keys (granwaves.config.RECORD_KEYS: how long and how a run is recorded is not physics,
+    so runs of one condition may be sized differently)."""
+    return {k: v for k, v in point.items() if k != REPLICA_KEY and k not in RECORD_KEYS}
 
 
 def condition_path(point: Mapping[str, Any]) -> str:

@@ -19,7 +19,6 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from granwaves.config import RECORD_KEYS
 from granwaves.continuum.forced import (
     frequency_prediction,
     resonance_curves,
@@ -63,10 +62,8 @@ def forced_condition(point: dict) -> str:
 
 def reference_condition(point: dict) -> str:
     """The spontaneous condition a forced point is compared with: its swept values without
-    the forcing keys, the record keys (a forced series recorded longer than the others has
-    the same reference) and the seed."""
-    return condition_path({k: v for k, v in point.items()
-                           if k not in FORCING_KEYS and k not in RECORD_KEYS})
+    the forcing keys (condition_path drops the record keys and the seed)."""
+    return condition_path({k: v for k, v in point.items() if k not in FORCING_KEYS})
 
 
 def _g_fit(law, gap, forced, mask):

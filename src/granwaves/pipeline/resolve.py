@@ -127,17 +127,28 @@ def _plan_study(config, study, runs) -> None:
             _validate(where, run_values, forcing, study)
             reference = None
             if study == "forced":
-                physical = {k: v for k, v in run_values.items()
-                            if k not in RECORD_KEYS and k != "forcing"}
-                ref_point = run_point(spont_base, physical, path_keys)
-                reference = point_path(ref_point)
-                ref_values = _run_values({**spont_base, **ref_point})
-                _validate(f"{where} (its spontaneous reference)", ref_values, {},
-                          "spontaneous")
-                _add(runs, Run("spontaneous", reference, ref_values, ("reference",),
-                               ref_point))
+                physical = _physical(run_values)
+                # a spontaneous run of the same physics, whatever its record: its own
+                # condition (a record sized for a peak is not a different reference)
+                planned = [r for (s, _), r in runs.items()
+                           if s == "spontaneous" and _physical(r.values) == physical]
+                if planned:
+                    reference = planned[0].path
+                else:
+                    ref_point = run_point(spont_base, physical, path_keys)
+                    reference = point_path(ref_point)
+                    ref_values = _run_values({**spont_base, **ref_point})
+                    _validate(f"{where} (its spontaneous reference)", ref_values, {},
+                              "spontaneous")
+                    _add(runs, Run("spontaneous", reference, ref_values, ("reference",),
+                                   ref_point))
             _add(runs, Run(study, point_path(point), run_values, (name,), point, forcing,
                            reference))
+
+
+def _physical(values: Mapping[str, Any]) -> dict[str, Any]:
+    """A run's values without its record keys: what makes it the same physics."""
+    return {k: v for k, v in values.items() if k not in RECORD_KEYS and k != "forcing"}
 
 
 def _run_values(full: Mapping[str, Any]) -> dict[str, Any]:
