@@ -137,9 +137,12 @@ studies:
           seed: [1, 2]        # the study's most expensive runs (0.15 CPU-hours each)
 
   forced:
+    start_from_reference: true  # each forced run carries on its reference's steady flow
+                                # (its final grains, walls and L; docs/workflow.md)
     base:
       record_strain: 80.0     # amplitudes <= 10 % (budget above)
-      transient_strain: 40.0  # the reference's L, fixed: no feedback to wait for
+      transient_strain: 15.0  # from the reference's final state: the forcing and the
+                              # velocity fluctuations settle within a few strains
       forcing_amplitude: 0.0144  # per tone: three tones with the power of one of the
                                  # paper's F_z^ref ~ 0.025 P/d (0.025 / sqrt 3; README)
       forcing_direction: z

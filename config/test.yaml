@@ -48,6 +48,7 @@ studies:
           phi: [0.76, 0.78]
           seed: [2]
   forced:
+    start_from_reference: true   # as the study: each forced run carries on its reference
     base:
       record_strain: 80.0        # 8 lock-in blocks must each hold a period of the lowest tone
       forcing_amplitude: 0.025

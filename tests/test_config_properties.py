@@ -219,6 +219,13 @@ def run_configs(draw):
         if name in ("cell_length", "dt") and draw(st.booleans()):
             values[name] = None
             continue
+        if name == "start_from":  # a path; valid here is None (no run file to start from)
+            if clean or draw(st.booleans()):
+                values[name] = None
+            else:
+                values[name] = draw(st.one_of(WRONG_CONTAINERS, st.integers()))
+                defects[name] = "type"
+            continue
         mode = "valid" if clean else draw(st.sampled_from(["valid", "range", "type"]))
         value = _out_of_range(f, draw) if mode == "range" else None
         if mode == "range" and value is not None:

@@ -9,13 +9,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granwaves.config import json_schema
+from granwaves.config import RunConfig, json_schema
 from granwaves.errors import PlanError
 from granwaves.pipeline.resolve import (
     DEFAULT_RESULTS_ROOT,
     forced_run_config,
     plan,
     runtime_minutes,
+    total_strain,
 )
 from granwaves.points import (
     canonical,
@@ -148,3 +149,19 @@ def test_a_condition_is_its_physics_not_its_seed_or_record():
               {"phi": 0.76, "seed": 2, "neighbour_skin": 0.3}, {"phi": 0.76, "kn": 5e4}]
     assert condition_path(points[0]) == "phi~0.76"
     assert group_replicas(points) == {"phi~0.76": [0, 1], "kn~50000/phi~0.76": [2]}
+
+
+def test_forced_runs_can_start_from_their_reference():
+    config = {**_config(), "results_root": "results-x"}
+    config["studies"]["forced"]["start_from_reference"] = True
+    runs = {(r.study, r.path): r for r in plan(config)}
+    forced = runs[("forced", "omega_ratio~0.5+1.5/phi~0.76")]
+    assert forced.values["start_from"] == "results-x/runs/spontaneous/phi~0.76/run.nc"
+    spontaneous = runs[("spontaneous", "phi~0.76")].config
+    assert spontaneous.start_from is None
+    # no preparation: the planned cost is the transient and the record
+    cfg = RunConfig.from_dict(forced.values)
+    assert total_strain(cfg) == cfg.transient_strain + cfg.record_strain
+    config["studies"]["spontaneous"]["start_from_reference"] = True
+    with pytest.raises(PlanError, match="only under studies.forced"):
+        plan(config)

@@ -46,10 +46,11 @@ MIN_DT_FRACTION = 1.0e-4
 MIN_RESTITUTION = 1.0e-3
 
 
-# RunConfig fields that change how a run is recorded, not the system it simulates: a forced
-# run's reference is the spontaneous run that agrees with it on every other field.
+# RunConfig fields that change how a run is recorded or started, not the system it simulates: a
+# forced run's reference is the spontaneous run that agrees with it on every other field.
 RECORD_KEYS = ("transient_strain", "record_strain", "samples_per_strain", "n_modes",
-               "profile_bin_width", "checkpoint_every_strain", "threads", "neighbour_skin")
+               "profile_bin_width", "checkpoint_every_strain", "threads", "neighbour_skin",
+               "start_from")
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,12 @@ class RunConfig:
                                        "bulk phi during the transient); a forced run takes "
                                        "its spontaneous reference's final L", "d",
                                        exclusive_minimum=0.0, maximum=1.0e6)
+    start_from: str | None = _param(None, "run file (netCDF) of a finished run of the same "
+                                    "grains whose final state this run starts from instead "
+                                    "of a new packing: grains, walls and cell length "
+                                    "(cell_length must be its L), velocities on the nominal "
+                                    "shear profile, no growth; a forced run starts from its "
+                                    "spontaneous reference (docs/workflow.md)", "path")
     phi_tolerance: float = _param(0.002, "largest allowed |measured bulk phi - phi| before the "
                                   "run reports a miss", exclusive_minimum=0.0, maximum=0.05)
     diameter_min: float = _param(0.5, "smallest free-grain diameter", "d", minimum=0.01)
@@ -276,7 +283,7 @@ class RunConfig:
 
 
 # ---------------------------------------------------------------------- helpers
-_TYPES = {"int": int, "float": float, "str": str, "float | None": float}
+_TYPES = {"int": int, "float": float, "str": str, "float | None": float, "str | None": str}
 
 
 def _coerce(f: dataclasses.Field, value: Any) -> Any:
@@ -285,7 +292,7 @@ def _coerce(f: dataclasses.Field, value: Any) -> Any:
     if f.name == "forcing":
         return _coerce_forcing(value)
     kind = f.type if isinstance(f.type, str) else f.type.__name__
-    if kind == "float | None" and value is None:
+    if kind.endswith("| None") and value is None:
         return None
     want = _TYPES[kind]
     if want in (int, float) and isinstance(value, str):
@@ -381,7 +388,7 @@ def json_schema() -> dict[str, Any]:
             continue
         kind = f.type if isinstance(f.type, str) else f.type.__name__
         json_type = {"int": "integer", "float": "number", "str": "string",
-                     "float | None": ["number", "null"]}[kind]
+                     "float | None": ["number", "null"], "str | None": ["string", "null"]}[kind]
         prop = {"type": json_type, "description": f"{m['doc']} [{m['unit']}]",
                 "default": f.default}
         prop.update({json_names[k]: m[k] for k in json_names if m[k] is not None})

@@ -50,6 +50,12 @@ $defs:
         type: array
         minItems: 1
         items: {$ref: "#/$defs/sweep"}
+      start_from_reference:
+        description: forced study only; each forced run starts from the final state of its
+          spontaneous reference (grains, walls, cell length; RunConfig start_from) instead
+          of a new packing, so that its transient only lets the forcing settle
+        type: boolean
+        default: false
     required: [sweeps]
 properties:
   results_root:

@@ -29,6 +29,7 @@ from granwaves.engine.checkpoint import load_checkpoint, save_checkpoint
 from granwaves.engine.ordering import sort_grains
 from granwaves.engine.output import build_dataset
 from granwaves.engine.packing import estimated_length, place_on_lattice
+from granwaves.engine.restart import state_from_run_file
 from granwaves.engine.schedule import (
     FEEDBACK_MAX_CHANGE,
     GROWTH_INCREMENTS,
@@ -79,7 +80,10 @@ def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
 
 def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     """Diameters drawn from cfg.seed, cell length (cfg.cell_length or the first guess of
-    the feedback), grains on a lattice."""
+    the feedback), grains on a lattice; or, with cfg.start_from, the final state of that run
+    file at the start of the transient (engine/restart.py)."""
+    if cfg.start_from is not None:
+        return state_from_run_file(cfg, sched, _sort_cell(cfg))
     rng = np.random.default_rng(cfg.seed)
     diameters = draw_diameters(cfg, rng)
     if cfg.cell_length is not None:

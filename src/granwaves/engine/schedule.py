@@ -80,7 +80,10 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     checkpoint = int(round(cfg.checkpoint_every_strain * sps))
     chunk = max(n_sample, int(CHUNK_PARTICLE_STEPS / cfg.n_grains))
     return Schedule(steps_per_strain=sps, n_sample=n_sample, growth_chunk=growth_chunk,
-                    growth_steps=growth_chunk * GROWTH_INCREMENTS, transient_steps=transient,
+                    # a run started from another's final state does not grow its grains
+                    growth_steps=(0 if cfg.start_from is not None
+                                  else growth_chunk * GROWTH_INCREMENTS),
+                    transient_steps=transient,
                     window_steps=window, feedback_start=feedback_start,
                     feedback_end=feedback_end, n_samples=n_samples,
                     record_steps=n_samples * n_sample, checkpoint_steps=checkpoint,

@@ -97,6 +97,9 @@ def plan(config: Mapping[str, Any]) -> list[Run]:
     for study in studies:
         if study not in STUDIES:
             problems.append(f"studies.{study}: unknown study; allowed: {list(STUDIES)}")
+    if (studies.get("spontaneous") or {}).get("start_from_reference"):
+        problems.append("studies.spontaneous.start_from_reference: true; allowed: only under "
+                        "studies.forced (a forced run starts from its spontaneous reference)")
     for study in [s for s in STUDIES if s in studies]:
         try:
             _plan_study(config, study, runs)
@@ -142,6 +145,9 @@ def _plan_study(config, study, runs) -> None:
                               "spontaneous")
                     _add(runs, Run("spontaneous", reference, ref_values, ("reference",),
                                    ref_point))
+                if config["studies"]["forced"].get("start_from_reference", False):
+                    run_values["start_from"] = (f"{results_root(config)}/runs/spontaneous/"
+                                                f"{reference}/run.nc")
             _add(runs, Run(study, point_path(point), run_values, (name,), point, forcing,
                            reference))
 
@@ -246,7 +252,10 @@ def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any],
 
 
 def total_strain(cfg: RunConfig) -> float:
-    return PREPARATION_STRAIN + cfg.transient_strain + cfg.record_strain
+    """Planned strain of a run: preparation (none when it starts from another run's final
+    state), transient and record."""
+    preparation = 0.0 if cfg.start_from is not None else PREPARATION_STRAIN
+    return preparation + cfg.transient_strain + cfg.record_strain
 
 
 def particle_steps(cfg: RunConfig) -> float:
