@@ -928,12 +928,13 @@ def _dispersion_model(dim: str, what: str) -> tuple[Entry, ...]:
            f"{what}; independent of g"),
         _e(f"{prefix}model_omega_standing_wave", (dim, "mode"), "1",
            "n pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): undamped", what),
-        _e(f"{prefix}base_state_omega0", (dim, "mode"), "1",
-           "base-state model omega_0 / gamma_dot (measured profiles)",
-           f"{what}; present when the base-state model is given", optional=True),
-        _e(f"{prefix}base_state_quality", (dim, "mode"), "1",
-           "base-state model Q (measured profiles)",
-           f"{what}; present when the base-state model is given", optional=True),
+        _e(f"{prefix}base_state_omega0", g_dims, "1",
+           "model |omega| / gamma_dot (bulk) of the free mode on the run's measured base "
+           "state (phi(z), shear rate(z), wall slip)",
+           f"{what}; present when the run files are given", optional=True),
+        _e(f"{prefix}base_state_quality", g_dims, "1",
+           "model |omega| / (2 Im omega) of the free mode on the measured base state",
+           f"{what}; present when the run files are given", optional=True),
     )
 
 
@@ -1000,6 +1001,11 @@ _DISPERSION = FileSpec(
             "model arg(u_x / u_z) of the free mode at k_n", "> 0: u_x leads"),
          _e("model_status", ("run", "g"), "1", "ok, or why the model has no prediction",
             "e.g. phi_bulk beyond the fitted phi_c"),
+         _e("base_state_status", ("run", "g"), "1",
+            "ok, or why the base-state model has no prediction",
+            "present when the run files are given", optional=True),
+         _e("fitted_g", "run", "1", "the fitted g the model uses for the run",
+            "its condition's (fitted_g_mapping); present with a fitted g", optional=True),
      )),
      Section("Per condition (replicas pooled)", (
          _e("condition_phi_bulk", "condition", "1", "mean measured bulk phi of the replicas",
@@ -1017,12 +1023,19 @@ _DISPERSION = FileSpec(
          *_pooled("polarisation_phase", ("condition", "mode"), "rad",
                   "phase of u_x relative to u_z"),
          *_dispersion_model("condition", "mean over the replicas of the per-run model"),
+         _e("condition_fitted_g", "condition", "1", "the fitted g at the condition's phi_bulk",
+            "fitted_g_mapping; NaN outside the fitted range; present with a fitted g",
+            optional=True),
      ))),
     (Section("Attributes", (
         *_DATASET_ATTRS,
         _attr("scan_group", "", "the sweep group of the phi scan", "rheology.group"),
         _attr("fitted_g_source", "", "where the fitted g comes from",
               "a number or FILE:VARIABLE given to workflow-reduce, or none"),
+        _attr("fitted_g_mapping", "", "how the fitted g is read at a condition's phi",
+              "one g, or interpolation in phi_bulk within the fitted range; or none"),
+        _attr("base_state_model", "", "the base-state model of base_state_*",
+              "its solver and choices, or none without run files"),
         *(_attr(f"rheology_{k}", "1", f"fitted {k} the model uses", "from rheology.nc")
           for k in ("phi_c", "a", "b", "mu_c", "delta_mu")),
     )),),

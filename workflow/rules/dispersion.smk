@@ -1,13 +1,17 @@
 # The dispersion relation over modes sin(n pi z/H) (docs/workflow.md): every spontaneous
 # run's per-mode spectra, pooled over replicas, beside the continuum model's prediction per
-# mode at each run's own phi and shear rate, for the g values of the model curves.
+# mode at each run's own phi and shear rate, for the g values of the model curves and the
+# g fitted per phi (continuum.nc), uniform and on each run's measured base state (run.nc).
+# continuum.nc needs only rheology, spontaneous and forced: no cycle.
 
 
 rule reduce_dispersion:
     input:
         code=CODE_STAMPS["reduction"],
         analyses=study_files("spontaneous", "analysis.nc"),
+        runs=study_files("spontaneous", "run.nc"),
         rheology=f"{ROOT}/datasets/rheology.nc",
+        continuum=f"{ROOT}/datasets/continuum.nc",
     output:
         f"{ROOT}/datasets/dispersion.nc",
     params:
@@ -23,5 +27,6 @@ rule reduce_dispersion:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-reduce dispersion --analyses {input.analyses}"
-        " --manifest {params.manifest} --rheology {input.rheology} --group {params.group}"
+        " --runs {input.runs} --manifest {params.manifest} --rheology {input.rheology}"
+        " --fitted-g {input.continuum}:g_fitted --group {params.group}"
         " {params.options} -o {output} 2> {log}"

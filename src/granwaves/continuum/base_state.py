@@ -560,6 +560,45 @@ def base_state_from_run(run: xr.Dataset, rheology: Rheology,
                      wall_bottom=z_b, wall_top=z_t)
 
 
+def _run_resolution(run: xr.Dataset, base: BaseState, resolution: int | None) -> int:
+    """The Chebyshev degree for a run: resolution, by default two per profile bin."""
+    if resolution is None:
+        return 2 * round(base.gap / float(run.attrs["profile_bin_width"]))
+    return resolution
+
+
+def _convergence_change(rheology: Rheology, base: BaseState, fine: np.ndarray,
+                        resolution: int, slip_model: str) -> float:
+    """The largest relative change of the free modes `fine` (complex omega at `resolution`)
+    from degree 3 resolution / 4; ModelInputError at or above CONVERGENCE_TOLERANCE."""
+    coarse = free_modes(rheology, base, fine.size, (3 * resolution) // 4, slip_model)
+    both = np.isfinite(fine) & np.isfinite(coarse)
+    change = float(np.max(np.abs(fine[both] - coarse[both]) / np.abs(fine[both]),
+                          initial=0.0))
+    if not change < CONVERGENCE_TOLERANCE:
+        raise ModelInputError([f"resolution: {resolution!r} gives a relative change "
+                               f"{change:.3g} of the free modes from degree "
+                               f"{(3 * resolution) // 4}; allowed: a resolution converged "
+                               f"below {CONVERGENCE_TOLERANCE:g}"])
+    return change
+
+
+def free_modes_of_run(run: xr.Dataset, rheology: Rheology, n_modes: int = 4,
+                      slip_model: str = "navier", wall_position: str = "line",
+                      resolution: int | None = None) -> tuple[np.ndarray, float]:
+    """(omega, change): the free modes n = 1..n_modes of a run on its measured base state
+    (base_state_from_run), complex omega / shear_rate_bulk, shape [n_modes] (nan where a
+    mode does not oscillate), and the convergence change (predict_run_on_base_state's,
+    refused at or above CONVERGENCE_TOLERANCE). The free modes only: no forced spectrum,
+    the cheap part of predict_run_on_base_state (same arguments)."""
+    require("n_modes", n_modes, "an integer >= 1",
+            isinstance(n_modes, int | np.integer) and n_modes >= 1)
+    base = base_state_from_run(run, rheology, wall_position)
+    resolution = _run_resolution(run, base, resolution)
+    omega = free_modes(rheology, base, int(n_modes), resolution, slip_model)
+    return omega, _convergence_change(rheology, base, omega, resolution, slip_model)
+
+
 def predict_run_on_base_state(run: xr.Dataset, rheology: Rheology, n_modes: int = 4,
                               slip_model: str = "navier", wall_position: str = "line",
                               resolution: int | None = None) -> xr.Dataset:
@@ -585,20 +624,11 @@ def predict_run_on_base_state(run: xr.Dataset, rheology: Rheology, n_modes: int 
             isinstance(n_modes, int | np.integer) and n_modes >= 1)
     n_modes = int(n_modes)
     base = base_state_from_run(run, rheology, wall_position)
-    if resolution is None:
-        resolution = 2 * round(base.gap / float(run.attrs["profile_bin_width"]))
+    resolution = _run_resolution(run, base, resolution)
     uniform = uniform_base_state(rheology, base.phi_reference, base.gap)
     measured = mode_prediction(rheology, base, n_modes, resolution, slip_model)
-    coarse = free_modes(rheology, base, n_modes, (3 * resolution) // 4, slip_model)
     fine = measured["omega_mode"] * (1 + 0.5j / measured["quality_mode"])
-    both = np.isfinite(fine) & np.isfinite(coarse)
-    change = float(np.max(np.abs(fine[both] - coarse[both]) / np.abs(fine[both]),
-                          initial=0.0))
-    if not change < CONVERGENCE_TOLERANCE:
-        raise ModelInputError([f"resolution: {resolution!r} gives a relative change "
-                               f"{change:.3g} of the free modes from degree "
-                               f"{(3 * resolution) // 4}; allowed: a resolution converged "
-                               f"below {CONVERGENCE_TOLERANCE:g}"])
+    change = _convergence_change(rheology, base, fine, resolution, slip_model)
     reference = mode_prediction(rheology, uniform, n_modes, resolution)
     long_names = {
         "omega_mode": "Re omega of the free mode / gamma_dot_bulk",

@@ -10,9 +10,18 @@ analysis.pooling.pool_replicas over the replicas in which the mode is measured.
 
 The model (continuum/modes.py) at each run's own phi_bulk, for each g (the given values and,
 where given, the fitted g): the free mode at k_n = n pi / H and the forced resonance of the
-force sin(n pi z / H) between the walls; per condition the mean over its replicas. The model
-on the measured base state (profiles and slip) has its place in the optional variables
-base_state_omega0 / base_state_quality, filled by the caller when that model is given.
+force sin(n pi z / H) between the walls; per condition the mean over its replicas.
+
+The fitted g (fitted_g_value): one number, or the g fitted per phi (continuum.nc's g_fitted
+at its fitted conditions' phi_bulk), read at each condition's mean phi_bulk by linear
+interpolation between the fitted phi_bulk, NaN outside their range (no extrapolation); the
+condition's replicas share it.
+
+Where the run files are given: the model on each run's measured base state (its
+time-averaged phi(z), shear rate(z) and wall slip: continuum.base_state.free_modes_of_run,
+Navier slip, walls at the wall lines), the free modes only, for each g: omega_0 = |omega| and
+Q = |omega| / (2 Im omega), as the uniform model's free mode (model_omega0_free), to which it
+reduces for flat profiles without slip; per condition the mean over its replicas.
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ import json
 import math
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +38,7 @@ import xarray as xr
 
 from granwaves.analysis.pooling import pool_replicas
 from granwaves.analysis.summary import COMPONENTS
+from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
 from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
 from granwaves.datasets.rheology_fit import rheology_of
@@ -43,6 +54,10 @@ MODEL_G = {"omega0_oscillator": "model_omega0", "quality_oscillator": "model_qua
 MODEL_G_FREE = {"omega_phase_zero": "model_omega_phase_zero",
                 "omega_standing_wave": "model_omega_standing_wave"}
 FITTED = "fitted"
+BASE_STATE_MODEL = ("continuum.base_state.free_modes_of_run: free modes on each run's "
+                    "measured phi(z), shear rate(z) and Navier wall slip, walls at the wall "
+                    "lines, 2 Chebyshev degrees per profile bin (converged below "
+                    f"{CONVERGENCE_TOLERANCE:g})")
 
 
 def _entry(name: str, values) -> tuple:
@@ -51,27 +66,75 @@ def _entry(name: str, values) -> tuple:
     return var(e.dims, values, e.units, e.long_name)
 
 
-def fitted_g_value(source: str | None) -> tuple[float | None, str]:
-    """(g, its source text) from a number or FILE.nc:VARIABLE (a scalar variable of a
-    dataset, e.g. the g fit); (None, "none") without one."""
+@dataclass(frozen=True)
+class FittedG:
+    """The fitted g: one value (phi None), or values g [1] fitted at the measured bulk volume
+    fractions phi [1] (shape [n], increasing), read at a phi by linear interpolation between
+    them and NaN outside [phi[0], phi[-1]] (no extrapolation). source: where it comes from."""
+
+    g: float | np.ndarray
+    phi: np.ndarray | None
+    source: str
+
+    def at(self, phi: float) -> float:
+        """g at the bulk volume fraction phi (NaN outside the fitted range; one g: that g
+        at any phi, NaN included)."""
+        if self.phi is None:
+            return float(self.g)
+        if not self.phi[0] <= phi <= self.phi[-1]:
+            return math.nan
+        return float(np.interp(phi, self.phi, self.g))
+
+    def describe(self) -> str:
+        """The mapping in words (the dataset's fitted_g_mapping attribute)."""
+        if self.phi is None:
+            return "one g for every run"
+        fits = ", ".join(f"{g:.3g} at {p:.4f}" for g, p in zip(self.g, self.phi, strict=True))
+        return (f"g fitted per phi ({fits}), interpolated linearly in phi_bulk at each "
+                f"condition's mean phi_bulk; NaN outside [{self.phi[0]:.4f}, "
+                f"{self.phi[-1]:.4f}] (no extrapolation)")
+
+
+def fitted_g_value(source: str | None) -> FittedG | None:
+    """The fitted g from a number or FILE.nc:VARIABLE: a scalar variable, or one along a dim
+    that holds a `phi_bulk` coordinate (the g fitted per phi, e.g. continuum.nc:g_fitted;
+    NaN fits are left out); None without one."""
     if source is None:
-        return None, "none"
+        return None
     try:
-        return float(source), source
+        number = float(source)
     except ValueError:
-        pass
+        number = None
+    if number is not None:
+        return FittedG(_checked_g(number, source), None, source)
     file, sep, name = source.rpartition(":")
     if not sep or not file:
         raise DatasetError(f"fitted g: {source!r}; allowed: a number or FILE.nc:VARIABLE")
     ds = open_dataset(file)
-    if name not in ds or ds[name].ndim != 0:
-        raise DatasetError(f"fitted g: {name!r} in {file} is "
-                           f"{'missing' if name not in ds else f'of dims {ds[name].dims}'}; "
-                           "allowed: a scalar variable holding the fitted g")
-    value = float(ds[name])
+    if name not in ds:
+        raise DatasetError(f"fitted g: {name!r} in {file} is missing; allowed: a scalar "
+                           "variable, or one along a dim with a phi_bulk coordinate")
+    da = ds[name]
+    if da.ndim == 0:
+        return FittedG(_checked_g(float(da), source), None, source)
+    if da.ndim != 1 or "phi_bulk" not in da.coords or da["phi_bulk"].dims != da.dims:
+        raise DatasetError(f"fitted g: {name!r} in {file} is of dims {da.dims} with coords "
+                           f"{sorted(da.coords)}; allowed: a scalar variable, or one along a "
+                           "dim with a phi_bulk coordinate")
+    g, phi = np.asarray(da.values, float), np.asarray(da["phi_bulk"].values, float)
+    ok = np.isfinite(g) & np.isfinite(phi)
+    if not ok.any():
+        raise DatasetError(f"fitted g: {source} holds no finite g; allowed: at least one fit")
+    order = np.argsort(phi[ok])
+    for value in g[ok]:
+        _checked_g(float(value), source)
+    return FittedG(g[ok][order], phi[ok][order], source)
+
+
+def _checked_g(value: float, source: str) -> float:
     if not (math.isfinite(value) and value >= 0):
         raise DatasetError(f"fitted g: {value!r} from {source}; allowed: a finite g >= 0")
-    return value, source
+    return value
 
 
 def _analysis_modes(files, analyses) -> list[int]:
@@ -96,6 +159,10 @@ def _model(law_of_g, g_values, phi, gap, modes):
     status = []
     for j, g in enumerate(g_values):
         problems = []
+        if not math.isfinite(g):
+            status.append(f"no model: no fitted g at phi_bulk = {phi:.4f} (outside the "
+                          "fitted range)")
+            continue
         try:
             law = law_of_g(g)
             law.at(phi)
@@ -117,6 +184,30 @@ def _model(law_of_g, g_values, phi, gap, modes):
     return out, status
 
 
+def _base_state(run_file, law_of_g, g_values, modes):
+    """The base-state model of one run: (omega_0 [mode, g], Q [mode, g], status per g)."""
+    omega0 = np.full((len(modes), len(g_values)), np.nan)
+    quality = np.full_like(omega0, np.nan)
+    status = []
+    with xr.open_dataset(run_file) as run:
+        for j, g in enumerate(g_values):
+            if not math.isfinite(g):
+                status.append("no model: no fitted g at this phi")
+                continue
+            try:
+                omega, _ = free_modes_of_run(run, law_of_g(g), max(modes))
+            except GranwavesError as err:
+                status.append(f"no model: {err}")
+                continue
+            pole = omega[np.asarray(modes) - 1]
+            omega0[:, j] = np.abs(pole)
+            quality[:, j] = np.abs(pole) / (2 * pole.imag)
+            missing = [str(n) for n, w in zip(modes, pole, strict=True) if not np.isfinite(w)]
+            status.append(f"no oscillating root for mode {', '.join(missing)}" if missing
+                          else "ok")
+    return omega0, quality, status
+
+
 def _pool(values, stderrs, dof):
     """(value, stderr, n) pooled over the replicas with a finite value and error > 0."""
     ok = np.isfinite(values) & np.isfinite(stderrs) & (stderrs > 0)
@@ -128,19 +219,23 @@ def _pool(values, stderrs, dof):
 
 def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
                       rheology: xr.Dataset, g_values: Sequence[float],
-                      fitted_g: str | None = None, scan_group: str = "") -> xr.Dataset:
+                      fitted_g: str | None = None, scan_group: str = "",
+                      runs: Sequence[str | Path] | None = None) -> xr.Dataset:
     """results/datasets/dispersion.nc from the spontaneous runs' analysis files and the
     manifest [{path, groups, point}] (same order), the fitted rheology (rheology.nc) and the
     model's g values; fitted_g: a number or FILE.nc:VARIABLE (fitted_g_value) added as the
     g labelled 'fitted'. scan_group: the sweep group of the phi scan (an attribute, for the
-    figure)."""
+    figure). runs: the run files (same order), whose measured base states give the
+    base_state_* variables (module docstring); without them, none."""
     entries = _manifest(files, manifest)
+    if runs is not None and len(runs) != len(files):
+        raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
+                           "allowed: one run file per analysis file, in the same order")
     analyses = [open_dataset(f) for f in files]
     modes = _analysis_modes(files, analyses)
-    g_fit, g_source = fitted_g_value(fitted_g)
-    g_list = [float(g) for g in g_values] + ([g_fit] if g_fit is not None else [])
+    g_fit = fitted_g_value(fitted_g)
     g_labels = [f"{g:g}" for g in g_values] + ([FITTED] if g_fit is not None else [])
-    if not g_list:
+    if not g_labels:
         raise DatasetError("g_values: empty and no fitted g; allowed: at least one g")
     law0 = rheology_of(rheology)
 
@@ -164,17 +259,31 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     per_run["coherence"] = np.stack([s["mode_coherence"].values for s in sel])
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
 
-    model = {k: np.full((n_run, n_mode, len(g_list)), np.nan) for k in (*MODEL_G, *FREE)}
-    model.update({k: np.full((n_run, n_mode), np.nan) for k in G_FREE})
-    model_status = np.empty((n_run, len(g_list)), dtype=object)
-    for r in range(n_run):
-        values, model_status[r] = _model(law_of_g, g_list, phi[r], gap[r], modes)
-        for k, v in values.items():
-            model[k][r] = v
-
     groups = group_replicas([e["point"] for e in entries])
     conditions = list(groups)
     n_cond = len(conditions)
+    condition_phi = np.array([phi[m].mean() for m in groups.values()])
+    # g per run [run, g]: the given values, then the fitted g at the run's condition
+    g_run = np.tile(np.array([float(g) for g in g_values] + [math.nan] * (g_fit is not None)),
+                    (n_run, 1))
+    condition_fitted_g = np.array([g_fit.at(p) for p in condition_phi]) if g_fit else None
+    if g_fit is not None:
+        for c, members in enumerate(groups.values()):
+            g_run[members, -1] = condition_fitted_g[c]
+
+    n_g = len(g_labels)
+    model = {k: np.full((n_run, n_mode, n_g), np.nan) for k in (*MODEL_G, *FREE)}
+    model.update({k: np.full((n_run, n_mode), np.nan) for k in G_FREE})
+    model_status = np.empty((n_run, n_g), dtype=object)
+    for r in range(n_run):
+        values, model_status[r] = _model(law_of_g, g_run[r], phi[r], gap[r], modes)
+        for k, v in values.items():
+            model[k][r] = v
+    base = {k: np.full((n_run, n_mode, n_g), np.nan) for k in ("omega0", "quality")}
+    base_status = np.empty((n_run, n_g), dtype=object)
+    for r, run_file in enumerate(runs or []):
+        base["omega0"][r], base["quality"][r], base_status[r] = _base_state(
+            run_file, law_of_g, g_run[r], modes)
     pooled = {k: np.full((n_cond, n_mode, n_c), np.nan) for k in
               ("omega0", "omega0_stderr", "quality", "quality_stderr")}
     pooled["n"] = np.zeros((n_cond, n_mode, n_c), dtype=int)
@@ -221,6 +330,15 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
         **{f"condition_{v}": _entry(f"condition_{v}", condition_mean(model[k]))
            for k, v in {**MODEL_G, **MODEL_G_FREE}.items()},
     }
+    if g_fit is not None:
+        data["fitted_g"] = _entry("fitted_g", g_run[:, -1])
+        data["condition_fitted_g"] = _entry("condition_fitted_g", condition_fitted_g)
+    if runs is not None:
+        for k, v in base.items():
+            data[f"base_state_{k}"] = _entry(f"base_state_{k}", v)
+            data[f"condition_base_state_{k}"] = _entry(f"condition_base_state_{k}",
+                                                       condition_mean(v))
+        data["base_state_status"] = _entry("base_state_status", base_status.astype(str))
     points = [e["point"] for e in entries]
     condition_groups = [",".join(dict.fromkeys(g for m in members for g in entries[m]["groups"]))
                         for members in groups.values()]
@@ -233,7 +351,8 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
         **_parameter_coords(points, "run", configs),
         "mode": _entry("mode", np.array(modes)),
         "component": _entry("component", list(COMPONENTS)),
-        "g": _entry("g", g_labels), "g_value": _entry("g_value", np.array(g_list)),
+        "g": _entry("g", g_labels), "g_value": _entry("g_value", np.array(
+            [float(g) for g in g_values] + ([g_fit.at(math.nan)] if g_fit else []))),
         "condition": _entry("condition", conditions),
         "condition_group": _entry("condition_group", condition_groups),
         "condition_swept_values": _entry("condition_swept_values", [
@@ -241,5 +360,8 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             for m in groups.values()]),
     }
     return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce dispersion",
-                  scan_group=scan_group, fitted_g_source=g_source,
+                  scan_group=scan_group,
+                  fitted_g_source=g_fit.source if g_fit else "none",
+                  fitted_g_mapping=g_fit.describe() if g_fit else "none",
+                  base_state_model=BASE_STATE_MODEL if runs is not None else "none",
                   **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"})

@@ -55,7 +55,10 @@ def register(sub) -> None:
     p.add_argument("--g-values", type=float, nargs="+", default=list(DEFAULT_G_VALUES),
                    help="g of the model curves (continuum, dispersion)")
     p.add_argument("--fitted-g", help="the fitted g, a number or FILE.nc:VARIABLE (a scalar "
-                   "variable), added to the model's g (dispersion)")
+                   "variable, or one per phi with a phi_bulk coordinate, e.g. "
+                   "continuum.nc:g_fitted), added to the model's g (dispersion)")
+    p.add_argument("--runs", nargs="+", help="the run files of the analysis files, same "
+                   "order: the model on their measured base states (dispersion)")
     p.add_argument("--omega-ratio-min", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[0],
                    help="lowest frequency of the model curves [pi c / H] (continuum)")
     p.add_argument("--omega-ratio-max", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[1],
@@ -189,7 +192,7 @@ def _reduce(args) -> int:
         _needs(args, "analyses", "manifest", "rheology")
         ds = dispersion.reduce_dispersion(args.analyses, json.loads(args.manifest),
                                           _open(args.rheology), args.g_values, args.fitted_g,
-                                          args.group or "")
+                                          args.group or "", args.runs)
     elif args.kind == "signals":
         _needs(args, "reference", "reference_path", "spontaneous", "group")
         ds = signals.reduce_signals(_open(args.reference), args.reference_path,
