@@ -2,8 +2,10 @@
 
 (a) omega_0 / gamma_dot and (b) Q of modes n = 1..n_modes of u_hat_z (damped-oscillator fit,
 replicas pooled) against k_n H / pi = n, at each phi of the scan, with the continuum model's
-forced resonance of each mode (uniform base state at the replicas' phi_bulk, for each g;
-the base-state model where the dataset holds it); (c), (d) the same against k_n d for the
+forced resonance of each mode (uniform base state at the replicas' phi_bulk, for each g, the
+fitted g included: NaN, so not drawn, outside its fitted phi range) and, where the dataset
+holds it, the free modes of the model on the measured base state (wall layers and slip),
+for the first g (the paper's) and the fitted g; (c), (d) the same against k_n d for the
 conditions run at two gaps (H = 40 d and 80 d), where a dispersion relation of the bulk puts
 both gaps on one curve. From dispersion.nc only.
 """
@@ -19,7 +21,13 @@ from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 from granwaves.figures.common import metadata_of, save, subplots
 
 G_STYLES = ("-", "--", ":", "-.")
-BASE_STATE_STYLE = (0, (5, 1, 1, 1, 1, 1))
+BASE_STATE_MARKERS = ("D", "v")   # the first g, the fitted g
+
+
+def _base_state_g(ds) -> list[int]:
+    """The g drawn on the measured base state: the first (the paper's g) and the fitted."""
+    labels = list(ds["g"].values)
+    return [0] + ([labels.index("fitted")] if "fitted" in labels[1:] else [])
 
 
 def _phi_of(ds, c: int) -> float:
@@ -53,7 +61,11 @@ def _gap_pairs(ds, scan: list[int]) -> list[tuple[int, int]]:
 def _g_label(ds, j: int) -> str:
     label = str(ds["g"].values[j])
     value = float(ds["g_value"].values[j])
-    return f"g fitted = {value:.2g}" if label == "fitted" else f"g = {value:g}"
+    if label != "fitted":
+        return f"g = {value:g}"
+    if np.isfinite(value):
+        return f"g fitted = {value:.2g}"
+    return "fitted g at each condition's phi (interpolated; none outside the fits' phi range)"
 
 
 def _draw_condition(axes, ds, c, x, colour, marker, filled, label):
@@ -69,16 +81,22 @@ def _draw_condition(axes, ds, c, x, colour, marker, filled, label):
                     linestyle=G_STYLES[j % len(G_STYLES)], color=colour, lw=0.9)
         base = f"condition_base_state_{name}"
         if base in ds:
-            ax.plot(x, ds[base].values[c], linestyle=BASE_STATE_STYLE, color=colour, lw=1.2)
+            for k, j in enumerate(_base_state_g(ds)):
+                ax.plot(x, ds[base].values[c, :, j], linestyle=G_STYLES[j % len(G_STYLES)],
+                        marker=BASE_STATE_MARKERS[k], ms=4, mfc="white", color=colour,
+                        lw=0.5, zorder=2)
 
 
 def _style_legend(ds) -> list:
     handles = [mlines.Line2D([], [], color="k", linestyle=G_STYLES[j % len(G_STYLES)], lw=0.9,
-                             label=f"model, uniform base state, {_g_label(ds, j)}")
+                             label=f"model, uniform, forced resonance, {_g_label(ds, j)}")
                for j in range(ds.sizes["g"])]
     if "condition_base_state_omega0" in ds:
-        handles.append(mlines.Line2D([], [], color="k", linestyle=BASE_STATE_STYLE, lw=1.2,
-                                     label="model on the measured base state"))
+        handles += [mlines.Line2D([], [], color="k", linestyle=G_STYLES[j % len(G_STYLES)],
+                                  marker=BASE_STATE_MARKERS[k], ms=4, mfc="white", lw=0.5,
+                                  label="model, measured base state (wall layers, slip), "
+                                        f"free modes, {_g_label(ds, j)}")
+                    for k, j in enumerate(_base_state_g(ds))]
     return handles
 
 
@@ -123,16 +141,17 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     bx.set_title(r"(b) quality factors ($Q < 1/2$: overdamped, not shown)", fontsize=9)
     cx.set_title("(c) two gaps: frequency against the wavenumber", fontsize=9)
     dx.set_title("(d) two gaps: quality factor against the wavenumber", fontsize=9)
-    styles = _style_legend(ds)
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=handles + styles, fontsize=6, loc="upper left")
+    ax.legend(fontsize=6, loc="upper left")
     if pairs:
-        handles, _ = cx.get_legend_handles_labels()
-        cx.legend(handles=handles + styles, fontsize=6, loc="upper left")
-    fig.suptitle(r"Errors: replicas pooled (standard error). Model: forced resonance of "
-                 r"$\sin(n\pi z/H)$ between the walls, at the replicas' bulk $\phi$",
-                 fontsize=8)
-    fig.tight_layout()
+        cx.legend(fontsize=6, loc="upper left")
+    styles = _style_legend(ds)
+    fig.legend(handles=styles, fontsize=7, loc="lower center", frameon=False)
+    fig.suptitle(r"Errors: replicas pooled (standard error). Model, uniform: forced resonance "
+                 r"of $\sin(n\pi z/H)$ between the walls, at the replicas' bulk $\phi$"
+                 + (r"; on the measured base state: $|\omega|$ and $|\omega| / 2\,"
+                    r"\mathrm{Im}\,\omega$ of the free modes"
+                    if "condition_base_state_omega0" in ds else ""), fontsize=8)
+    fig.tight_layout(rect=(0, 0.018 * len(styles) + 0.005, 1, 1))
     save(fig, pdf, png, dpi, metadata_of({"dispersion": ds}, "granwaves Fig. 4"))
 
 
