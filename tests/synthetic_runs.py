@@ -230,9 +230,12 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     out["rheology"] = rheology_fit.reduce_rheology(out["spontaneous"], "phi_scan")
     out["continuum"] = model.reduce_continuum(out["rheology"], out["spontaneous"],
                                               out["forced"], [2.0, 0.0], n_omega=40)
+    # as the workflow: the g fitted per phi (continuum.nc) and the runs' measured base states
+    write_netcdf(out["continuum"], root / "datasets" / "continuum.nc")
     out["dispersion"] = dispersion.reduce_dispersion(
         files("spontaneous"), manifest("spontaneous"), out["rheology"], [2.0, 0.0],
-        fitted_g="1.0", scan_group="phi_scan")
+        fitted_g=f"{root / 'datasets' / 'continuum.nc'}:g_fitted", scan_group="phi_scan",
+        runs=[f.parent / "run.nc" for f in files("spontaneous")])
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
         out["signals"] = signals.reduce_signals(ref.load(), ref_path, out["spontaneous"],

@@ -59,3 +59,22 @@ def test_fig3_keeps_the_g0_curve_visible_under_a_fitted_g_of_zero(monkeypatch):
     fit = next(ln for name, ln in lines.items() if name.startswith("model, fitted g = 0"))
     np.testing.assert_allclose(g0.get_ydata(), fit.get_ydata())
     assert fit.get_linewidth() >= 3 * g0.get_linewidth() and fit.get_zorder() < g0.get_zorder()
+
+
+@pytest.mark.parametrize("with_base_state", [True, False])
+def test_fig4_draws_the_base_state_model_where_the_dataset_holds_it(monkeypatch,
+                                                                    with_base_state):
+    """The synthetic study's dispersion.nc holds the base-state model and a g fitted per phi:
+    Fig. 4 names both in its legend; without the base-state variables it draws the rest."""
+    data = dict(syn.cached_datasets()[0])
+    ds = data["dispersion"]
+    assert "condition_base_state_omega0" in ds and np.isnan(ds["g_value"].values[-1])
+    if not with_base_state:
+        data["dispersion"] = ds.drop_vars([v for v in ds.variables if "base_state" in str(v)])
+    fig = _drawn(monkeypatch, 4, data)
+    texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    base = [t for t in texts if t.startswith("model, measured base state")]
+    assert any("fitted g at each condition's phi" in t for t in texts)
+    assert len(base) == (2 if with_base_state else 0), texts
+    markers = {ln.get_marker() for ax in fig.axes[:2] for ln in ax.get_lines()}
+    assert ("D" in markers) == with_base_state
