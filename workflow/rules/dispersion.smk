@@ -20,6 +20,7 @@ rule reduce_dispersion:
         options=cli_options(config["continuum"], {"g_values": "--g-values"}),
     log:
         f"{ROOT}/logs/reduce/dispersion.log",
+    threads: 2  # the base-state solves, the study's last job (workflow.cores caps it)
     resources:
         mem_mb=2000,
         runtime=30,
@@ -29,4 +30,4 @@ rule reduce_dispersion:
         "granwaves workflow-reduce dispersion --analyses {input.analyses}"
         " --runs {input.runs} --manifest {params.manifest} --rheology {input.rheology}"
         " --fitted-g {input.continuum}:g_fitted --group {params.group}"
-        " {params.options} -o {output} 2> {log}"
+        " {params.options} --workers {threads} -o {output} 2> {log}"

@@ -26,10 +26,12 @@ reduces for flat profiles without slip; per condition the mean over its replicas
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import warnings
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -184,8 +186,9 @@ def _model(law_of_g, g_values, phi, gap, modes):
     return out, status
 
 
-def _base_state(run_file, law_of_g, g_values, modes):
-    """The base-state model of one run: (omega_0 [mode, g], Q [mode, g], status per g)."""
+def _base_state(run_file, law0, g_values, modes):
+    """The base-state model of one run: (omega_0 [mode, g], Q [mode, g], status per g).
+    law0: the fitted rheology (its g replaced by each of g_values)."""
     omega0 = np.full((len(modes), len(g_values)), np.nan)
     quality = np.full_like(omega0, np.nan)
     status = []
@@ -195,7 +198,7 @@ def _base_state(run_file, law_of_g, g_values, modes):
                 status.append("no model: no fitted g at this phi")
                 continue
             try:
-                omega, _ = free_modes_of_run(run, law_of_g(g), max(modes))
+                omega, _ = free_modes_of_run(run, law0.replace(g=float(g)), max(modes))
             except GranwavesError as err:
                 status.append(f"no model: {err}")
                 continue
@@ -220,13 +223,15 @@ def _pool(values, stderrs, dof):
 def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
                       rheology: xr.Dataset, g_values: Sequence[float],
                       fitted_g: str | None = None, scan_group: str = "",
-                      runs: Sequence[str | Path] | None = None) -> xr.Dataset:
+                      runs: Sequence[str | Path] | None = None,
+                      workers: int = 1) -> xr.Dataset:
     """results/datasets/dispersion.nc from the spontaneous runs' analysis files and the
     manifest [{path, groups, point}] (same order), the fitted rheology (rheology.nc) and the
     model's g values; fitted_g: a number or FILE.nc:VARIABLE (fitted_g_value) added as the
     g labelled 'fitted'. scan_group: the sweep group of the phi scan (an attribute, for the
     figure). runs: the run files (same order), whose measured base states give the
-    base_state_* variables (module docstring); without them, none."""
+    base_state_* variables (module docstring); without them, none. workers: processes
+    that solve the base states (the numbers do not depend on it)."""
     entries = _manifest(files, manifest)
     if runs is not None and len(runs) != len(files):
         raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
@@ -281,9 +286,15 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             model[k][r] = v
     base = {k: np.full((n_run, n_mode, n_g), np.nan) for k in ("omega0", "quality")}
     base_status = np.empty((n_run, n_g), dtype=object)
-    for r, run_file in enumerate(runs or []):
-        base["omega0"][r], base["quality"][r], base_status[r] = _base_state(
-            run_file, law_of_g, g_run[r], modes)
+    # ~0.5 s per run and g at H = 40, ~2.6 s at H = 80: the study's last job, so spread over
+    # the cores it has (one solve per process: each is serial)
+    args = [(str(f), law0, list(g_run[r]), modes) for r, f in enumerate(runs or [])]
+    with ProcessPoolExecutor(workers) if workers > 1 and len(args) > 1 else \
+            contextlib.nullcontext() as pool:
+        results = (pool.map(_base_state, *zip(*args, strict=True)) if pool else
+                   (_base_state(*a) for a in args))
+        for r, (omega0, quality, status) in enumerate(results):
+            base["omega0"][r], base["quality"][r], base_status[r] = omega0, quality, status
     pooled = {k: np.full((n_cond, n_mode, n_c), np.nan) for k in
               ("omega0", "omega0_stderr", "quality", "quality_stderr")}
     pooled["n"] = np.zeros((n_cond, n_mode, n_c), dtype=int)

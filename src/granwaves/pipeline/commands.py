@@ -59,6 +59,8 @@ def register(sub) -> None:
                    "continuum.nc:g_fitted), added to the model's g (dispersion)")
     p.add_argument("--runs", nargs="+", help="the run files of the analysis files, same "
                    "order: the model on their measured base states (dispersion)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="processes for the base-state solves (dispersion; default 1)")
     p.add_argument("--omega-ratio-min", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[0],
                    help="lowest frequency of the model curves [pi c / H] (continuum)")
     p.add_argument("--omega-ratio-max", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[1],
@@ -192,7 +194,8 @@ def _reduce(args) -> int:
         _needs(args, "analyses", "manifest", "rheology")
         ds = dispersion.reduce_dispersion(args.analyses, json.loads(args.manifest),
                                           _open(args.rheology), args.g_values, args.fitted_g,
-                                          args.group or "", args.runs)
+                                          args.group or "", args.runs,
+                                          workers=max(1, args.workers))
     elif args.kind == "signals":
         _needs(args, "reference", "reference_path", "spontaneous", "group")
         ds = signals.reduce_signals(_open(args.reference), args.reference_path,
