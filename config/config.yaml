@@ -16,24 +16,27 @@
 # and so does the forced reference series (phi 0.78, e = 0.5); a condition's error pools the
 # replicas' block errors (2 blocks each) with their scatter (random effects; the scatter of
 # the base state between packings is the larger part: P scatters ~7 % at one L).
-# Record per replica: from a peak of FWHM G, a record of T strain spans N = G T / 2pi
-# independent frequency bins, so one run's centre is known to ~ sqrt(2 pi (G/omega_0) /
-# (omega_0 T)) (omega_0 in units of gamma_dot): at phi 0.78 (omega_0 ~ 4.2, G/omega_0 ~ 0.6)
-# 150 strain gives ~8 % per replica, ~5 % pooled before the scatter; measured in the study:
-# 0.5-3.0 % pooled at every condition. phi 0.74 (omega_0 ~ 1.5) records 300 strain, the H = 80
-# runs (half the frequency) 200-480. Forced: 80-100 strain per run; the reference study's
-# tails missed 10 % at 1-5 points per series (10.2-13.8 %): scale record_strain by (e/0.1)^2.
+# Record per replica, sized from the errors the previous full study measured (pooled omega_0
+# relative error scales as 1/sqrt(record) where the replicas agree): 100 strain at phi 0.78
+# and its variants (2.1-3.0 % pooled at 150), 150 at 0.76-0.77 (narrower peaks: 12-16-period
+# Welch segments keep the window's broadening of the peak at a few %), 300 at 0.74, 75 at 0.79,
+# 60 at 0.80 (broad, fast peaks: 1.2 % at 150); the H = 80 runs (half the frequency)
+# 200-480. Floor: 2 blocks of >= 2.5 Welch segments of >= 10 periods, i.e. >= 50 periods.
+# Forced: each series' record from its largest |chi_z| error at 80-100 strain, x
+# (largest / 10 %)^2 x 1.2 (the largest of 9-12 noisy error bars is itself noisy): 130 strain
+# for the reference series, 160 (e = 0.1), 110 (e = 0.9), 120 (kn 5e5), 150 (phi 0.76),
+# 110 (phi 0.80), 80 at 2F (9.2 %).
 # Tones per run: three well separated, incommensurate tones share one record, each at
 # 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
 # raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).
-# A forced run keeps its reference's cell length (cell_length): the same volume, not a
-# feedback of its own; its bulk phi can still differ by ~0.002 (forced.nc records phi_bulk
-# and P per point).
+# A forced run starts from its reference's final state (start_from_reference): the same
+# grains, walls and cell length L, no growth, a 15-strain transient; its bulk phi can still
+# differ by ~0.002 (forced.nc records phi_bulk and P per point).
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
 # Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates
-# measured on this study's own runs, 34.6 ns per particle-step for two jobs side by side at
-# dt_fraction 0.08): 2.15 CPU-hours, ~1.08 h with -j2 on an idle 2-core machine; the five
-# H = 80 runs are 35 % of it (BENCHMARKS.md, "Workflow").
+# measured on the previous study's own runs: 34.6 ns per particle-step for two jobs side by
+# side at dt_fraction 0.08, skin 0.1 d; ~6 % less at skin 0.3 d): 1.95 CPU-hours, ~1 h with
+# -j2 on an idle 2-core machine (BENCHMARKS.md, "Workflow", has the measured figure).
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
