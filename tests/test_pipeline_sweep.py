@@ -16,6 +16,7 @@ from granwaves.pipeline.resolve import (
     forced_run_config,
     plan,
     runtime_minutes,
+    simulate_priority,
     total_strain,
 )
 from granwaves.points import (
@@ -165,3 +166,9 @@ def test_forced_runs_can_start_from_their_reference():
     config["studies"]["spontaneous"]["start_from_reference"] = True
     with pytest.raises(PlanError, match="only under studies.forced"):
         plan(config)
+
+
+def test_runs_with_a_checkpoint_first_then_the_longest():
+    short, long = RunConfig(record_strain=50.0), RunConfig(record_strain=500.0, n_grains=8000)
+    assert simulate_priority(long, False) > simulate_priority(short, False)
+    assert simulate_priority(short, True) > simulate_priority(long, False)

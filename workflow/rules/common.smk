@@ -31,6 +31,7 @@ from granwaves.pipeline.resolve import (  # noqa: E402
     reference_path,
     results_root,
     runtime_minutes,
+    simulate_priority,
 )
 from granwaves.pipeline.workflow_config import prepare_workflow_config  # noqa: E402
 

@@ -57,8 +57,10 @@ rule simulate:
     log:
         f"{ROOT}/logs/simulate/{{study}}/{{path}}.log",
     threads: lambda w: run_of(w).config.threads
-    # runs interrupted with a checkpoint resume before new ones start
-    priority: lambda w: int(checkpoint_path(run_file(w.study, w.path)).exists())
+    # runs interrupted with a checkpoint resume before new ones start, then the longest
+    priority: lambda w: simulate_priority(
+        run_of(w).config, checkpoint_path(run_file(w.study, w.path)).exists()
+    )
     resources:
         mem_mb=lambda w: mem_mb(run_of(w).config),
         runtime=lambda w: runtime_minutes(run_of(w).config),

@@ -264,6 +264,15 @@ def particle_steps(cfg: RunConfig) -> float:
     return total_strain(cfg) / (cfg.shear_rate * cfg.time_step) * cfg.n_grains
 
 
+def simulate_priority(cfg: RunConfig, resumable: bool) -> int:
+    """Scheduling priority of a run's job (higher first): runs with a checkpoint resume
+    first, then the costliest (longest first keeps every core busy to the end of a study,
+    where the last long run would otherwise run alone): planned particle-steps in units of
+    1e8, below the resume bonus."""
+    bonus = 10**6
+    return bonus * int(resumable) + min(int(particle_steps(cfg) / 1e8), bonus - 1)
+
+
 def _interpolate(x: float, table: Sequence[tuple[float, float]]) -> float:
     """Piecewise-linear y(x) through the (x, y) rows of `table` (x increasing), flat
     outside (pure Python: the DAG imports this module)."""
