@@ -16,6 +16,7 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
+from granwaves.engine.commands import checkpoint_path  # noqa: E402
 from granwaves.errors import DatasetError, GranwavesError  # noqa: E402
 from granwaves.pipeline.code_versions import (  # noqa: E402
     check_runs,
@@ -98,6 +99,12 @@ def run_of(wildcards):
 
 def run_file(study, path, name="run.nc"):
     return f"{RUN_ROOT}/{study}/{path}/{name}"
+
+
+def priority_of(wildcards):
+    """A simulate job's priority: resumable runs first, then the longest."""
+    resumable = checkpoint_path(run_file(wildcards.study, wildcards.path)).exists()
+    return simulate_priority(run_of(wildcards).config, resumable)
 
 
 def study_files(study, name):

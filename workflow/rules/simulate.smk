@@ -1,7 +1,6 @@
 # One run = one job = one file: {ROOT}/runs/<study>/<key~value/...>/run.nc (docs/workflow.md).
 # A forced run's config is written only once its spontaneous reference is analysed: P turns
 # forcing_amplitude [P/d] into a force per grain, omega* scales omega_ratio.
-from granwaves.engine.commands import checkpoint_path
 
 
 rule run_config_spontaneous:
@@ -58,9 +57,7 @@ rule simulate:
         f"{ROOT}/logs/simulate/{{study}}/{{path}}.log",
     threads: lambda w: run_of(w).config.threads
     # runs interrupted with a checkpoint resume before new ones start, then the longest
-    priority: lambda w: simulate_priority(
-        run_of(w).config, checkpoint_path(run_file(w.study, w.path)).exists()
-    )
+    priority: lambda w: priority_of(w)
     resources:
         mem_mb=lambda w: mem_mb(run_of(w).config),
         runtime=lambda w: runtime_minutes(run_of(w).config),
