@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import synthetic_runs as sr
 import xarray as xr
+import yaml
 
 from granwaves.analysis.commands import format_summary
 from granwaves.analysis.per_run import analyse_run, summarise
@@ -116,26 +117,54 @@ def test_cli_analyse(forced_run, tmp_path, capsys):
 def test_cli_analyse_gives_omega_over_the_bulk_shear_rate(spontaneous_run, tmp_path, capsys):
     """omega* over the bulk shear rate, labelled, as the datasets give it: a run whose bulk
     rate is 0.8 of the nominal one shows omega*/gamma_dot_bulk = target / 0.8; the analysis
-    file written with -o holds the same omega* (the workflow's analyse job is this command)."""
+    file written with -o holds the same omega* and the options it was made with (the
+    workflow's analyse job is this command)."""
     run = spontaneous_run.copy()
     run.attrs["shear_rate_bulk"] = 0.8 * run.attrs["shear_rate_nominal"]
     path, out = tmp_path / "run.nc", tmp_path / "analysis.nc"
     write_netcdf(run, path)
-    assert main(["analyse", str(path), "--estimator", "damped_oscillator", "--segment-periods",
-                 str(sr.SEGMENT_PERIODS), "-o", str(out), "--json"]) == 0
+    options = ["--estimator", "damped_oscillator", "--segment-periods", str(sr.SEGMENT_PERIODS)]
+    assert main(["analyse", str(path), *options, "-o", str(out), "--json"]) == 0
     spectrum = json.loads(capsys.readouterr().out)["spectrum"]
     assert spectrum["omega_star_estimator"] == "damped_oscillator"
     assert spectrum["omega_star_over_shear_rate_bulk"] == pytest.approx(
         sr.expected_omega_star("damped_oscillator") / 0.8, rel=OMEGA0_RTOL)
     with xr.open_dataset(out) as analysis:
         assert analysis.attrs["omega_star"] == spectrum["omega_star"]
-        assert analysis.attrs["history"] == f"granwaves analyse {path}"
-    assert main(["analyse", str(path), "--estimator", "damped_oscillator", "--segment-periods",
-                 str(sr.SEGMENT_PERIODS)]) == 0
+        assert analysis.attrs["history"].startswith(
+            f"granwaves analyse {path} --estimator damped_oscillator --blocks 4 ")
+    assert main(["analyse", str(path), *options]) == 0
     text = capsys.readouterr().out
-    assert "over the bulk shear rate gamma_dot = 0.8 (gd)" in text
-    assert f"omega* by damped_oscillator: {spectrum['omega_star_over_shear_rate_bulk']:.4g}" \
-        in text
+    assert "divided by the bulk shear rate (measured) 0.8," in text
+    assert ("omega* by damped_oscillator: omega*/gamma_dot_bulk "
+            f"{spectrum['omega_star_over_shear_rate_bulk']:.4g} +- ") in text
+    omega0 = spectrum["omega0_oscillator"]
+    assert f"(/gamma_dot_bulk {omega0 / 0.8:.4g})" in text
+    assert "(/gamma_dot_bulk" not in next(line for line in text.splitlines()
+                                          if line.lstrip().startswith("quality_oscillator"))
+
+
+def test_cli_analyse_takes_the_options_of_a_study_config(spontaneous_run, tmp_path, capsys):
+    """--config: the config's analysis section sets the options the command line leaves
+    unset; the printout names the options used and where they came from."""
+    path, config = tmp_path / "run.nc", tmp_path / "study.yaml"
+    write_netcdf(spontaneous_run, path)
+    config.write_text(yaml.safe_dump({"studies": {}, "analysis": {
+        "omega_star_estimator": "damped_oscillator", "spectrum_blocks": 3,
+        "segment_periods": [1.0, sr.SEGMENT_PERIODS]}}))
+    by_hand = ["--estimator", "damped_oscillator", "--blocks", "3", "--segment-periods", "1.0",
+               str(sr.SEGMENT_PERIODS)]
+    assert main(["analyse", str(path), *by_hand, "--json"]) == 0
+    expected = json.loads(capsys.readouterr().out)
+    assert main(["analyse", str(path), "--config", str(config), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == expected
+    assert expected["spectrum"]["omega0_oscillator_n_blocks"] == 3
+    assert main(["analyse", str(path), "--config", str(config), "--blocks", "2"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("options           --estimator damped_oscillator --blocks 2 ")
+    assert f"then {config}'s analysis" in first
+    assert main(["analyse", str(path)]) == 0
+    assert "the study's: --config config/config.yaml" in capsys.readouterr().out
 
 
 def test_bad_run_files(spontaneous_run, forced_run):

@@ -66,6 +66,16 @@ BAD_INPUT = [
      ["workflow-estimate", "{f}"], ["run_defaults.kn: 'stiff'; allowed: type number"]),
     ("list.yaml", "- 1\n- 2\n", ["workflow-estimate", "{f}"], ["allowed: a workflow"]),
     ("run.yaml", "phi: 0.78\n", ["check", "{f}", "--set", "kn=[1"], ["--set", "not valid YAML"]),
+    ("study.yaml", "studies: {}\nanalysis: {spectrum_blocks: two}\n",
+     ["analyse", "run.nc", "--config", "{f}"], ["analysis.spectrum_blocks: invalid int value"]),
+    ("study.yaml", "studies: {}\nanalysis: {omega_star_estimator: acf}\n",
+     ["analyse", "run.nc", "--config", "{f}"],
+     ["analysis.omega_star_estimator: invalid choice: 'acf'", "damped_oscillator"]),
+    ("study.yaml", "studies: {}\nanalysis: {spectrum_block: 2}\n",
+     ["analyse", "run.nc", "--config", "{f}"],
+     ["analysis: ['spectrum_block'] not allowed", "'spectrum_blocks'"]),
+    ("run.yaml", "phi: 0.78\n", ["analyse", "run.nc", "--config", "{f}"],
+     ["not a workflow configuration"]),
 ]
 
 

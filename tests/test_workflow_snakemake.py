@@ -11,6 +11,7 @@ in place of the DEM: every workflow command, no engine.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import resource
@@ -391,6 +392,40 @@ def test_every_workflow_command_runs_through_the_real_cli(replayed, monkeypatch,
                                    np.atleast_1d(ratios) * omega_star, rtol=1e-12)
     text = Path("results/tables/comparison.md").read_text()
     assert "<= 4%" in text and "<= 20%" in text    # the configured error budget
+
+
+def test_analyse_by_hand_with_the_study_config_prints_the_workflows_numbers(
+        replayed, monkeypatch, capsys):
+    """`granwaves analyse RUN.nc --config CONFIG`, by hand, prints the numbers the workflow's
+    analyse job wrote for that run (the job was given the config's analysis section as
+    options): omega_0 and omega* over the bulk shear rate, labelled, and the same summary."""
+    import xarray as xr
+
+    from granwaves.cli import main
+
+    wd, replay, argvs = replayed
+    monkeypatch.chdir(replay)
+    config = str(wd / "config" / "replay.yaml")
+    jobs = [a for a in argvs if a[0] == "analyse" and "/spontaneous/" in a[1]]
+    # the rule passed the replay config's analysis section (not the package's defaults)
+    assert jobs and all(shlex.join(a).count(f"--estimator {syn.PRODUCTION_ESTIMATOR} "
+                                            f"--segment-periods 2.0 {syn.SEGMENT_PERIODS}")
+                        for a in jobs)
+    for job in jobs[:2]:
+        run, analysis_file = job[1], job[job.index("-o") + 1]
+        with xr.open_dataset(analysis_file) as analysis:
+            rate = analysis.attrs["shear_rate_bulk"]
+            omega0, omega_star = (analysis.attrs[k] for k in ("omega0_oscillator",
+                                                              "omega_star"))
+        capsys.readouterr()
+        assert main(["analyse", run, "--config", config]) == 0
+        text = capsys.readouterr().out
+        assert re.search(rf"omega0_oscillator +{omega0:.4g} .*\(/gamma_dot_bulk "
+                         rf"{omega0 / rate:.4g}\)", text), text
+        assert f"omega*/gamma_dot_bulk {omega_star / rate:.4g} +- " in text
+        assert main(["analyse", run, "--config", config, "--json"]) == 0
+        spectrum = json.loads(capsys.readouterr().out)["spectrum"]
+        assert spectrum["omega0_oscillator"] == omega0 and spectrum["omega_star"] == omega_star
 
 
 def test_python_m_granwaves_is_granwaves(capsys):

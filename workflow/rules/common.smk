@@ -16,6 +16,7 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
+from granwaves.analysis.defaults import CONFIG_OPTIONS  # noqa: E402
 from granwaves.errors import DatasetError, GranwavesError  # noqa: E402
 from granwaves.pipeline.code_versions import (  # noqa: E402
     check_runs,
@@ -65,11 +66,7 @@ def cli_options(section, flags):
     return shlex.join(words)
 
 
-ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), {
-    "omega_star_estimator": "--estimator",
-    "spectrum_blocks": "--blocks",
-    "segment_periods": "--segment-periods",
-})
+ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), CONFIG_OPTIONS)
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
 COMPARISON = f"{ROOT}/tables/comparison.md"

@@ -13,7 +13,7 @@ from granwaves.runfile import DEFAULT_ESTIMATOR, ESTIMATORS
 OMEGA_STAR_ESTIMATORS = {e.name: e.variable for e in ESTIMATORS}
 # DEFAULT_ESTIMATOR (the contract's) is the omega* of a config that names none.
 __all__ = ["DEFAULT_ESTIMATOR", "OMEGA_STAR_ESTIMATORS", "OMEGA_STAR_FALLBACK",
-           "DEFAULT_SPECTRUM_BLOCKS", "DEFAULT_LOCKIN_BLOCKS"]
+           "DEFAULT_SPECTRUM_BLOCKS", "DEFAULT_LOCKIN_BLOCKS", "CONFIG_OPTIONS"]
 # Where the chosen estimator is undefined for a run, the first defined one of this order
 # stands in, and the analysis says so (omega_star_estimator): near jamming the peak is
 # overdamped (paper cell, phi 0.80: Q = 0.93) and the ACF has no significant second lobe,
@@ -22,3 +22,8 @@ __all__ = ["DEFAULT_ESTIMATOR", "OMEGA_STAR_ESTIMATORS", "OMEGA_STAR_FALLBACK",
 OMEGA_STAR_FALLBACK = ("autocorrelation", "gaussian_peak", "damped_oscillator")
 DEFAULT_SPECTRUM_BLOCKS = 4      # blocks of the spectrum's error bars
 DEFAULT_LOCKIN_BLOCKS = 8        # blocks of the lock-in's error bars
+# The keys of a workflow config's `analysis` section -> the `granwaves analyse` options they
+# set: the workflow's analyse job passes them so, and `granwaves analyse --config` reads them
+# so, so that a run analysed by hand with the study's config gives the workflow's numbers.
+CONFIG_OPTIONS = {"omega_star_estimator": "--estimator", "spectrum_blocks": "--blocks",
+                  "segment_periods": "--segment-periods"}
