@@ -192,3 +192,15 @@ def test_estimate_total_line_gives_the_wall_time_with_jobs(capsys):
         == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == two and len(out) == 3   # spontaneous, forced, total
+
+
+def test_ctrl_c_is_one_line_without_traceback(monkeypatch, capsys):
+    import granwaves.analysis.commands as analyse_commands
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(analyse_commands, "_analyse", interrupted)
+    assert main(["analyse", "run.nc"]) == 130
+    err = capsys.readouterr().err
+    assert err == "granwaves analyse: interrupted; rerun the same command to redo it\n"

@@ -5,7 +5,8 @@ subcommands with `set_defaults(func=...)`; `func(args)` returns the exit status.
 `workflow-*` commands (those the Snakemake rules run) are callable like any other but listed
 apart, after the user's commands. Input a command refuses raises a
 granwaves.errors.GranwavesError: `main` prints it on one line,
-`granwaves <command>: <message>`, and exits with status 2.
+`granwaves <command>: <message>`, and exits with status 2; Ctrl-C ends a command with one
+line as well (status 130).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ COMMAND_MODULES = (
 WORKFLOW_PREFIX = "workflow-"
 HELP_WIDTH = 88
 REFUSED = 2   # exit status of refused input (argparse's own usage errors exit 2 as well)
+INTERRUPTED = 128 + 2   # exit status after SIGINT, as a shell reports it
 DESCRIPTION = (
     "Simulate a 2D dense granular shear flow (a DEM Couette cell), measure its spontaneous "
     "and forced density waves, and compare them with the compressible continuum model of "
@@ -83,6 +85,12 @@ def main(argv: list[str] | None = None) -> int:
     except GranwavesError as err:
         print(f"granwaves {args.command}: {err.one_line()}", file=sys.stderr)
         return REFUSED
+    except KeyboardInterrupt:
+        # Ctrl-C (or Snakemake stopping a job) is no crash: one line, no traceback.
+        # (`simulate` catches it itself, to say what checkpoint it kept.)
+        print(f"granwaves {args.command}: interrupted; rerun the same command to redo it",
+              file=sys.stderr)
+        return INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -7,9 +7,18 @@ PROGRESS = Watcher(config, run_file=rules.simulate.output.run,
                    log_files=(rules.simulate.params.attempts, rules.simulate.log[0]))
 
 
+def runs_at_a_time():
+    """One per core here (each run is serial), capped by -j N where a profile gives the cores
+    (make's JOBS=N: `-j1` with profiles/local's `cores: 2` runs one job at a time); one per
+    job on a cluster."""
+    if not workflow.local_exec:
+        return workflow.nodes
+    jobs = workflow.nodes
+    return min(workflow.cores, jobs) if isinstance(jobs, int) and jobs > 0 else workflow.cores
+
+
 onstart:
-    # runs at a time: one per core here (each run is serial), one per job on a cluster
-    PROGRESS.start(jobs=workflow.cores if workflow.local_exec else workflow.nodes,
+    PROGRESS.start(jobs=runs_at_a_time(),
                    scheduled={f"{job.wildcards.study}/{job.wildcards.path}"
                               for job in workflow.dag.needrun_jobs()
                               if job.rule.name == "simulate"})

@@ -46,7 +46,8 @@ def _add_options(p: argparse.ArgumentParser) -> None:
     )
 
     p.add_argument("--estimator", choices=list(OMEGA_STAR_ESTIMATORS),
-                   help=f"the omega* of the study (default {DEFAULT_ESTIMATOR}; where it is "
+                   help=f"the omega* estimator (default {DEFAULT_ESTIMATOR}; a study's is its "
+                   "config's analysis.omega_star_estimator, read with --config; where it is "
                    "undefined for the run the next defined one stands in, named)")
     p.add_argument("--blocks", type=int, metavar="N",
                    help=f"blocks for the spectrum errors (default {DEFAULT_SPECTRUM_BLOCKS})")
