@@ -164,7 +164,7 @@ def test_cli_analyse_takes_the_options_of_a_study_config(spontaneous_run, tmp_pa
     assert first.startswith("options           --estimator damped_oscillator --blocks 2 ")
     assert f"then {config}'s analysis" in first
     assert main(["analyse", str(path)]) == 0
-    assert "the study's: --config config/config.yaml" in capsys.readouterr().out
+    assert "a study's: --config its config" in capsys.readouterr().out
 
 
 def test_bad_run_files(spontaneous_run, forced_run):

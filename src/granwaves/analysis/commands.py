@@ -106,8 +106,8 @@ def _options(args) -> tuple[dict, list[str], str]:
     from granwaves.analysis import defaults
 
     given = {dest: getattr(args, dest) for dest in _DEFAULTS}
-    source = "the command line's, then the package's defaults; the study's: --config " \
-        "config/config.yaml"
+    source = "the command line's, then the package's defaults; a study's: --config its " \
+        "config, e.g. config/config.yaml"
     if args.config:
         from_config = vars(_ConfigOptionParser(args.config).parse_args(
             config_option_words(args.config)))
