@@ -66,6 +66,16 @@ BAD_INPUT = [
      ["workflow-estimate", "{f}"], ["run_defaults.kn: 'stiff'; allowed: type number"]),
     ("list.yaml", "- 1\n- 2\n", ["workflow-estimate", "{f}"], ["allowed: a workflow"]),
     ("run.yaml", "phi: 0.78\n", ["check", "{f}", "--set", "kn=[1"], ["--set", "not valid YAML"]),
+    ("study.yaml", "studies: {}\nanalysis: {spectrum_blocks: two}\n",
+     ["analyse", "run.nc", "--config", "{f}"], ["analysis.spectrum_blocks: invalid int value"]),
+    ("study.yaml", "studies: {}\nanalysis: {omega_star_estimator: acf}\n",
+     ["analyse", "run.nc", "--config", "{f}"],
+     ["analysis.omega_star_estimator: invalid choice: 'acf'", "damped_oscillator"]),
+    ("study.yaml", "studies: {}\nanalysis: {spectrum_block: 2}\n",
+     ["analyse", "run.nc", "--config", "{f}"],
+     ["analysis: ['spectrum_block'] not allowed", "'spectrum_blocks'"]),
+    ("run.yaml", "phi: 0.78\n", ["analyse", "run.nc", "--config", "{f}"],
+     ["not a workflow configuration"]),
 ]
 
 
@@ -182,3 +192,15 @@ def test_estimate_total_line_gives_the_wall_time_with_jobs(capsys):
         == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == two and len(out) == 3   # spontaneous, forced, total
+
+
+def test_ctrl_c_is_one_line_without_traceback(monkeypatch, capsys):
+    import granwaves.analysis.commands as analyse_commands
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(analyse_commands, "_analyse", interrupted)
+    assert main(["analyse", "run.nc"]) == 130
+    err = capsys.readouterr().err
+    assert err == "granwaves analyse: interrupted; rerun the same command to redo it\n"
