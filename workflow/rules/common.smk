@@ -98,6 +98,11 @@ def run_file(study, path, name="run.nc"):
     return f"{RUN_ROOT}/{study}/{path}/{name}"
 
 
+# Jobs of seconds that unblock simulate jobs (run configs; analyses, which a forced run's
+# config waits for) go before any simulate job, so that the longest runs can start first.
+UNBLOCKING = 10**7
+
+
 def priority_of(wildcards):
     """A simulate job's priority: resumable runs first, then the longest."""
     resumable = checkpoint_path(run_file(wildcards.study, wildcards.path)).exists()

@@ -11,6 +11,7 @@ rule run_config_spontaneous:
     log:
         f"{ROOT}/logs/run_config/spontaneous/{{path}}.log",
     localrule: True
+    priority: UNBLOCKING
     conda:
         "../envs/granwaves.yaml"
     shell:
@@ -36,6 +37,7 @@ rule run_config_forced:
     log:
         f"{ROOT}/logs/run_config/forced/{{path}}.log",
     localrule: True
+    priority: UNBLOCKING
     conda:
         "../envs/granwaves.yaml"
     shell:
@@ -78,6 +80,7 @@ rule analyse:
         options=ANALYSIS_OPTIONS,
     log:
         f"{ROOT}/logs/analyse/{{study}}/{{path}}.log",
+    priority: UNBLOCKING
     resources:
         mem_mb=1000,
         runtime=10,
