@@ -2,6 +2,8 @@
 per run and pooled per condition, the model per mode beside them, the contract, and the
 fitted g as an input."""
 
+import os
+
 import numpy as np
 import pytest
 import synthetic_runs as syn
@@ -211,3 +213,13 @@ def test_run_files_must_match_the_analysis_files(built):
     _, files, manifest, runs = built
     with pytest.raises(DatasetError, match="one run file per analysis file"):
         reduce_dispersion(files, manifest, _rheology(), [2.0], runs=runs[:2])
+
+
+def test_base_state_workers_solve_with_one_blas_thread(monkeypatch):
+    # a scheduler sets the BLAS threads to the job's threads: each worker must use one
+    from granwaves.datasets import dispersion
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "2")
+    with dispersion._solver_pool(2) as pool:
+        seen = list(pool.map(os.getenv, ["OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"]))
+    assert seen == ["1", "1"]
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "2"  # the parent's are given back

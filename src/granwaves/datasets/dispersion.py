@@ -29,6 +29,8 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import multiprocessing
+import os
 import warnings
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -211,6 +213,31 @@ def _base_state(run_file, law0, g_values, modes):
     return omega0, quality, status
 
 
+#: BLAS thread variables: a worker solves with one thread, or the solves oversubscribe the
+#: cores (a scheduler such as Snakemake sets them to the job's threads; two workers of two
+#: BLAS threads each on two cores ran the study's base states ~3x slower).
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                         "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS", "GOTO_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _solver_pool(workers: int):
+    """A pool of fresh processes with single-threaded BLAS (spawned, so that each reads the
+    thread variables at its own import of numpy)."""
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+    os.environ.update({k: "1" for k in BLAS_THREAD_VARIABLES})
+    try:
+        with ProcessPoolExecutor(workers,
+                                 mp_context=multiprocessing.get_context("spawn")) as pool:
+            yield pool
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _pool(values, stderrs, dof):
     """(value, stderr, n) pooled over the replicas with a finite value and error > 0."""
     ok = np.isfinite(values) & np.isfinite(stderrs) & (stderrs > 0)
@@ -289,7 +316,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     # ~0.5 s per run and g at H = 40, ~2.6 s at H = 80: the study's last job, so spread over
     # the cores it has (one solve per process: each is serial)
     args = [(str(f), law0, list(g_run[r]), modes) for r, f in enumerate(runs or [])]
-    with ProcessPoolExecutor(workers) if workers > 1 and len(args) > 1 else \
+    with _solver_pool(workers) if workers > 1 and len(args) > 1 else \
             contextlib.nullcontext() as pool:
         results = (pool.map(_base_state, *zip(*args, strict=True)) if pool else
                    (_base_state(*a) for a in args))
