@@ -9,9 +9,3 @@ rerun-incomplete: true
 keep-going: true
 printshellcmds: false
 latency-wait: 5
-# Snakemake's default rate limit (100 jobs/1 s) reschedules itself on a 1-s timer after
-# every scheduling pass, and every job that ends starts one more such chain: after ~100 jobs
-# the scheduler re-plans ~100 times a second and takes a quarter of a core from the runs
-# (measured: 4900 timer threads in the first 3.5 min of the study). An hour between
-# re-evaluations keeps the chains idle; jobs still start as soon as a core frees.
-max-jobs-per-timespan: "1000/1h"

@@ -36,6 +36,9 @@ from granwaves.pipeline.resolve import (  # noqa: E402
     simulate_priority,
 )
 from granwaves.pipeline.workflow_config import prepare_workflow_config  # noqa: E402
+from granwaves.pipeline import scheduler_timers  # noqa: E402
+
+scheduler_timers.apply()  # one pending re-evaluation timer, not one chain per ended job
 
 
 prepare_workflow_config(config, error=WorkflowError)  # numbers in any notation; short errors
