@@ -14,7 +14,7 @@ kt_ratio: 0.5
 max_overlap: 0.1
 n_grains: 8000
 n_modes: 4
-neighbour_skin: 0.1
+neighbour_skin: 0.3
 phi: 0.78
 phi_tolerance: 0.002
 profile_bin_width: 1.0
@@ -23,6 +23,7 @@ restitution: 0.5
 samples_per_strain: 50.0
 seed: 3
 shear_rate: 1.0
+start_from: null
 threads: 1
 transient_strain: 100.0
 wall_grain_diameter: 1.0
