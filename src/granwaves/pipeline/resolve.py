@@ -40,17 +40,17 @@ FORCING_AXES = {
 # better than base/).
 DEFAULT_PATH_KEYS = ("phi",)
 
-# Cost of a study run per free-grain step [ns]: the CPU time of one of two runs side by side
-# on a 2-core machine (`snakemake -j2`), measured on the studies' own runs (BENCHMARKS.md,
+# Cost of a study run per free-grain step [ns]: the time of one of two runs side by side on
+# a 2-core machine (`snakemake -j2`), measured on the studies' own runs (BENCHMARKS.md,
 # "Workflow"). It grows with the time step, as a fraction of the lightest pair's t_c: the
 # grains move farther per step, so the neighbour list is rebuilt more often (22.7 ns at
-# dt_fraction 0.02; 34.6 ns at 0.08, the median of the reference study's 61 runs of 2000
-# grains, 24.1-38.5 over kn 3e4-6e5); linear in between, flat outside.
-NS_BY_DT_FRACTION = ((0.02, 22.7), (0.08, 34.6))
+# dt_fraction 0.02; 35.0 ns at 0.08, the median of the published study's 59 runs of 2000
+# grains at its skin of 0.3 d, 25.8-40.5 over kn 3e4-6e5); linear in between, flat outside.
+NS_BY_DT_FRACTION = ((0.02, 22.7), (0.08, 35.0))
 # ... and with the number of grains (the engine's N scaling, BENCHMARKS.md: 500 grains 0.95x
-# the 2000-grain rate; the reference study's 8000-grain runs, 40.5-41.6 ns, 1.18x), in log N,
-# flat outside.
-NS_FACTOR_BY_GRAINS = ((500, 0.95), (2000, 1.0), (8000, 1.18))
+# the 2000-grain rate; the published study's 8000-grain runs, median 39.8 ns, 1.14x), in
+# log N, flat outside.
+NS_FACTOR_BY_GRAINS = ((500, 0.95), (2000, 1.0), (8000, 1.14))
 RUNTIME_MARGIN = 2.0
 # A scheduler kills a job at its runtime request: short runs also pay a cold numba compile
 # (up to ~20 s) and a busy node, which a pure steps x grains estimate misses.
