@@ -14,8 +14,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 from granwaves.config import RunConfig
 from granwaves.engine.ordering import sort_grains
 from granwaves.engine.schedule import Schedule
@@ -76,8 +74,6 @@ def state_from_run_file(cfg: RunConfig, sched: Schedule, sort_cell: float) -> St
                                              shift_top=float(shift[1]))
     sort_grains(state, sort_cell)
     state.tones.amplitude[:] = [tone.amplitude for tone in cfg.forcing]
-    state.meta = {"phase": "transient", "phase_step": 0, "s0": 1.0, "feedback": [],
-                  "initial_length": cfg.cell_length,
-                  "rng_state": np.random.default_rng(cfg.seed).bit_generator.state,
+    state.meta = {"phase": "transient", "phase_step": 0, "feedback": [],
                   "started_from": str(path)}
     return state
