@@ -497,13 +497,14 @@ _SPONTANEOUS = FileSpec(
         _e("frequency", "frequency", "1", "omega / gamma_dot (nominal)",
            "common frequency axis of the spectra"),
         _e("run_condition", "run", "1", "condition of the run (its swept values without "
-           "the seed)", "points.condition_path: the `condition` its replicas are pooled in"),
-        _e("condition", "condition", "1", "condition: swept values without the seed",
-           "points.condition_path of its replicas' points"),
+           "the seed and the record keys)",
+           "points.condition_path: the `condition` its replicas are pooled in"),
+        _e("condition", "condition", "1", "condition: swept values without the seed and "
+           "the record keys", "points.condition_path of its replicas' points"),
         _e("condition_group", "condition", "1", "sweep groups holding the condition's runs",
            "comma-separated"),
         _e("condition_swept_values", "condition", "1", "the condition's swept values, JSON "
-           "{key: value}", "its replicas' point without the seed"),
+           "{key: value}", "its replicas' point without the seed and the record keys"),
     )),
      Section("Per run", (
          *(e for q in SPONTANEOUS_ESTIMATES for e in (
@@ -776,8 +777,8 @@ _CONTINUUM = FileSpec(
            "abscissa of Fig. 2a"),
         _e("run", "run", "1", "run path (key~value under results/runs/spontaneous)",
            "the spontaneous runs, as spontaneous.nc"),
-        _e("condition", "condition", "1", "condition: swept values without the seed",
-           "as spontaneous.nc"),
+        _e("condition", "condition", "1", "condition: swept values without the seed and "
+           "the record keys", "as spontaneous.nc"),
     )),
      Section("Model", (
          _e("amplitude", ("phi", "g", "omega_index", "component"), _PAPER_CHI,

@@ -125,7 +125,8 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
     first = [conditions[n][0] for n in names]
     coords = {
         "condition": ("condition", np.asarray(names),
-                      {"units": "1", "long_name": "condition: swept values without the seed"}),
+                      {"units": "1", "long_name": "condition: swept values without the seed "
+                                                   "and the record keys"}),
         "condition_group": ("condition", np.asarray(cond_groups),
                             {"units": "1",
                              "long_name": "sweep groups holding the condition's runs"}),

@@ -233,7 +233,8 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
         "swept_values": swept_coord("run", points),
         "run_condition": ("run", np.asarray([condition_path(p) for p in points]),
                           {"units": "1", "long_name": "condition of the run (its swept "
-                                                      "values without the seed)"}),
+                                                      "values without the seed and the "
+                                                      "record keys)"}),
         "strain_lag": ("strain_lag", lag, {"units": "1",
                                            "long_name": "gamma_dot tau (nominal shear rate)"}),
         "frequency": ("frequency", freq, {"units": "1",
