@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from granwaves.config import RunConfig, json_schema
-from granwaves.errors import PlanError
+from granwaves.errors import PlanError, SweepError
 from granwaves.pipeline.resolve import (
     DEFAULT_RESULTS_ROOT,
     forced_run_config,
@@ -19,6 +19,7 @@ from granwaves.pipeline.resolve import (
     simulate_priority,
     total_strain,
 )
+from granwaves.pipeline.sweep import expand_group
 from granwaves.points import (
     canonical,
     condition_path,
@@ -100,6 +101,90 @@ def test_bad_axis_value_names_its_key(axes, key):
     cfg = {"studies": {"spontaneous": {"sweeps": [{"axes": axes}]}}}
     with pytest.raises(PlanError, match=key):
         plan(cfg)
+
+
+ZIP_TONES = [[0.40, 0.97, 1.61], [0.55, 1.09, 1.83]]
+
+
+def _zip_config(**group):
+    return {"studies": {"spontaneous": {"sweeps": [{"axes": {"phi": [0.78]}}]},
+                        "forced": {"base": {"forcing_amplitude": 0.025},
+                                   "sweeps": [{"name": "variants", **group}]}}}
+
+
+def test_zip_rows_go_together_in_product_with_the_axes():
+    config = _zip_config(axes={"phi": [0.78], "seed": [1, 2, 3]},
+                         zip={"omega_ratio": ZIP_TONES, "record_strain": [90.0, 200.0]})
+    forced = [r for r in plan(config) if r.study == "forced"]
+    assert len(forced) == 6
+    # each row of tones with its own record, never crossed with the other row's
+    assert [(r.point["seed"], r.point["omega_ratio"], r.values["record_strain"])
+            for r in forced] == [(seed, tones, record) for seed in (1, 2, 3)
+                                 for tones, record in zip(ZIP_TONES, (90.0, 200.0), strict=True)]
+    # a record is not physics: both rows of a seed share its spontaneous reference
+    assert [r.reference for r in forced] == [f"phi~0.78/seed~{s}" for s in (1, 2, 3)
+                                             for _ in ZIP_TONES]
+
+
+def test_zip_alone_and_the_order_of_points():
+    rows = expand_group(None, "g", {"seed": [1, 2], "record_strain": [90.0, 200.0]})
+    assert rows == [{"seed": 1, "record_strain": 90.0}, {"seed": 2, "record_strain": 200.0}]
+    assert expand_group({}, "g", {"seed": [1]}) == [{"seed": 1}]
+    assert expand_group({"phi": [0.7, 0.8]}, "g", {"seed": [1, 2]}) == [
+        {"phi": 0.7, "seed": 1}, {"phi": 0.7, "seed": 2},
+        {"phi": 0.8, "seed": 1}, {"phi": 0.8, "seed": 2}]
+    assert expand_group({"phi": [0.7], "seed": [1, 2]}) == [{"phi": 0.7, "seed": 1},
+                                                            {"phi": 0.7, "seed": 2}]
+
+
+WHERE = "studies.forced.sweeps[0] (variants)"
+
+
+@pytest.mark.parametrize("group, problem", [
+    ({"axes": {"phi": [0.78]}, "zip": {"omega_ratio": ZIP_TONES, "record_strain": [90.0]}},
+     f"{WHERE}.zip: lists of lengths omega_ratio 2, record_strain 1; allowed: lists of one "
+     "length (row i takes the i-th value of each)"),
+    ({"axes": {"phi": [0.78]}, "zip": {"record_strain": 90.0}},
+     f"{WHERE}.zip.record_strain: 90.0; allowed: a non-empty list"),
+    ({"axes": {"phi": [0.78]}, "zip": {"record_strain": []}},
+     f"{WHERE}.zip.record_strain: []; allowed: a non-empty list"),
+    ({"axes": {"phi": [0.78]}, "zip": [90.0]},
+     f"{WHERE}.zip: [90.0]; allowed: a mapping axis -> list of values"),
+    ({"axes": {"phi": [0.78], "seed": [1]}, "zip": {"seed": [1, 2]}},
+     f"{WHERE}.zip.seed: [1, 2], also in {WHERE}.axes; allowed: each axis in axes or in zip, "
+     "not both"),
+    ({"axes": {}, "zip": {}},
+     f"{WHERE}.axes: {{}}; allowed: a mapping axis -> list of values (or a non-empty zip)"),
+    ({"axis": {"phi": [0.78]}},
+     f"{WHERE}.axis: unknown key (given {{'phi': [0.78]}}) (did you mean 'axes'?); allowed: "
+     "axes, name, zip"),
+    ({"axes": {"phi": [0.78]}, "zipped": {"seed": [1]}},
+     f"{WHERE}.zipped: unknown key (given {{'seed': [1]}}) (did you mean 'zip'?); allowed: "
+     "axes, name, zip"),
+])
+def test_bad_zip_or_group_key_names_its_path(group, problem):
+    with pytest.raises(PlanError) as err:
+        plan(_zip_config(**group))
+    assert problem in err.value.problems
+
+
+def test_the_workflow_schema_takes_a_zip_group():
+    from granwaves.pipeline.workflow_config import schema_problems
+
+    config = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    config["studies"]["forced"]["sweeps"].append(
+        {"name": "variants", "zip": {"omega_ratio": ZIP_TONES, "record_strain": [90.0, 200.0]}})
+    assert schema_problems(config) == []
+
+
+def test_expand_group_says_every_problem_at_once():
+    with pytest.raises(SweepError) as err:
+        expand_group({"phi": []}, "g", {"seed": [1, 2], "kn": [1e5], "phi": 7})
+    assert err.value.problems == [
+        "g.axes.phi: []; allowed: a non-empty list",
+        "g.zip.phi: 7; allowed: a non-empty list",
+        "g.zip: lists of lengths seed 2, kn 1; allowed: lists of one length "
+        "(row i takes the i-th value of each)"]
 
 
 def test_runtime_grows_with_stiffness():

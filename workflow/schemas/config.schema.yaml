@@ -25,9 +25,10 @@ $defs:
     forcing_direction:
       enum: [x, z]
   sweep:
+    description: the product of `axes` with the rows of `zip`; at least one of them holds an
+      axis (the planner says so, granwaves.pipeline.sweep)
     type: object
     additionalProperties: false
-    required: [axes]
     properties:
       name:
         type: string
@@ -35,7 +36,13 @@ $defs:
       axes:
         description: axis -> list of values; any RunConfig field or forcing axis
         type: object
-        minProperties: 1
+        additionalProperties:
+          type: array
+          minItems: 1
+      zip:
+        description: axis -> list of values, every list of one length; row i takes the i-th
+          value of each (as Python's zip), and the rows are taken in product with `axes`
+        type: object
         additionalProperties:
           type: array
           minItems: 1

@@ -19,7 +19,7 @@ from typing import Any
 
 from granwaves.config import RECORD_KEYS, TONE_DIRECTIONS, RunConfig, Tone
 from granwaves.errors import ConfigError, GranwavesError, PlanError
-from granwaves.pipeline.sweep import expand_group, reduce_point
+from granwaves.pipeline.sweep import check_group_keys, expand_group, reduce_point
 from granwaves.points import normalise, point_path
 
 STUDIES = ("spontaneous", "forced")
@@ -122,7 +122,8 @@ def _plan_study(config, study, runs) -> None:
     for i, group in enumerate(config["studies"][study].get("sweeps") or []):
         name = group.get("name", f"sweep{i}")
         where = f"studies.{study}.sweeps[{i}] ({name})"
-        for values in expand_group(group.get("axes"), where):
+        check_group_keys(group, where)
+        for values in expand_group(group.get("axes"), where, group.get("zip")):
             point = run_point(base, values, path_keys)
             full = {**base, **point}
             run_values = _run_values(full)
