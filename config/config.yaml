@@ -21,11 +21,15 @@
 # and its variants (2.1-3.0 % pooled at 150), 150 at 0.76-0.77 (narrower peaks: 12-16-period
 # Welch segments keep the window's broadening of the peak at a few %), 300 at 0.74, 75 at 0.79,
 # 60 at 0.80 (broad, fast peaks: 1.2 % at 150); the H = 80 runs (half the frequency)
-# 200-480. Floor: 2 blocks of >= 2.5 Welch segments of >= 10 periods, i.e. >= 50 periods.
-# Forced: each series' record from its largest |chi_z| error at 80-100 strain, x
-# (largest / 10 %)^2 x 1.2 (the largest of 9-12 noisy error bars is itself noisy): 130 strain
-# for the reference series, 160 (e = 0.1), 110 (e = 0.9), 120 (kn 5e5), 150 (phi 0.76),
-# 110 (phi 0.80), 80 at 2F (9.2 %).
+# 140 at 0.78 (1.4 % at 200; the floor's 50 periods are 134 strain) and 480 at 0.74.
+# Floor: 2 blocks of >= 2.5 Welch segments of >= 10 periods, i.e. >= 50 periods.
+# Forced: each row of tones its own record (zip), from a model of the previous study's 87
+# |chi_z| errors: log error = series scale + tone factor - log(record)/2 (residual 0.26 in
+# log, the noise of an 8-block error bar). A row's record brings its largest expected error
+# to 6.5 %; with 16 lock-in blocks (error bars with 15 dof, their own noise ~0.2 in log)
+# the model expects ~0.6 of the 87 points above 10 % (benchmarks/forced_records.py). The
+# lowest tones are the noisiest (0.55-0.70 omega*: x1.3-1.4): those rows get 150-280 strain,
+# the others 60-140; every lock-in block holds >= 1.2 periods of its lowest tone.
 # Tones per run: three well separated, incommensurate tones share one record, each at
 # 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
 # raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).
@@ -122,7 +126,7 @@ studies:
           phi: [0.78]
           n_grains: [8000]
           gap_height: [80.0]
-          record_strain: [200.0]
+          record_strain: [140.0]
           seed: *replicas
       - name: wide_gap
         axes:
@@ -149,62 +153,73 @@ studies:
       forcing_amplitude: 0.0144  # per tone: three tones with the power of one of the
                                  # paper's F_z^ref ~ 0.025 P/d (0.025 / sqrt 3; README)
       forcing_direction: z
-    sweeps:
+    sweeps:                   # each row of tones has its own record (zip: budget above)
       - name: variants        # Fig. 3's reference series (e = 0.5), three replicas
         axes:
           phi: [0.78]
-          record_strain: [130.0]
           seed: *replicas
-          omega_ratio: &tones_reference
+        zip:
+          omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
+          record_strain: [110.0, 200.0, 180.0, 100.0]
       - name: variants        # e and kn at phi ~ 0.78; the other series have three runs of
         axes:                 # tones (9 from 0.55 to 2.35 omega*, 5 in the g fit's window)
           phi: [0.78]
           restitution: [0.1]
-          record_strain: [160.0]
+        zip:
           omega_ratio: &tones
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
+          record_strain: [160.0, 150.0, 80.0]
       - name: variants
         axes:
           phi: [0.78]
           restitution: [0.9]
-          record_strain: [110.0]
+        zip:
           omega_ratio: *tones
+          record_strain: [140.0, 120.0, 70.0]
       - name: variants
         axes:
           phi: [0.78]
           kn: [5.0e+5]
-          record_strain: [120.0]
+        zip:
           omega_ratio: *tones
+          record_strain: [190.0, 170.0, 90.0]
       - name: variants        # linearity: chi must not depend on F over the amplitudes used
         axes:                 # (F and 2F: a quadratic correction shows 4x more at 2F than
           phi: [0.78]         # at F/2, and F/2 would need 4x the record for its budget)
           forcing_amplitude: [0.0288]
+        zip:
           omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
+          record_strain: [70.0, 60.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
           kn: [5.0e+4]
-          record_strain: [150.0]
+        zip:
           omega_ratio: *tones
+          record_strain: [280.0, 260.0, 140.0]
       - name: g_fit
         axes:
           phi: [0.80]
           kn: [6.0e+5]
-          record_strain: [110.0]
+        zip:
           omega_ratio: *tones
+          record_strain: [180.0, 170.0, 90.0]
 
 analysis:
   omega_star_estimator: damped_oscillator  # omega_0 of the peak fit: the study's frequency
                                            # (the paper's ACF maximum is kept beside it)
   spectrum_blocks: 2          # per replica; the replicas give the scatter between runs
+  lockin_blocks: 16           # per forced run: an error bar with 15 dof is steadier than with
+                              # 7 (its own noise ~18 % against ~26 %), so the budget's margin
+                              # for that noise costs less record (budget above)
   # Welch segment lengths [periods of omega*] tried in order until the peak fits converge;
   # lengths that do not fit 4 per block are skipped.
   segment_periods: [28, 24, 20, 16, 12, 10]

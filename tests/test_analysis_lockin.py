@@ -36,7 +36,7 @@ def test_convention_noise_free(omega, alpha):
     res = lockin(t, u, [omega], n_blocks=4, forcing_density=force, time_offset=TIME_OFFSET)
     assert res.chi_amplitude.value[0] == pytest.approx(amp / force, abs=EXACT_ATOL)
     assert wrap(res.phase.value[0] - alpha) == pytest.approx(0.0, abs=EXACT_ATOL)
-    assert res.periods_per_block[0] == int(2000 * DT * omega / (2 * np.pi))
+    assert res.periods_per_block[0] == pytest.approx(2000 * DT * omega / (2 * np.pi))
 
 
 @pytest.fixture(scope="module")
@@ -89,10 +89,28 @@ def test_two_tones_without_crosstalk():
     assert abs(both.amplitude[2].real) < 3 * both.amplitude_stderr_real[2]
     assert abs(both.amplitude[2].imag) < 3 * both.amplitude_stderr_imag[2]
     # the setup discriminates: naive (2/N) sum u exp(-i w1 t) over the first block's window
-    n_win = int(round(both.periods_per_block[0] * 2 * np.pi / (w1 * DT)))
+    n_win = t.size // 6
     tw = t[:n_win] + TIME_OFFSET
     leak = abs(2 / n_win * np.sum(tone2[:n_win] * np.exp(-1j * w1 * tw)))
     assert leak > 3 * se1 * np.sqrt(6)  # > 3 stderr of a single block
+
+
+def test_whole_block_used_at_a_fraction_of_a_period():
+    """Blocks of 1.5 periods: the joint fit over the whole block gives the white-noise
+    error of all its samples, sqrt(2 / n) sigma per quadrature (within 10 %), not the
+    sqrt(1.5) larger error of one whole period, and an unbiased amplitude."""
+    rng = np.random.default_rng(11)
+    omega, amp, sigma, n_blocks = 1.3, 1.0, 2.0, 40
+    n = int(round(n_blocks * 1.5 * 2 * np.pi / (omega * DT)))
+    t = _time(n)
+    u = amp * np.sin(omega * (t + TIME_OFFSET) + 0.3) + sigma * rng.standard_normal((400, n))
+    res = lockin(t, u, [omega], n_blocks=n_blocks, time_offset=TIME_OFFSET)
+    assert res.periods_per_block[0] == pytest.approx(1.5, rel=1e-3)
+    white = sigma * np.sqrt(2 / n)
+    quadrature = np.sqrt((res.amplitude_stderr_real**2 + res.amplitude_stderr_imag**2) / 2)
+    assert np.mean(quadrature) == pytest.approx(white, rel=0.10)
+    spread = np.std(res.chi_amplitude.value[:, 0])
+    assert np.mean(res.chi_amplitude.value) == pytest.approx(amp, abs=3 * spread / 20)
 
 
 def test_vectorised_over_leading_axes():

@@ -13,6 +13,7 @@ from granwaves.datasets.compare import (
     budget_rows,
     comparison_markdown,
     deviation,
+    linearity_rows,
     resonance_rows,
 )
 
@@ -53,14 +54,16 @@ def test_resonance_per_replica_pooled_and_against_the_spontaneous_omega0():
     zero at omega_0 = 1.1 x 4 (a driven oscillator's tan(alpha) = (w0^2 - w^2) / (g w));
     the replicas are pooled per condition and compared with the spontaneous omega_0 of the
     same condition, omega_0 against omega_0. The series come from the runs' swept values
-    (data), whatever their run paths say."""
+    (data), whatever their run paths say, and a run recorded longer than its series' others
+    stays in its series."""
     w0 = 4.4
     ratios = np.array([0.4, 0.7, 1.0, 1.21, 1.5, 2.0])
     omega = 4.0 * ratios
     phase = np.arctan2(w0**2 - omega**2, 0.5 * w0 * omega)
     tones = ([0.4, 1, 1.5], [0.7, 1.21, 2])
     order = [0, 2, 4, 1, 3, 5]
-    points = [{"omega_ratio": tones[k // 3], "phi": 0.78, "seed": s}
+    points = [{"omega_ratio": tones[k // 3], "phi": 0.78, "seed": s,
+               **({"record_strain": 150.0} if k // 3 else {})}
               for s in (1, 2) for k in range(6)]
     noise = np.random.default_rng(4).normal(0, 0.02, 12)
     forced = xr.Dataset(
@@ -68,7 +71,8 @@ def test_resonance_per_replica_pooled_and_against_the_spontaneous_omega0():
          "phase_z": ("point", np.tile(phase[order], 2) + noise),
          "phase_z_stderr": ("point", np.full(12, 0.02)),
          "omega_over_shear_rate": ("point", np.tile(omega[order], 2)),
-         "phi_bulk": ("point", np.full(12, 0.78))},
+         "phi_bulk": ("point", np.full(12, 0.78)),
+         "lockin_blocks": ("point", np.full(12, 16))},
         coords={"run": ("point", [f"run-{i // 3}" for i in range(12)]),  # opaque names
                 "param_phi": ("point", np.full(12, 0.78)),
                 "swept_values": swept_coord("point", points)})
@@ -104,3 +108,17 @@ def test_the_error_budget_is_the_configured_one():
     assert all(r[2] == "<= 50% per point" for r in rows if "chi_z" in r[0])
     tight = budget_rows(sp, fo, omega0_budget=1e-6)
     assert all("missed" in r[1] for r in tight if "omega_0" in r[0])
+
+
+def test_linearity_rows_give_each_test_and_the_count():
+    """One row per tone tested at several amplitudes, with its verdict at the dataset's
+    significance, and the count; a dataset without such tones says so."""
+    _, _, fo, _ = _datasets()
+    rows = linearity_rows(fo)
+    n = fo.sizes["linearity_test"]
+    assert n >= 1 and len(rows) == n + 1
+    passed = int(np.sum(fo["linearity_p_value"].values >= 0.01))
+    assert rows[-1][1] == f"{passed} of {n}"
+    assert all(r[2] in ("linear", "not linear") for r in rows[:-1])
+    empty = fo.isel(linearity_test=slice(0, 0))
+    assert linearity_rows(empty)[0][1] == "none"

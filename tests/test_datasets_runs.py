@@ -79,6 +79,24 @@ def test_linearity_tested_per_tone_across_amplitudes(ds):
     assert np.all(fo["linearity_p_value"].values > LINEAR_P_MIN)  # the synthetic chi is linear
 
 
+def test_linearity_pairs_runs_of_different_record_lengths():
+    """A run at 2F recorded for less strain than the run at F is compared with it (the
+    record keys are not physics); another seed is not; a chi that halves at 2F fails."""
+    from granwaves.datasets.runs import _linearity
+
+    points = [{"phi": 0.78, "record_strain": 130.0}, {"phi": 0.78, "forcing_amplitude": 0.03},
+              {"phi": 0.78, "seed": 2}]
+    col = {"omega_ratio": np.full(3, 1.09), "forcing_in_P_per_d": np.array([0.015, 0.03, 0.015]),
+           "chi_real_z": np.array([1.0, 1.0, 1.0]), "chi_imag_z": np.array([0.5, 0.5, 0.5]),
+           "chi_real_z_stderr": np.full(3, 0.05), "chi_imag_z_stderr": np.full(3, 0.05)}
+    out = _linearity(points, col)
+    assert out.sizes["linearity_test"] == 1
+    assert out["linearity_run"].item() == "phi~0.78"
+    assert out["linearity_p_value"].item() > LINEAR_P_MIN
+    col["chi_real_z"] = np.array([1.0, 0.5, 1.0])
+    assert _linearity(points, col)["linearity_p_value"].item() < LINEAR_P_MIN
+
+
 def test_rheology_fit_recovers_the_synthetic_law(ds):
     rh = ds["rheology"]
     assert float(rh["phi_c"]) == pytest.approx(syn.PHI_C, rel=PRESSURE_FIT_REL_TOL)

@@ -213,6 +213,7 @@ def test_schema_defaults_are_the_packages():
 
     assert default("analysis", "omega_star_estimator") == analysis.DEFAULT_ESTIMATOR
     assert default("analysis", "spectrum_blocks") == analysis.DEFAULT_SPECTRUM_BLOCKS
+    assert default("analysis", "lockin_blocks") == analysis.DEFAULT_LOCKIN_BLOCKS
     assert (default("continuum", "omega_ratio_min"), default("continuum", "omega_ratio_max")) \
         == datasets.DEFAULT_OMEGA_RATIO_RANGE
     assert default("continuum", "n_omega") == datasets.DEFAULT_N_OMEGA

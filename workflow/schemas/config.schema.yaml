@@ -116,6 +116,11 @@ properties:
         type: integer
         minimum: 2
         default: 4
+      lockin_blocks:
+        description: consecutive blocks of a forced record for the lock-in's error bars
+        type: integer
+        minimum: 2
+        default: 8
       segment_periods:
         description: Welch segment length(s) in periods of omega*, tried in order until the
           peak fits succeed (default that of the analysis)

@@ -16,7 +16,7 @@ from granwaves.errors import InputFileError
 from granwaves.runfile import SPECTRUM_ESTIMATES
 
 # argparse destination -> the name of its default in analysis/defaults.py (None: analyse_run's
-# own); a config's analysis section may set all but lockin_blocks (defaults.CONFIG_OPTIONS).
+# own); a config's analysis section may set each of them (defaults.CONFIG_OPTIONS).
 _DEFAULTS = {"estimator": "DEFAULT_ESTIMATOR", "blocks": "DEFAULT_SPECTRUM_BLOCKS",
              "lockin_blocks": "DEFAULT_LOCKIN_BLOCKS", "segment_periods": None}
 

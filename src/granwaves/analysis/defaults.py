@@ -26,4 +26,5 @@ DEFAULT_LOCKIN_BLOCKS = 8        # blocks of the lock-in's error bars
 # set: the workflow's analyse job passes them so, and `granwaves analyse --config` reads them
 # so, so that a run analysed by hand with the study's config gives the workflow's numbers.
 CONFIG_OPTIONS = {"omega_star_estimator": "--estimator", "spectrum_blocks": "--blocks",
+                  "lockin_blocks": "--lockin-blocks",
                   "segment_periods": "--segment-periods"}

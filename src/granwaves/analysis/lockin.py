@@ -1,13 +1,14 @@
 """Lock-in amplifier for the forced response (docs/model.md, "Forced response and lock-in"), one or
 several tones per record.
 
-For each tone omega_j and each block, the complex amplitude A_j with u(t) ~ Re[A_j
-exp(i omega_j t)] is measured over the largest integer number of periods of omega_j that fits
-in the block (from the block start). Over an integer number of periods the single-tone
-estimate (2/T) int u exp(-i omega t) dt and the least-squares fit of a cos + b sin coincide;
-we fit all tones (and a constant) jointly in each window, so that another tone, which is not
-orthogonal over that window, leaks nothing into A_j. The record value is the mean of the
-blocks; its error bars come from the block spread (Student-t, n_blocks - 1 dof).
+For each block, the complex amplitudes A_j with u(t) ~ Re[A_j exp(i omega_j t)] of all
+tones come from one least-squares fit of a constant and a cos + b sin per tone over the whole
+block. Over an integer number of periods the single-tone estimate (2/T) int u exp(-i omega t)
+dt and this fit coincide; over any other window the joint fit still leaks nothing from one
+tone (or the mean) into another, so no part of a block is dropped: a block holding 1.5
+periods of the lowest tone uses all its samples, where the largest integer number of periods
+would use 2/3 of them (sqrt(1.5) x the error). The record value is the mean of the blocks;
+its error bars come from the block spread (Student-t, n_blocks - 1 dof).
 
 Time origin: `time` is the record time; the forcing is sin(omega (time + time_offset)) (the
 run file's record_start_time), so phases are relative to the forcing itself.
@@ -34,7 +35,7 @@ MIN_SAMPLES_PER_PERIOD = 4
 class LockinResult:
     """Lock-in of a series [..., n_time] at n_tones tones.
 
-    angular_frequency [n_tones]; periods_per_block [n_tones] (integer periods used);
+    angular_frequency [n_tones]; periods_per_block [n_tones] (periods of each tone in a block);
     block_amplitude [..., n_tones, n_blocks] complex; amplitude [..., n_tones] complex (block
     mean), amplitude_stderr_real/imag [..., n_tones]; forcing_density [n_tones] F (1 if not
     given); chi_amplitude |A|/F and phase alpha (u = |chi| F sin(omega t + alpha)) as
@@ -89,20 +90,17 @@ def lockin(time, signal, angular_frequencies, n_blocks: int = 8, forcing_density
     forcing = np.broadcast_to(np.asarray(forcing_density, dtype=float), omegas.shape)
     lead = signal.shape[:-1]
     flat = signal.reshape(-1, time.size)
-    periods = np.floor(block_len * dt / (2 * np.pi / omegas) + 1e-9).astype(int)
+    periods = block_len * dt * omegas / (2 * np.pi)
     t_abs = time + time_offset
-    amps = np.empty((flat.shape[0], omegas.size, n_blocks), dtype=complex)
+    k = omegas.size
+    amps = np.empty((flat.shape[0], k, n_blocks), dtype=complex)
     for b, blk in enumerate(blocks):
-        for j, w in enumerate(omegas):
-            n_win = int(round(periods[j] * 2 * np.pi / (w * dt)))
-            n_win = min(n_win, block_len)
-            t = t_abs[blk.start: blk.start + n_win]
-            phase = np.outer(t, omegas)
-            design = np.column_stack([np.ones_like(t), np.cos(phase), np.sin(phase)])
-            coef, *_ = np.linalg.lstsq(design, flat[:, blk.start: blk.start + n_win].T,
-                                       rcond=None)
-            k = omegas.size
-            amps[:, j, b] = coef[1 + j] - 1j * coef[1 + k + j]
+        t = t_abs[blk.start: blk.start + block_len]
+        phase = np.outer(t, omegas)
+        design = np.column_stack([np.ones_like(t), np.cos(phase), np.sin(phase)])
+        coef, *_ = np.linalg.lstsq(design, flat[:, blk.start: blk.start + block_len].T,
+                                   rcond=None)
+        amps[:, :, b] = (coef[1: 1 + k] - 1j * coef[1 + k: 1 + 2 * k]).T
     amps = amps.reshape(lead + (omegas.size, n_blocks))
     return _summarise(amps, omegas, periods, forcing, unit)
 

@@ -21,12 +21,14 @@ from scipy import stats
 
 from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.analysis.pooling import pool_replicas
+from granwaves.config import RECORD_KEYS
 from granwaves.continuum.forced import zero_phase_frequency
 from granwaves.datasets.cf import swept_values
 from granwaves.datasets.conditions import in_condition_group
 from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA0_BUDGET
-from granwaves.datasets.model import LOCKIN_ERROR_DOF, forced_condition, reference_condition
+from granwaves.datasets.model import forced_condition, lockin_error_dof, reference_condition
 from granwaves.datasets.rheology_fit import rheology_of
+from granwaves.datasets.runs import LINEARITY_SIGNIFICANCE
 from granwaves.points import point_path
 
 #: The paper's statements (its text and Fig. 2-3 captions), for the comparison column.
@@ -190,9 +192,11 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference_condition: str) 
 
 
 def _series_points(forced: xr.Dataset) -> list[dict]:
-    """Each forced point's series [point]: its swept values without omega_ratio (the runs
-    of one series, one replica, differ only in their tones)."""
-    return [{k: v for k, v in p.items() if k != "omega_ratio"} for p in swept_values(forced)]
+    """Each forced point's series [point]: its swept values without omega_ratio and the
+    record keys (the runs of one series, one replica, differ only in their tones and in how
+    long each is recorded)."""
+    return [{k: v for k, v in p.items() if k != "omega_ratio" and k not in RECORD_KEYS}
+            for p in swept_values(forced)]
 
 
 def forced_series(forced: xr.Dataset) -> dict[str, list[int]]:
@@ -228,10 +232,10 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
                      f"model phase zero at its phi_bulk {phi:.4f}: {model:.3g}"))
         if res["status"] == "ok":
             by_condition.setdefault(forced_condition(points[idx[0]]), []).append(
-                (res["omega"], res["stderr"], points[idx[0]]))
+                (res["omega"], res["stderr"], points[idx[0]], lockin_error_dof(forced, idx)))
     for cond, found in sorted(by_condition.items()):
-        values, errors = (np.array([f[i] for f in found]) for i in (0, 1))
-        pooled = pool_replicas(values, errors, LOCKIN_ERROR_DOF)
+        values, errors, dofs = (np.array([f[i] for f in found]) for i in (0, 1, 3))
+        pooled = pool_replicas(values, errors, dofs)
         ref = reference_condition(found[0][2])
         text = f"{_pm(pooled.value, pooled.stderr)} ({len(found)} replicas; {pooled.method})"
         if ref in spont:
@@ -312,6 +316,28 @@ def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
     return rows
 
 
+def linearity_rows(forced: xr.Dataset) -> list[tuple]:
+    """Per tone measured at several forcing amplitudes: the chi-square test that chi_z is
+    the same at each (forced.nc, dim linearity_test), and the tests passed in all."""
+    n = forced.sizes.get("linearity_test", 0)
+    if n == 0:
+        return [("tones measured at more than one forcing amplitude", "none", "")]
+    level = LINEARITY_SIGNIFICANCE
+    rows = []
+    for t in range(n):
+        test = forced.isel(linearity_test=t)
+        p = float(test["linearity_p_value"])
+        rows.append((f"{test['linearity_run'].item()} at {float(test['linearity_omega_ratio']):g}"
+                     " omega*", f"p = {p:.2g}; chi2 {float(test['linearity_chi2']):.3g} "
+                     f"({int(test['linearity_dof'])} dof); largest deviation "
+                     f"{float(test['linearity_max_deviation']):.2g} standard errors",
+                     "linear" if p >= level else "not linear"))
+    passed = int(np.sum(forced["linearity_p_value"].values >= level))
+    rows.append(("tones consistent with a linear response", f"{passed} of {n}",
+                 f"p >= {level:g} (chi-square of the complex chi_z about its mean)"))
+    return rows
+
+
 def non_stationary_rows(spontaneous: xr.Dataset) -> list[tuple]:
     text = spontaneous.attrs.get("non_stationary_runs", "none")
     return [("runs whose record failed the stationarity check (left out of the pooled "
@@ -342,6 +368,8 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
         ("Forced resonance (phase of u_hat_z crossing zero) against the spontaneous omega_0",
          ("series", "granwaves", "paper; spontaneous; model"),
          resonance_rows(forced, spontaneous, rheology)),
+        ("Linearity: chi_z at several forcing amplitudes", ("tone", "granwaves", "verdict"),
+         linearity_rows(forced)),
         ("Bulk viscosity g (profile likelihood of the forced response's dissipative part)",
          ("phi", "granwaves", "paper; spontaneous Q"), g_rows(continuum, spontaneous)),
         ("Stationarity", ("check", "granwaves", ""), non_stationary_rows(spontaneous)),

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
+from granwaves.config import RECORD_KEYS
 from granwaves.continuum.forced import (
     frequency_prediction,
     resonance_curves,
@@ -42,8 +43,6 @@ from granwaves.runfile import G_FIT_LONG_NAMES
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
 N_PREDICTION = 25
 PHI_MARGIN = 0.005
-# Degrees of freedom of a lock-in error: its blocks - 1 (analysis.defaults: 8 blocks).
-LOCKIN_ERROR_DOF = 7
 #: The model's per-run predictions (continuum.per_run.PREDICTED), as continuum.nc names them.
 RUN_PREDICTIONS = {"omega_standing_wave": "model_omega_standing_wave",
                    "omega_phase_zero": "model_omega_phase_zero",
@@ -66,6 +65,12 @@ def reference_condition(point: dict) -> str:
     return condition_path({k: v for k, v in point.items() if k not in FORCING_KEYS})
 
 
+def lockin_error_dof(forced: xr.Dataset, mask) -> float:
+    """Degrees of freedom of the lock-in errors of the forced points `mask` [point]: their
+    blocks - 1 (the fewest where the runs differ)."""
+    return float(np.min(forced["lockin_blocks"].values[mask]) - 1)
+
+
 def _g_fit(law, gap, forced, mask):
     """g fitted to the forced points `mask` [point] (model units), or None and why."""
     rate = forced["shear_rate_bulk"].values[mask]
@@ -76,7 +81,7 @@ def _g_fit(law, gap, forced, mask):
                               forced["chi_amplitude_z_stderr"].values[mask] * rate,
                               forced["phase_z"].values[mask],
                               forced["phase_z_stderr"].values[mask],
-                              sigma_dof=LOCKIN_ERROR_DOF), ""
+                              sigma_dof=lockin_error_dof(forced, mask)), ""
     except (ModelInputError, ValueError, RuntimeError) as err:
         return None, str(err)
 
@@ -149,7 +154,7 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
         # the most points (all its replicas)
         rank = {}
         for k in np.flatnonzero(at_phi):
-            extra = len(set(points[k]) - {"phi", REPLICA_KEY, "omega_ratio"})
+            extra = len(set(points[k]) - {"phi", REPLICA_KEY, "omega_ratio", *RECORD_KEYS})
             count = int(np.sum(at_phi & (conditions == conditions[k])))
             rank[conditions[k]] = (extra, -count)
         fitted = min(rank, key=rank.get)

@@ -20,6 +20,7 @@ import xarray as xr
 
 from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
 from granwaves.analysis.lockin import linearity_check
+from granwaves.config import RECORD_KEYS
 from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
 from granwaves.datasets.conditions import pool_conditions
 from granwaves.errors import DatasetError
@@ -307,6 +308,7 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
             cols[f"response_{c}_stderr"] = sel["chi_amplitude_stderr"].values * np.sqrt(p)
         for key in ("phi_bulk", "kappa_n", "inertial_number", "pressure", "shear_rate_bulk"):
             cols[key] = np.full(n_tone, float(a.attrs[key]))
+        cols["lockin_blocks"] = np.full(n_tone, float(a.attrs["n_blocks"]))
         for k, v in cols.items():
             rows.setdefault(k, []).append(np.asarray(v, dtype=float))
         paths += [entry["path"]] * n_tone
@@ -326,6 +328,8 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
         "forcing_in_P_per_d": var("point", col["forcing_in_P_per_d"], "P/d",
                                   "force density F = n f of the tone"),
         "pressure": var("point", col["pressure"], "rho d gamma_dot^2 (code)", "P of the run"),
+        "lockin_blocks": var("point", col["lockin_blocks"].astype(int), "1",
+                             "blocks of the lock-in (its errors have lockin_blocks - 1 dof)"),
     }
     for c in ("x", "z"):
         data[f"response_{c}"] = var("point", col[f"response_{c}"], "sqrt(P/rho) per (P/d)",
@@ -362,9 +366,11 @@ def _linearity(points: Sequence[Mapping], col: Mapping[str, np.ndarray]) -> xr.D
     """Linearity of the z response (docs/analysis.md): for each tone measured at several
     forcing amplitudes (runs whose points differ only by forcing_amplitude), the chi-square
     test of analysis.lockin.linearity_check on the complex chi = A / F (dim
-    `linearity_test`)."""
+    `linearity_test`). The record keys do not tell runs apart here: a run at 2F may be
+    recorded for less strain than the run at F it is compared with."""
     def key(i):
-        rest = {k: v for k, v in points[i].items() if k != "forcing_amplitude"}
+        rest = {k: v for k, v in points[i].items()
+                if k != "forcing_amplitude" and k not in RECORD_KEYS}
         return point_path(rest), round(float(col["omega_ratio"][i]), 9)
 
     sets: dict = {}

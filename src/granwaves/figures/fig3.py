@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from granwaves.config import RECORD_KEYS
 from granwaves.datasets.cf import swept_values
 from granwaves.figures.common import metadata_of, save, subplots, value_label
 from granwaves.points import REPLICA_KEY
@@ -15,8 +16,9 @@ MARKERS = "osD^v<>phX*"
 LINESTYLES = ("-", ":", "-.", (0, (5, 2, 1, 2)))
 # A forced run belongs to Fig. 3 if its target phi is within this of the figure's phi.
 PHI_MATCH = 1e-6
-#: What does not tell the variants apart: the tones, the phi of the figure, the replica.
-NOT_A_VARIANT = ("omega_ratio", "phi", REPLICA_KEY)
+#: What does not tell the variants apart: the tones, the phi of the figure, the replica and
+#: how long a run is recorded.
+NOT_A_VARIANT = ("omega_ratio", "phi", REPLICA_KEY, *RECORD_KEYS)
 
 
 def variant_label(point: dict, kappa_n: float, reference: str) -> str:
