@@ -197,7 +197,7 @@ studies:
           omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
-          record_strain: [70.0, 60.0]
+          record_strain: [90.0, 70.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]

@@ -4,13 +4,14 @@ workflow schema's defaults."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
 import yaml
 
 from granwaves.config import RunConfig, json_schema
-from granwaves.errors import PlanError, SweepError
+from granwaves.errors import ConfigError, PlanError, SweepError
 from granwaves.pipeline.resolve import (
     DEFAULT_RESULTS_ROOT,
     forced_run_config,
@@ -92,6 +93,19 @@ def test_forced_tones_from_reference():
     assert cfg.cell_length == 57.5  # the reference's cell: no feedback of its own
     # F = 0.025 P/d is a force density: per grain f = F / n.
     assert cfg.forcing[0].amplitude == pytest.approx(0.025 * 80.0 / 0.9, rel=REL_TOL)
+
+
+def test_forced_record_too_short_for_its_lockin_blocks_is_refused():
+    """A record whose lock-in blocks cannot hold a period of the lowest tone is refused when
+    its config is written, naming record_strain and the shortest record that would do."""
+    run = next(r for r in plan(_config()) if r.study == "forced")
+    kwargs = dict(pressure=80.0, number_density=0.9, omega_star=5.0, cell_length=57.5)
+    period = 2 * math.pi / 2.5                    # lowest tone 0.5 omega*
+    fits = math.floor(run.config.record_strain * 0.98 / period)
+    forced_run_config(run.values, run.forcing, lockin_blocks=fits, **kwargs)
+    with pytest.raises(ConfigError, match=r"record_strain: .*allowed: >= \d+ for "
+                       rf"{fits + 1} lock-in blocks"):
+        forced_run_config(run.values, run.forcing, lockin_blocks=fits + 1, **kwargs)
 
 
 @pytest.mark.parametrize("axes, key", [({"phi": [0.95]}, "phi"), ({"restitusion": [0.5]},

@@ -16,7 +16,7 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
     raise WorkflowError("granwaves: not on PATH; allowed: run with the package's environment "
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
-from granwaves.analysis.defaults import CONFIG_OPTIONS  # noqa: E402
+from granwaves.analysis.defaults import CONFIG_OPTIONS, DEFAULT_LOCKIN_BLOCKS  # noqa: E402
 from granwaves.engine.commands import checkpoint_path  # noqa: E402
 from granwaves.errors import DatasetError, GranwavesError  # noqa: E402
 from granwaves.pipeline.code_versions import (  # noqa: E402
@@ -72,6 +72,9 @@ def cli_options(section, flags):
 
 
 ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), CONFIG_OPTIONS)
+# the forced analysis' lock-in blocks: a forced record too short for them is refused when
+# its run config is written
+LOCKIN_BLOCKS = (config.get("analysis") or {}).get("lockin_blocks", DEFAULT_LOCKIN_BLOCKS)
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
 COMPARISON = f"{ROOT}/tables/comparison.md"

@@ -34,6 +34,7 @@ rule run_config_forced:
     params:
         values=lambda w: quoted_json(RUNS[("forced", w.path)].values),
         forcing=lambda w: quoted_json(RUNS[("forced", w.path)].forcing),
+        lockin_blocks=LOCKIN_BLOCKS,
     log:
         f"{ROOT}/logs/run_config/forced/{{path}}.log",
     localrule: True
@@ -43,7 +44,7 @@ rule run_config_forced:
     shell:
         "granwaves workflow-config --values {params.values} --forcing {params.forcing}"
         " --reference {input.reference} --reference-analysis {input.reference_analysis}"
-        " -o {output} 2> {log}"
+        " --lockin-blocks {params.lockin_blocks} -o {output} 2> {log}"
 
 
 rule simulate:

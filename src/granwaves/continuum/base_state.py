@@ -70,10 +70,9 @@ import xarray as xr
 from scipy.interpolate import CubicSpline
 from scipy.signal import savgol_filter
 
-from granwaves.analysis.spectra import fit_oscillator_peak
 from granwaves.continuum import chebyshev
 from granwaves.continuum.forced import DIRECTIONS, phase_zero_crossing
-from granwaves.continuum.per_run import N_SPECTRUM, SPECTRUM_SPAN
+from granwaves.continuum.per_run import fit_spectrum, spectrum_frequencies
 from granwaves.continuum.rheology_law import ModelInputError, Rheology, require, require_positive
 from granwaves.io import provenance_attrs
 from granwaves.response import response_from_complex_amplitude
@@ -475,13 +474,11 @@ def mode_prediction(rheology: Rheology, base: BaseState, n_modes: int = 4,
                 rheology, base, n), n)
         except ModelInputError:
             continue
-        omega = zero * SPECTRUM_SPAN * np.arange(1, N_SPECTRUM + 1) / N_SPECTRUM
         chi_z = [_projection(system, base, n, _forced_solution(system, base, w, n, "z"))[1]
-                 for w in omega]
+                 for w in spectrum_frequencies(zero)]
         out["omega_phase_zero"][n - 1] = zero
         try:
-            fit = fit_oscillator_peak(omega, np.abs(chi_z) ** 2, zero, zero / 2, "velocity",
-                                      fit_max=SPECTRUM_SPAN)
+            fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
         except ValueError:  # AnalysisError: the fit did not converge
             continue
         out["omega0_oscillator"][n - 1], out["quality_oscillator"][n - 1] = (fit.omega0,

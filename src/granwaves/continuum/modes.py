@@ -29,11 +29,10 @@ import math
 
 import numpy as np
 
-from granwaves.analysis.spectra import fit_oscillator_peak
 from granwaves.continuum.dispersion import sagittal_omega, sagittal_polarisation
 from granwaves.continuum.forced import standing_wave_frequency, zero_phase_frequency
 from granwaves.continuum.linearised import sagittal_matrix
-from granwaves.continuum.per_run import N_SPECTRUM, SPECTRUM_SPAN
+from granwaves.continuum.per_run import fit_spectrum, spectrum_frequencies
 from granwaves.continuum.rheology_law import Rheology, require
 from granwaves.errors import GranwavesError
 
@@ -91,10 +90,9 @@ def forced_oscillator(rheology: Rheology, phi: float, gap: float, mode: int,
     """FORCED of mode n: the damped-oscillator fit (velocity line) of |chi_z|^2 on N_SPECTRUM
     uniform bins up to SPECTRUM_SPAN x omega_phase_zero [gamma_dot], started at the phase
     zero with Q = 2 (per_run.mode_prediction's recipe). AnalysisError if the fit fails."""
-    omega = omega_phase_zero * SPECTRUM_SPAN * np.arange(1, N_SPECTRUM + 1) / N_SPECTRUM
-    chi_z = single_mode_response(rheology, phi, gap, mode, omega)[1]
-    fit = fit_oscillator_peak(omega, np.abs(chi_z) ** 2, omega_phase_zero,
-                              omega_phase_zero / 2, "velocity", fit_max=SPECTRUM_SPAN)
+    chi_z = single_mode_response(rheology, phi, gap, mode,
+                                 spectrum_frequencies(omega_phase_zero))[1]
+    fit = fit_spectrum(omega_phase_zero, np.abs(chi_z) ** 2)
     return {"omega0_oscillator": fit.omega0, "quality_oscillator": fit.quality}
 
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granwaves.analysis.spectra import fit_oscillator_peak
+from granwaves.analysis.spectra import OscillatorFit, fit_oscillator_peak
 from granwaves.continuum.forced import (
     resonance_curves,
     standing_wave_frequency,
@@ -46,6 +46,22 @@ N_SPECTRUM = 150
 SPECTRUM_SPAN = 3.0
 
 
+def spectrum_frequencies(omega_phase_zero: float) -> np.ndarray:
+    """The model spectrum's N_SPECTRUM uniform bins up to SPECTRUM_SPAN x omega_phase_zero
+    (same units as omega_phase_zero)."""
+    return omega_phase_zero * SPECTRUM_SPAN * np.arange(1, N_SPECTRUM + 1) / N_SPECTRUM
+
+
+def fit_spectrum(omega_phase_zero: float, power) -> OscillatorFit:
+    """The damped-oscillator fit (velocity line) of a model spectrum `power` [N_SPECTRUM] on
+    spectrum_frequencies(omega_phase_zero), started at the phase zero with Q = 2. The fit
+    takes every bin: its window ends a hair past the last one, which one rounding would
+    otherwise put in or out (and so flip the fit between neighbouring phi)."""
+    return fit_oscillator_peak(spectrum_frequencies(omega_phase_zero), power, omega_phase_zero,
+                               omega_phase_zero / 2, "velocity",
+                               fit_max=SPECTRUM_SPAN * (1 + 1e-9))
+
+
 def mode_prediction(rheology: Rheology, phi: float, gap: float,
                     resolution: int = 16) -> dict[str, float]:
     """PREDICTED at base state phi between walls gap [d] apart, in model units.
@@ -55,10 +71,9 @@ def mode_prediction(rheology: Rheology, phi: float, gap: float,
     solver checks it).
     """
     phase_zero = zero_phase_frequency(rheology, phi, gap, resolution=resolution)
-    omega = phase_zero * SPECTRUM_SPAN * np.arange(1, N_SPECTRUM + 1) / N_SPECTRUM
-    curves = resonance_curves(rheology, phi, gap, omega, resolution=resolution)
-    fit = fit_oscillator_peak(omega, curves["amplitude_z"].values ** 2, phase_zero,
-                              phase_zero / 2, "velocity", fit_max=SPECTRUM_SPAN)
+    curves = resonance_curves(rheology, phi, gap, spectrum_frequencies(phase_zero),
+                              resolution=resolution)
+    fit = fit_spectrum(phase_zero, curves["amplitude_z"].values ** 2)
     return {"omega_standing_wave": standing_wave_frequency(rheology, phi, gap),
             "omega_phase_zero": phase_zero, "omega0_oscillator": fit.omega0,
             "quality_oscillator": fit.quality}

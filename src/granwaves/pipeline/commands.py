@@ -36,6 +36,9 @@ def register(sub) -> None:
     p.add_argument("--reference", help="spontaneous reference run file (forced runs)")
     p.add_argument("--reference-analysis", help="its analysis file, whose omega* scales "
                    "omega_ratio (forced runs)")
+    p.add_argument("--lockin-blocks", type=int, metavar="N",
+                   help="the analysis' lock-in blocks (forced runs): a record too short for "
+                   "a period of the lowest tone per block is refused before it is run")
     p.add_argument("-o", "--output", required=True, help="run config to write (YAML)")
     p.set_defaults(func=_config)
 
@@ -158,7 +161,7 @@ def _config(args) -> int:
                                 pressure=float(ref.attrs["pressure"]),
                                 number_density=float(ref.attrs["number_density"]),
                                 cell_length=float(ref.attrs["cell_length"]),
-                                omega_star=omega_star)
+                                omega_star=omega_star, lockin_blocks=args.lockin_blocks)
     else:
         from granwaves.config import RunConfig
 

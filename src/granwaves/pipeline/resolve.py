@@ -227,7 +227,7 @@ def _validate(where: str, run_values: dict, forcing: dict, study: str) -> None:
 
 def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any], *,
                       pressure: float, number_density: float, omega_star: float,
-                      cell_length: float) -> RunConfig:
+                      cell_length: float, lockin_blocks: int | None = None) -> RunConfig:
     """The forced run's RunConfig: one tone per omega_ratio (docs/workflow.md), in the cell of
     its reference.
 
@@ -237,7 +237,9 @@ def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any],
     the forced flow has the reference's volume (a feedback of its own would land its bulk
     phi, hence P and omega*, a few 0.001 away: P changes by ~5 % per 0.001 near phi 0.78).
     A force density F = forcing_amplitude * P / d is a force per grain f = F / n (the
-    paper's F = (4 phi / pi d^2) f with the measured n).
+    paper's F = (4 phi / pi d^2) f with the measured n). lockin_blocks: the analysis' lock-in
+    blocks; if given, a record whose blocks cannot hold a period of the lowest tone is
+    refused here, before the run is simulated for nothing.
     """
     for name, value in (("pressure", pressure), ("number_density", number_density),
                         ("omega_star", omega_star), ("cell_length", cell_length)):
@@ -249,7 +251,29 @@ def forced_run_config(run_values: Mapping[str, Any], forcing: Mapping[str, Any],
     per_grain = forcing["forcing_amplitude"] * pressure / number_density
     tones = [Tone(direction=forcing.get("forcing_direction", "z"), amplitude=per_grain,
                   angular_frequency=float(r) * omega_star) for r in ratios]
-    return RunConfig.from_dict({**run_values, "forcing": tones, "cell_length": cell_length})
+    cfg = RunConfig.from_dict({**run_values, "forcing": tones, "cell_length": cell_length})
+    if lockin_blocks is not None:
+        _check_lockin_blocks(cfg, min(float(r) for r in ratios), lockin_blocks)
+    return cfg
+
+
+# A lock-in block is a little shorter than record / n_blocks (the record's last samples that
+# do not fill a block are dropped); a period must fit in it with this margin.
+BLOCK_MARGIN = 0.98
+
+
+def _check_lockin_blocks(cfg: RunConfig, lowest_ratio: float, lockin_blocks: int) -> None:
+    """ConfigError if a lock-in block of cfg's record is shorter than its lowest tone's
+    period (times BLOCK_MARGIN)."""
+    period = 2 * math.pi / min(t.angular_frequency for t in cfg.forcing)   # code time
+    block = cfg.record_strain / cfg.shear_rate / lockin_blocks * BLOCK_MARGIN
+    if period > block:
+        shortest = math.ceil(period * lockin_blocks * cfg.shear_rate / BLOCK_MARGIN)
+        raise ConfigError([f"record_strain: {cfg.record_strain:g}; allowed: >= {shortest} for "
+                           f"{lockin_blocks} lock-in blocks (analysis.lockin_blocks): the "
+                           f"lowest tone, {lowest_ratio:g} omega*, has a period of "
+                           f"{period:.4g} code time, longer than a block ({block:.4g}); a "
+                           "longer record or fewer lock-in blocks"])
 
 
 def total_strain(cfg: RunConfig) -> float:
