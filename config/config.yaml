@@ -38,9 +38,10 @@
 # differ by ~0.002 (forced.nc records phi_bulk and P per point).
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
 # Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates
-# measured on the previous study's own runs: 34.6 ns per particle-step for two jobs side by
-# side at dt_fraction 0.08, skin 0.1 d; ~6 % less at skin 0.3 d): 1.95 CPU-hours, ~1 h with
-# -j2 on an idle 2-core machine (BENCHMARKS.md, "Workflow", has the measured figure).
+# measured on an earlier study's own runs on an Intel Xeon: 35.0 ns per particle-step for two
+# jobs side by side at dt_fraction 0.08, skin 0.3 d): 1.94 CPU-hours, ~1 h with -j2 on an
+# idle 2-core machine; 2.29 CPU-hours, ~72 min measured on an AMD EPYC 25-35 % slower per
+# particle-step (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)

@@ -7,13 +7,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8860065757026031
-  angular_frequency: 2.0215869932649473
+  angular_frequency: 2.02158699134196
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 4.0064178593796225
+  angular_frequency: 4.006417855568611
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 6.726371268499733
+  angular_frequency: 6.726371262101431
   direction: z
 friction: 0.4
 gap_height: 40.0
