@@ -15,18 +15,14 @@ own misfit), with the cost of the forced records relative to the dataset's.
 from __future__ import annotations
 
 import argparse
-import re
 
 import numpy as np
 import xarray as xr
 from scipy import stats
 
+from granwaves.datasets.compare import forced_series
+
 FORCED_TRANSIENT = 15.0   # strain before each forced record (config/config.yaml)
-
-
-def series_of(run: str) -> str:
-    """A run path without its tones and record keys: its series."""
-    return re.sub(r"(omega_ratio|record_strain|transient_strain)~[^/]*/?", "", run).strip("/")
 
 
 def main() -> None:
@@ -44,7 +40,9 @@ def main() -> None:
     record = ds["param_record_strain"].values
     runs = ds["run"].values.astype(str)
     tone = np.round(ds["omega_ratio"].values, 3)
-    series = np.array([series_of(r) for r in runs])
+    series = np.empty(rel.size, dtype=object)
+    for name, idx in forced_series(ds).items():
+        series[idx] = name
     # relative cost per strain ~ steps per strain ~ sqrt(kn) (dt ~ t_c ~ 1/sqrt(kn))
     cost_per_strain = np.sqrt(ds["param_kn"].values)
     names, tones = sorted(set(series)), sorted(set(tone))

@@ -14,14 +14,13 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import difflib
 import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from granwaves.errors import ConfigError
+from granwaves.errors import ConfigError, did_you_mean
 
 
 def _param(default, doc: str, unit: str = "1", *, minimum=None, maximum=None,
@@ -158,9 +157,8 @@ class RunConfig:
         kwargs: dict[str, Any] = {}
         for key, value in values.items():
             if key not in names:
-                close = difflib.get_close_matches(str(key), names, n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                problems.append(f"{key}: unknown key (given {value!r}){hint}; allowed keys: "
+                problems.append(f"{key}: unknown key (given {value!r})"
+                                f"{did_you_mean(key, names)}; allowed keys: "
                                 f"{', '.join(names)}")
                 continue
             kwargs[key] = value

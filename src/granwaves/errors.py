@@ -21,7 +21,14 @@ ValueErrors: every one is a refusal of a value. A simulation that fails on valid
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Sequence
+
+
+def did_you_mean(key: object, allowed: Sequence[str]) -> str:
+    """' (did you mean 'x'?)' for the allowed name closest to a misspelt key, else ''."""
+    close = difflib.get_close_matches(str(key), allowed, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class GranwavesError(ValueError):

@@ -322,7 +322,6 @@ def linearity_rows(forced: xr.Dataset) -> list[tuple]:
     n = forced.sizes.get("linearity_test", 0)
     if n == 0:
         return [("tones measured at more than one forcing amplitude", "none", "")]
-    level = LINEARITY_SIGNIFICANCE
     rows = []
     for t in range(n):
         test = forced.isel(linearity_test=t)
@@ -331,10 +330,11 @@ def linearity_rows(forced: xr.Dataset) -> list[tuple]:
                      " omega*", f"p = {p:.2g}; chi2 {float(test['linearity_chi2']):.3g} "
                      f"({int(test['linearity_dof'])} dof); largest deviation "
                      f"{float(test['linearity_max_deviation']):.2g} standard errors",
-                     "linear" if p >= level else "not linear"))
-    passed = int(np.sum(forced["linearity_p_value"].values >= level))
+                     "linear" if p >= LINEARITY_SIGNIFICANCE else "not linear"))
+    passed = int(np.sum(forced["linearity_p_value"].values >= LINEARITY_SIGNIFICANCE))
     rows.append(("tones consistent with a linear response", f"{passed} of {n}",
-                 f"p >= {level:g} (chi-square of the complex chi_z about its mean)"))
+                 f"p >= {LINEARITY_SIGNIFICANCE:g} (chi-square of the complex chi_z about its "
+                 "mean)"))
     return rows
 
 

@@ -11,12 +11,11 @@ physical run share one job and one file.
 
 from __future__ import annotations
 
-import difflib
 import itertools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from granwaves.errors import SweepError
+from granwaves.errors import SweepError, did_you_mean
 from granwaves.points import normalise
 
 
@@ -40,9 +39,8 @@ def check_group_keys(group: Mapping[str, Any], where: str = "sweep") -> None:
     never met the workflow's schema, so a misspelt 'axis' must not pass as no axes)."""
     problems = []
     for key in [k for k in group if k not in GROUP_KEYS]:
-        close = difflib.get_close_matches(str(key), GROUP_KEYS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        problems.append(f"{where}.{key}: unknown key (given {group[key]!r}){hint}; allowed: "
+        problems.append(f"{where}.{key}: unknown key (given {group[key]!r})"
+                        f"{did_you_mean(key, GROUP_KEYS)}; allowed: "
                         f"{', '.join(GROUP_KEYS)}")
     if problems:
         raise SweepError(problems)

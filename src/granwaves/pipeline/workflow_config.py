@@ -11,7 +11,6 @@ Snakemake's own validation (which prints the whole schema beside its first error
 from __future__ import annotations
 
 import contextlib
-import difflib
 import json
 import os
 from collections.abc import Iterator
@@ -19,7 +18,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlparse
 
-from granwaves.errors import InputFileError, PlanError
+from granwaves.errors import InputFileError, PlanError, did_you_mean
 from granwaves.yamlfile import numbers_in_any_notation, read_yaml
 
 #: The workflow's schema, in the checkout this package is imported from (the workflow puts
@@ -103,10 +102,8 @@ def _lines(error) -> list[str]:
         allowed = sorted(error.schema.get("properties", {}))
         out = []
         for key in [k for k in error.instance if k not in allowed]:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
             out.append(f"{prefix}{key}: unknown key (given {_quote(error.instance[key])})"
-                       f"{hint}; allowed: {', '.join(allowed)}")
+                       f"{did_you_mean(key, allowed)}; allowed: {', '.join(allowed)}")
         return out
     if error.validator == "required" and isinstance(error.instance, dict):
         needed = ", ".join(error.validator_value)
