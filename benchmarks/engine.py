@@ -228,13 +228,9 @@ def print_run_mix(r: dict) -> None:
 def compile_times() -> tuple[float, float]:
     """(cold, cached) seconds to import the engine and run one tiny simulation's first step,
     each in a fresh interpreter, with an empty and then a warm numba cache."""
-    code = ("import time; t=time.perf_counter();"
-            "from granwaves.config import RunConfig;"
-            "from granwaves.engine.run import simulate;"
-            "simulate(RunConfig.from_dict(dict(n_grains=100, gap_height=10.0, kn=1e4,"
-            "growth_strain=1.0, transient_strain=0.0, record_strain=0.02,"
-            "samples_per_strain=100, checkpoint_every_strain=0)), progress=None);"
-            "print(time.perf_counter()-t)")
+    code = ("import time; t = time.perf_counter();"
+            "from granwaves.engine.run import compile_kernels; compile_kernels();"
+            "print(time.perf_counter() - t)")
     cache = tempfile.mkdtemp(prefix="gw-numba-")
     env = {**os.environ, "NUMBA_CACHE_DIR": cache}
     try:

@@ -23,13 +23,14 @@
 # 60 at 0.80 (broad, fast peaks: 1.2 % at 150); the H = 80 runs (half the frequency)
 # 140 at 0.78 (1.4 % at 200; the floor's 50 periods are 134 strain) and 480 at 0.74.
 # Floor: 2 blocks of >= 2.5 Welch segments of >= 10 periods, i.e. >= 50 periods.
-# Forced: each row of tones its own record (zip), from a model of the previous study's 87
-# |chi_z| errors: log error = series scale + tone factor - log(record)/2 (residual 0.26 in
-# log, the noise of an 8-block error bar). A row's record brings its largest expected error
-# to 6.5 %; with 16 lock-in blocks (error bars with 15 dof, their own noise ~0.2 in log)
-# the model expects ~0.6 of the 87 points above 10 % (benchmarks/forced_records.py). The
-# lowest tones are the noisiest (0.55-0.70 omega*: x1.3-1.4): those rows get 150-280 strain,
-# the others 60-140; every lock-in block holds >= 1.2 periods of its lowest tone.
+# Forced: each row of tones its own record (zip), from a model of the two previous studies'
+# 174 |chi_z| errors (8 and 16 lock-in blocks): log error = series scale + tone factor -
+# log(record)/2 + a level per study (residual 0.23 in log). A row's record brings its largest
+# expected error to 6 % (the largest of the reference's three replicas); with 16 lock-in
+# blocks (error bars with 15 dof, their own noise ~0.2 in log) the model expects ~0.3 of the
+# 87 points above 10 % (`benchmarks/forced_records.py EARLIER_forced.nc forced.nc --target
+# 0.06`). Rows get 110-270 strain, the 2F rows 60-70 (twice the signal); every lock-in block
+# holds >= 1.2 periods of its lowest tone.
 # Tones per run: three well separated, incommensurate tones share one record, each at
 # 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
 # raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).
@@ -165,7 +166,7 @@ studies:
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
-          record_strain: [110.0, 200.0, 180.0, 100.0]
+          record_strain: [190.0, 250.0, 190.0, 150.0]
       - name: variants        # e and kn at phi ~ 0.78; the other series have three runs of
         axes:                 # tones (9 from 0.55 to 2.35 omega*, 5 in the g fit's window)
           phi: [0.78]
@@ -175,21 +176,21 @@ studies:
             - [0.55, 1.09, 1.83]
             - [0.70, 1.21, 2.07]
             - [0.84, 1.35, 2.35]
-          record_strain: [160.0, 150.0, 80.0]
+          record_strain: [200.0, 160.0, 130.0]
       - name: variants
         axes:
           phi: [0.78]
           restitution: [0.9]
         zip:
           omega_ratio: *tones
-          record_strain: [140.0, 120.0, 70.0]
+          record_strain: [180.0, 140.0, 110.0]
       - name: variants
         axes:
           phi: [0.78]
           kn: [5.0e+5]
         zip:
           omega_ratio: *tones
-          record_strain: [190.0, 170.0, 90.0]
+          record_strain: [210.0, 160.0, 130.0]
       - name: variants        # linearity: chi must not depend on F over the amplitudes used
         axes:                 # (F and 2F: a quadratic correction shows 4x more at 2F than
           phi: [0.78]         # at F/2, and F/2 would need 4x the record for its budget)
@@ -198,21 +199,21 @@ studies:
           omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
-          record_strain: [90.0, 70.0]
+          record_strain: [70.0, 60.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
           kn: [5.0e+4]
         zip:
           omega_ratio: *tones
-          record_strain: [280.0, 260.0, 140.0]
+          record_strain: [270.0, 210.0, 170.0]
       - name: g_fit
         axes:
           phi: [0.80]
           kn: [6.0e+5]
         zip:
           omega_ratio: *tones
-          record_strain: [180.0, 170.0, 90.0]
+          record_strain: [230.0, 180.0, 140.0]
 
 analysis:
   omega_star_estimator: damped_oscillator  # omega_0 of the peak fit: the study's frequency

@@ -204,3 +204,30 @@ def test_forcing_off_during_growth_and_on_from_the_transient():
     unforced, _ = prepared_state(cfg.replace(forcing=[]), "transient")
     np.testing.assert_array_equal(forced.grains.pos, unforced.grains.pos)
     np.testing.assert_array_equal(forced.tones.amplitude, [0.5])
+
+
+def test_compiled_kernels_serve_a_real_run(tmp_path):
+    """`granwaves workflow-compile` (the workflow runs it before the first runs) leaves every
+    kernel a run needs in numba's cache: a forced run with a transient (the L feedback) and
+    checkpoints, in a fresh interpreter, then compiles nothing new."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    subprocess.run([sys.executable, "-m", "granwaves", "workflow-compile"], env=env,
+                   check=True, capture_output=True)
+
+    def cache_files():
+        return {p: p.stat().st_mtime_ns for p in (tmp_path / "cache").rglob("*")
+                if p.is_file()}
+
+    compiled = cache_files()
+    assert any(p.suffix == ".nbc" for p in compiled)
+    cfg = {**SMALL, "checkpoint_every_strain": 2.0}
+    code = ("import json, sys; from granwaves.config import RunConfig;"
+            "from granwaves.engine.run import simulate;"
+            f"simulate(RunConfig.from_dict(json.loads({json.dumps(json.dumps(cfg))})),"
+            f" checkpoint={str(tmp_path / 'run.ckpt.npz')!r}, progress=None)")
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True)
+    assert cache_files() == compiled

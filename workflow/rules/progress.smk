@@ -1,6 +1,8 @@
 # The study's progress by cost, each run's resume and warning lines, and a summary of them
 # at the end, in Snakemake's own output (granwaves.progress; docs/workflow.md, "Progress and
 # interruptions"). The watcher is a thread of this process: it ends with Snakemake.
+import subprocess
+
 from granwaves.progress import Watcher
 
 PROGRESS = Watcher(config, run_file=rules.simulate.output.run,
@@ -17,11 +19,23 @@ def runs_at_a_time():
     return min(workflow.cores, jobs) if isinstance(jobs, int) and jobs > 0 else workflow.cores
 
 
+def compile_engine(scheduled):
+    """Here, compile the engine once before the first runs start: else each of the first -j
+    runs compiles the same kernels beside the others (seconds of CPU and ~100 MB more peak
+    memory per run; BENCHMARKS.md). A failure is only reported: each run then compiles."""
+    if not scheduled or not workflow.local_exec:
+        return
+    done = subprocess.run(["granwaves", "workflow-compile"], check=False)
+    if done.returncode != 0:
+        print(f"granwaves workflow-compile failed (exit {done.returncode}); each run compiles "
+              "the engine itself", file=sys.stderr)
+
+
 onstart:
-    PROGRESS.start(jobs=runs_at_a_time(),
-                   scheduled={f"{job.wildcards.study}/{job.wildcards.path}"
-                              for job in workflow.dag.needrun_jobs()
-                              if job.rule.name == "simulate"})
+    SCHEDULED_RUNS = {f"{job.wildcards.study}/{job.wildcards.path}"
+                      for job in workflow.dag.needrun_jobs() if job.rule.name == "simulate"}
+    compile_engine(SCHEDULED_RUNS)
+    PROGRESS.start(jobs=runs_at_a_time(), scheduled=SCHEDULED_RUNS)
 
 
 onsuccess:

@@ -27,6 +27,11 @@ def register(sub) -> None:
     p.add_argument("--progress-every", type=float, default=10.0, metavar="SECONDS",
                    help="seconds between progress lines on stderr (default 10)")
     p.set_defaults(func=_simulate)
+    p = sub.add_parser("workflow-compile",
+                       help="compile the engine's numba kernels into their cache with one tiny "
+                            "run, so that the runs started next load them instead of each "
+                            "compiling them")
+    p.set_defaults(func=_compile)
 
 
 def checkpoint_path(output: str | Path) -> Path:
@@ -72,6 +77,14 @@ def _simulate(args) -> int:
         print(_stopped_line(args, cfg, signum), file=sys.stderr, flush=True)
         return 128 + signum
     print(f"granwaves simulate: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+def _compile(args) -> int:
+    from granwaves.engine.run import compile_kernels
+
+    print(f"granwaves workflow-compile: engine kernels ready in {compile_kernels():.1f} s",
+          file=sys.stderr)
     return 0
 
 

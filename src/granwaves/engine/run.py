@@ -78,6 +78,26 @@ def simulate(cfg: RunConfig, *, checkpoint: str | None = None,
     return build_dataset(cfg, state, sched)
 
 
+#: The smallest run that goes through every kernel of a real run (growth, sorts, rebuilds,
+#: sampling; the forcing is an argument of the same step loop, not a kernel of its own).
+TINY_RUN = dict(n_grains=100, gap_height=10.0, kn=1e4, growth_strain=1.0,
+                transient_strain=0.0, record_strain=0.02, samples_per_strain=100,
+                checkpoint_every_strain=0)
+
+
+def compile_kernels() -> float:
+    """Run TINY_RUN once, so that numba compiles the engine's kernels into its on-disk cache
+    (or loads them from it); return the seconds it took. The run's own warnings (it misses
+    its phi target by design) are not shown."""
+    start = time.perf_counter()
+    was_disabled, log.disabled = log.disabled, True
+    try:
+        simulate(RunConfig.from_dict(TINY_RUN), progress=None)
+    finally:
+        log.disabled = was_disabled
+    return time.perf_counter() - start
+
+
 def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     """Diameters drawn from cfg.seed, cell length (cfg.cell_length or the first guess of
     the feedback), grains on a lattice; or, with cfg.start_from, the final state of that run
