@@ -29,8 +29,9 @@
 # expected error to 6 % (the largest of the reference's three replicas); with 16 lock-in
 # blocks (error bars with 15 dof, their own noise ~0.2 in log) the model expects ~0.3 of the
 # 87 points above 10 % (`benchmarks/forced_records.py EARLIER_forced.nc forced.nc --target
-# 0.06`). Rows get 110-270 strain, the 2F rows 60-70 (twice the signal); every lock-in block
-# holds >= 1.2 periods of its lowest tone.
+# 0.06`). Rows get 110-270 strain, the 2F rows 60-80 (twice the signal); every lock-in
+# block holds a period of its lowest tone at its reference's own omega* (the run configs
+# refuse less: 70 strain at 2F, 0.40 omega* did not, seed 1's omega* being 3.6).
 # Tones per run: three well separated, incommensurate tones share one record, each at
 # 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
 # raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).
@@ -199,7 +200,7 @@ studies:
           omega_ratio:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
-          record_strain: [70.0, 60.0]
+          record_strain: [80.0, 60.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
