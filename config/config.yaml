@@ -41,9 +41,9 @@
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
 # Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates
 # measured on an earlier study's own runs on an Intel Xeon: 35.0 ns per particle-step for two
-# jobs side by side at dt_fraction 0.08, skin 0.3 d): 1.94 CPU-hours, ~1 h with -j2 on an
-# idle 2-core machine; 2.29 CPU-hours, ~72 min measured on an AMD EPYC 25-35 % slower per
-# particle-step (BENCHMARKS.md, "Workflow").
+# jobs side by side at dt_fraction 0.08, skin 0.3 d): 2.04 CPU-hours, ~1 h with -j2 on an
+# idle 2-core machine; measured: 1.51 CPU-hours, ~47 min on an AMD EPYC with AVX-512 (27 ns
+# per particle-step under -j2); ~61 min at the Xeon's rates (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)

@@ -1,0 +1,38 @@
+cell_length: 56.74064655044761
+checkpoint_every_strain: 20.0
+diameter_distribution: uniform
+diameter_max: 1.5
+diameter_min: 0.5
+dt: null
+dt_fraction: 0.08
+forcing:
+- amplitude: 0.8860065757026031
+  angular_frequency: 3.087514680622828
+  direction: z
+- amplitude: 0.8860065757026031
+  angular_frequency: 4.962077165286688
+  direction: z
+- amplitude: 0.8860065757026031
+  angular_frequency: 8.637689880313864
+  direction: z
+friction: 0.4
+gap_height: 40.0
+growth_strain: 2.0
+kn: 100000.0
+kt_ratio: 0.5
+max_overlap: 0.1
+n_grains: 2000
+n_modes: 4
+neighbour_skin: 0.3
+phi: 0.78
+phi_tolerance: 0.002
+profile_bin_width: 1.0
+record_strain: 130.0
+restitution: 0.1
+samples_per_strain: 50.0
+seed: 1
+shear_rate: 1.0
+start_from: results/runs/spontaneous/phi~0.78/restitution~0.1/seed~1/run.nc
+threads: 1
+transient_strain: 15.0
+wall_grain_diameter: 1.0
