@@ -8,12 +8,12 @@ Model: log(relative error of |chi_z|) = series scale + tone factor - log(record 
 series: one replica's runs, as the comparison counts them; a tone: its omega / omega*). Several
 studies of the same series pin the tone factors down better than one (each study's own fit
 moves a row's record by tens of %); the offsets keep each study's overall level (its lock-in
-settings) out of the others'. For each row of tones (one run) of the last
-dataset it prints the record that brings the row's largest predicted error to --target, and
-the number of its points expected above --budget when each error bar scatters about the
-prediction by --error-noise in log (about 1/sqrt(2 (n_blocks - 1)) for a lock-in of n_blocks
-blocks, plus the model's own misfit), with the cost of the forced records relative to the
-last dataset's.
+settings) out of the others'. For each row of tones (one run) of the last dataset it prints
+the record that brings the row's largest predicted error to --target, and the number of its
+points expected above --budget when each error bar scatters about the prediction by
+--error-noise in log (about 1/sqrt(2 (n_blocks - 1)) for a lock-in of n_blocks blocks, plus
+the model's own misfit), with the cost of the forced records relative to the last
+dataset's.
 """
 
 from __future__ import annotations

@@ -31,7 +31,7 @@
 # 87 points above 10 % (`benchmarks/forced_records.py EARLIER_forced.nc forced.nc --target
 # 0.06`). Rows get 110-270 strain, the 2F rows 60-80 (twice the signal); every lock-in
 # block holds a period of its lowest tone at its reference's own omega* (the run configs
-# refuse less: 70 strain at 2F, 0.40 omega* did not, seed 1's omega* being 3.6).
+# refuse less: 70 strain at 2F, 0.40 omega* was refused, seed 1's omega* being 3.6 V/H).
 # Tones per run: three well separated, incommensurate tones share one record, each at
 # 0.025/sqrt(3) P/d: the total power of the paper's single tone (three tones of 0.025 P/d
 # raised the bulk phi by 0.002 and P by 10-28 %; tests/test_engine_multitone.py).

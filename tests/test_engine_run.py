@@ -225,7 +225,7 @@ def test_compiled_kernels_serve_a_real_run(tmp_path):
     compiled = cache_files()
     assert any(p.suffix == ".nbc" for p in compiled)
     cfg = {**SMALL, "checkpoint_every_strain": 2.0}
-    code = ("import json, sys; from granwaves.config import RunConfig;"
+    code = ("import json; from granwaves.config import RunConfig;"
             "from granwaves.engine.run import simulate;"
             f"simulate(RunConfig.from_dict(json.loads({json.dumps(json.dumps(cfg))})),"
             f" checkpoint={str(tmp_path / 'run.ckpt.npz')!r}, progress=None)")

@@ -1,6 +1,7 @@
 # The study's progress by cost, each run's resume and warning lines, and a summary of them
 # at the end, in Snakemake's own output (granwaves.progress; docs/workflow.md, "Progress and
-# interruptions"). The watcher is a thread of this process: it ends with Snakemake.
+# interruptions"). The watcher is a thread of this process: it ends with Snakemake. Before
+# it starts, the engine is compiled once for the runs to come.
 import subprocess
 
 from granwaves.progress import Watcher
@@ -25,17 +26,20 @@ def compile_engine(scheduled):
     memory per run; BENCHMARKS.md). A failure is only reported: each run then compiles."""
     if not scheduled or not workflow.local_exec:
         return
-    done = subprocess.run(["granwaves", "workflow-compile"], check=False)
-    if done.returncode != 0:
-        print(f"granwaves workflow-compile failed (exit {done.returncode}); each run compiles "
-              "the engine itself", file=sys.stderr)
+    try:
+        failed = subprocess.run(["granwaves", "workflow-compile"], check=False).returncode
+    except OSError as err:  # no granwaves on PATH: the runs will say so themselves
+        failed = err
+    if failed:
+        print(f"granwaves workflow-compile failed ({failed}); each run compiles the engine "
+              "itself", file=sys.stderr)
 
 
 onstart:
-    SCHEDULED_RUNS = {f"{job.wildcards.study}/{job.wildcards.path}"
-                      for job in workflow.dag.needrun_jobs() if job.rule.name == "simulate"}
-    compile_engine(SCHEDULED_RUNS)
-    PROGRESS.start(jobs=runs_at_a_time(), scheduled=SCHEDULED_RUNS)
+    scheduled = {f"{job.wildcards.study}/{job.wildcards.path}"
+                 for job in workflow.dag.needrun_jobs() if job.rule.name == "simulate"}
+    compile_engine(scheduled)
+    PROGRESS.start(jobs=runs_at_a_time(), scheduled=scheduled)
 
 
 onsuccess:
