@@ -238,8 +238,8 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
         runs=[f.parent / "run.nc" for f in files("spontaneous")])
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
-        out["signals"] = signals.reduce_signals(ref.load(), ref_path, out["spontaneous"],
-                                                "variants")
+        out["signals"] = signals.reduce_signals(signals.run_reference(ref.load()), ref_path,
+                                                out["spontaneous"], "variants")
     for name, ds in out.items():
         write_netcdf(ds, root / "datasets" / f"{name}.nc")
     return out

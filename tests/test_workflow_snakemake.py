@@ -560,3 +560,55 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
     time.sleep(1.1)
     module.write_text(module.read_text() + "\n")
     assert jobs() == {"figure": 1, "figures": 1}
+
+
+def _fresh_clone_of(complete: Path, tmp_path: Path) -> Path:
+    """A copy of a finished study as a fresh clone of a published one holds it: per run its
+    config and analysis, the datasets, no run files, no Snakemake metadata, stamps or logs
+    (the stand-in's spontaneous and forced datasets record their runs, as the real ones)."""
+    import netCDF4
+
+    wd = tmp_path / "clone"
+    shutil.copytree(complete, wd, symlinks=True)
+    shutil.rmtree(wd / ".snakemake")
+    for name in ("plan", "code", "carried", "logs"):
+        shutil.rmtree(wd / ROOT / name, ignore_errors=True)
+    for run in (wd / ROOT / "runs").rglob("run.nc"):
+        run.unlink()
+    runs = plan(yaml.safe_load((wd / "config" / "test.yaml").read_text()))
+    for study in ("spontaneous", "forced"):
+        stat = (wd / ROOT / "datasets" / f"{study}.nc").stat()
+        with netCDF4.Dataset(wd / ROOT / "datasets" / f"{study}.nc", "a") as nc:
+            paths = [r.path for r in runs if r.study == study]
+            nc.createDimension("run", len(paths))
+            nc.createVariable("run", str, ("run",))[:] = np.array(paths, dtype=object)
+        os.utime(wd / ROOT / "datasets" / f"{study}.nc", ns=(stat.st_atime_ns,
+                                                              stat.st_mtime_ns))
+    return wd
+
+
+def test_a_published_study_is_extended_without_its_run_files(complete, tmp_path):
+    """A fresh clone of a published study (analyses, no run files) has nothing to do; a new
+    phi plans its own runs and the reductions after them only (no published run simulated
+    or analysed again, no forced dataset); a new forced run on a published reference, which
+    would start from its run file, is refused before any job, in a few lines."""
+    wd = _fresh_clone_of(complete, tmp_path)
+    assert scheduled(wd) == {}
+    cfg = variant_config(wd, "more.yaml", lambda c: c["studies"]["spontaneous"]
+                         ["sweeps"][0]["axes"]["phi"].append(0.765))
+    jobs = scheduled(wd, cfg)
+    assert jobs.get("simulate") == 1 and jobs.get("analyse") == 1
+    assert jobs.get("run_config_spontaneous") == 1 and "run_config_forced" not in jobs
+    assert "reduce_forced" not in jobs and "code_stamp" not in jobs
+    assert {"reduce_spontaneous", "reduce_rheology", "reduce_signals", "reduce_dispersion",
+            "continuum", "compare", "figure"} <= set(jobs)
+    dry = smk(wd, "-n", config=cfg)
+    assert "phi~0.765/seed~1" in dry.stdout and dry.stdout.count("rule simulate:") == 1
+
+    cfg = variant_config(wd, "forced.yaml", lambda c: c["studies"]["forced"]["sweeps"][2]
+                         ["axes"]["phi"].append(0.74))
+    res = smk(wd, "-n", config=cfg)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0 and "Job stats" not in out
+    assert "reference is published without its run file" in out
+    assert f"{ROOT}/runs/forced/omega_ratio~0.5+1.13/phi~0.74" in out, out

@@ -166,3 +166,66 @@ try:
                 remake(CODE_STAMPS[_kind], _stale)
 except GranwavesError as err:
     raise WorkflowError(str(err)) from None
+
+
+# Runs published without their run files (granwaves.pipeline.published; docs/results.md,
+# "Extend the published study"): their analyses stand in for them, so that a new sweep value
+# runs alone and extends the published datasets; signals.nc and dispersion.nc carry over
+# what only run files hold (from copies under {ROOT}/carried: a dataset is its own
+# reduction's output). Tracked files a study changed are named at every start.
+from granwaves.pipeline.published import (  # noqa: E402
+    CARRIED,
+    CARRIED_FOLDER,
+    carried_datasets,
+    changed_tracked_files,
+    forced_on_published,
+    published_runs,
+    run_set_file,
+    stamp_fresh_clone,
+    without_run_file,
+)
+
+try:
+    PUBLISHED = set() if FROM_DATASETS else published_runs(RUNS.values(), RUN_ROOT)
+    CARRIED_DATASETS = {n: f"{ROOT}/{CARRIED_FOLDER}/{n}.nc" for n in CARRIED
+                        if PUBLISHED and Path(f"{ROOT}/datasets/{n}.nc").exists()}
+    if workflow.is_main_process and not FROM_DATASETS:
+        forced_on_published(RUNS.values(), PUBLISHED, RUN_ROOT)
+        if PUBLISHED:
+            carried_datasets(f"{ROOT}/datasets", f"{ROOT}/{CARRIED_FOLDER}")
+            stamp_fresh_clone(CODE_STAMPS["reduction"], DATASETS, "reduction")
+            stamp_fresh_clone(CODE_STAMPS["analysis"], study_files("spontaneous", "analysis.nc")
+                              + study_files("forced", "analysis.nc"), "analysis")
+        _rerun = [r for r in without_run_file(RUNS.values(), RUN_ROOT)
+                  if (r.study, r.path) not in PUBLISHED]
+        if _rerun:
+            print(f"granwaves: {len(_rerun)} published analyses were made by other analysis "
+                  "code and their run files are not here: those runs are simulated again "
+                  "(the code that made them extends the study without rerunning them)",
+                  file=sys.stderr)
+        _changed = changed_tracked_files(ROOT)
+        if _changed:
+            print(f"granwaves: {len(_changed)} tracked files under {ROOT}/ differ from the "
+                  "last commit (a study in progress or stopped midway; a finished study "
+                  "makes them agree again, `git checkout -- " + ROOT + "` restores them):\n  "
+                  + "\n  ".join(_changed), file=sys.stderr)
+except GranwavesError as err:
+    raise WorkflowError(str(err)) from None
+
+
+# The runs each study's dataset is reduced from, as a file that changes with them
+# (run_set_file: Snakemake would not rerun a reduction for a new run by itself).
+RUN_SETS = {study: run_set_file(f"{ROOT}/plan/{study}-runs.json",
+                                [p for (s, p) in RUNS if s == study],
+                                f"{ROOT}/datasets/{study}.nc")
+            for study in ("spontaneous", "forced")} if not FROM_DATASETS else {}
+
+
+def run_input(study, path, name="run.nc"):
+    """A run's file as a rule's input: none for a published run (its analysis stands in)."""
+    return [] if (study, path) in PUBLISHED else [run_file(study, path, name)]
+
+
+def run_file_words(study):
+    """Per run of a study, its run file, or '-' for a published run (none here)."""
+    return ["-" if (s, p) in PUBLISHED else run_file(s, p) for (s, p) in RUNS if s == study]

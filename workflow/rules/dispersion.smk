@@ -1,7 +1,9 @@
 # The dispersion relation over modes sin(n pi z/H) (docs/workflow.md): every spontaneous
 # run's per-mode spectra, pooled over replicas, beside the continuum model's prediction per
 # mode at each run's own phi and shear rate, for the g values of the model curves and the
-# g fitted per phi (continuum.nc), uniform and on each run's measured base state (run.nc).
+# g fitted per phi (continuum.nc), uniform and on each run's measured base state (run.nc;
+# for a published run without one, as the published dispersion.nc has it, while the
+# rheology fit is unchanged).
 # continuum.nc needs only rheology, spontaneous and forced: no cycle.
 
 
@@ -9,7 +11,9 @@ rule reduce_dispersion:
     input:
         code=CODE_STAMPS["reduction"],
         analyses=study_files("spontaneous", "analysis.nc"),
-        runs=study_files("spontaneous", "run.nc"),
+        runs=[f for f in run_file_words("spontaneous") if f != "-"],
+        # published runs' base states (common.smk, CARRIED_DATASETS)
+        carried=[ancient(f) for n, f in CARRIED_DATASETS.items() if n == "dispersion"],
         rheology=f"{ROOT}/datasets/rheology.nc",
         continuum=f"{ROOT}/datasets/continuum.nc",
     output:
@@ -18,6 +22,9 @@ rule reduce_dispersion:
         manifest=manifest("spontaneous"),
         group=config["rheology"]["group"],
         options=cli_options(config["continuum"], {"g_values": "--g-values"}),
+        runs=shlex.join(run_file_words("spontaneous")),
+        carried=lambda w, input: shlex.join(["--carried", *input.carried] if input.carried
+                                            else []),
     log:
         f"{ROOT}/logs/reduce/dispersion.log",
     threads: 2  # the base-state solves, the study's last job (workflow.cores caps it)
@@ -28,6 +35,6 @@ rule reduce_dispersion:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-reduce dispersion --analyses {input.analyses}"
-        " --runs {input.runs} --manifest {params.manifest} --rheology {input.rheology}"
+        " --runs {params.runs} {params.carried} --manifest {params.manifest} --rheology {input.rheology}"
         " --fitted-g {input.continuum}:g_fitted --group {params.group}"
         " {params.options} --workers {threads} -o {output} 2> {log}"

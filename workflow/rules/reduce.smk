@@ -1,11 +1,12 @@
-# Runs -> datasets (docs/workflow.md): each reduce reads run files and their analyses and
-# writes one CF-style netCDF under {ROOT}/datasets/. Figures read only these.
+# Runs -> datasets (docs/workflow.md): each reduce reads the runs' analyses (signals and
+# dispersion their run files too, or what the published datasets carry for published runs)
+# and writes one CF-style netCDF under {ROOT}/datasets/. Figures read only these.
 
 
 rule reduce_spontaneous:
     input:
-        runs=study_files("spontaneous", "run.nc"),
         code=CODE_STAMPS["reduction"],
+        runs=RUN_SETS["spontaneous"],
         analyses=study_files("spontaneous", "analysis.nc"),
     output:
         f"{ROOT}/datasets/spontaneous.nc",
@@ -25,8 +26,8 @@ rule reduce_spontaneous:
 
 rule reduce_forced:
     input:
-        runs=study_files("forced", "run.nc"),
         code=CODE_STAMPS["reduction"],
+        runs=RUN_SETS["forced"],
         analyses=study_files("forced", "analysis.nc"),
     output:
         f"{ROOT}/datasets/forced.nc",
@@ -63,13 +64,28 @@ rule reduce_rheology:
         " -o {output} 2> {log}"
 
 
+# A published reference (no run file here): its snapshot and trace from the published
+# signals.nc (common.smk, CARRIED_DATASETS).
+if ("spontaneous", REFERENCE_PATH) not in PUBLISHED:
+    SIGNALS_REFERENCE = ["--reference", run_file("spontaneous", REFERENCE_PATH)]
+elif "signals" in CARRIED_DATASETS:
+    SIGNALS_REFERENCE = ["--carried", CARRIED_DATASETS["signals"]]
+else:
+    raise WorkflowError(f"{RUN_ROOT}/spontaneous/{REFERENCE_PATH}: the figures' reference is "
+                        f"published without its run file and {ROOT}/datasets/signals.nc is "
+                        "missing; allowed: a results root holding its published signals.nc")
+
+
 rule reduce_signals:
     input:
-        reference=run_file("spontaneous", REFERENCE_PATH),
+        # (the carried copy is refreshed whenever signals.nc changes: not a reason to rerun)
+        reference=(ancient(SIGNALS_REFERENCE[1]) if SIGNALS_REFERENCE[0] == "--carried"
+                   else SIGNALS_REFERENCE[1]),
         spontaneous=f"{ROOT}/datasets/spontaneous.nc",
     output:
         f"{ROOT}/datasets/signals.nc",
     params:
+        source=shlex.join(SIGNALS_REFERENCE),
         reference=REFERENCE_PATH,
         group=config["figures"]["fig1_group"],
     log:
@@ -80,7 +96,7 @@ rule reduce_signals:
     conda:
         "../envs/granwaves.yaml"
     shell:
-        "granwaves workflow-reduce signals --reference {input.reference}"
+        "granwaves workflow-reduce signals {params.source}"
         " --reference-path {params.reference} --spontaneous {input.spontaneous}"
         " --group {params.group} -o {output} 2> {log}"
 

@@ -213,6 +213,56 @@ def _base_state(run_file, law0, g_values, modes):
     return omega0, quality, status
 
 
+#: A run without its run file here, in the runs given to reduce_dispersion.
+NO_RUN_FILE = "-"
+
+
+def carried_base_state(carried: xr.Dataset | None, path: str, law0, g_values, modes):
+    """_base_state's (omega_0 [mode, g], Q [mode, g], status per g) of a published run
+    without its run file, from the published dispersion.nc `carried`: each g's column where
+    that dataset solved this run with the same rheology fit, g and modes; else NaN, the
+    status saying why (the base state needs the run's profiles, which only its run file
+    holds)."""
+    omega0 = np.full((len(modes), len(g_values)), np.nan)
+    quality = np.full_like(omega0, np.nan)
+    why = _not_carried(carried, path, law0, modes)
+    if why:
+        return omega0, quality, [f"no model: {why}"] * len(g_values)
+    row = carried.sel(run=path, mode=list(modes))
+    old_g = np.array(row["g_value"].values, dtype=float)
+    if "fitted_g" in row and FITTED in list(row["g"].values):
+        old_g[list(row["g"].values).index(FITTED)] = float(row["fitted_g"])
+    status = []
+    for j, g in enumerate(g_values):
+        same = [i for i, v in enumerate(old_g) if math.isclose(v, g, rel_tol=1e-12)
+                or (math.isnan(v) and math.isnan(g))]
+        if not same:
+            status.append("no model: no run file here, and the published base state is of "
+                          "other g values")
+            continue
+        i = same[0]
+        omega0[:, j] = row["base_state_omega0"].values[:, i]
+        quality[:, j] = row["base_state_quality"].values[:, i]
+        status.append(f"{row['base_state_status'].values[i]} (published: no run file here)")
+    return omega0, quality, status
+
+
+def _not_carried(carried, path, law0, modes) -> str:
+    """Why `carried` cannot give the published base state of run `path` ('' if it can)."""
+    if carried is None or "base_state_omega0" not in carried:
+        return "no run file here and no published base state (--carried)"
+    if path not in list(carried["run"].values):
+        return "no run file here, and the published dispersion.nc has no such run"
+    if not set(modes) <= set(int(m) for m in carried["mode"].values):
+        return "no run file here, and the published base state is of other modes"
+    fit = {k: float(v) for k, v in vars(law0).items() if k != "g"}
+    if any(not math.isclose(float(carried.attrs.get(f"rheology_{k}", math.nan)), v,
+                            rel_tol=1e-12) for k, v in fit.items()):
+        return ("no run file here, and the published base state was solved with another "
+                "rheology fit")
+    return ""
+
+
 #: BLAS thread variables: a worker solves with one thread, or the solves oversubscribe the
 #: cores (a scheduler such as Snakemake sets them to the job's threads; two workers of two
 #: BLAS threads each on two cores ran the study's base states ~3x slower).
@@ -251,14 +301,16 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
                       rheology: xr.Dataset, g_values: Sequence[float],
                       fitted_g: str | None = None, scan_group: str = "",
                       runs: Sequence[str | Path] | None = None,
-                      workers: int = 1) -> xr.Dataset:
+                      workers: int = 1, carried: xr.Dataset | None = None) -> xr.Dataset:
     """results/datasets/dispersion.nc from the spontaneous runs' analysis files and the
     manifest [{path, groups, point}] (same order), the fitted rheology (rheology.nc) and the
     model's g values; fitted_g: a number or FILE.nc:VARIABLE (fitted_g_value) added as the
     g labelled 'fitted'. scan_group: the sweep group of the phi scan (an attribute, for the
     figure). runs: the run files (same order), whose measured base states give the
-    base_state_* variables (module docstring); without them, none. workers: processes
-    that solve the base states (the numbers do not depend on it)."""
+    base_state_* variables (module docstring); without them, none; '-' for a run without
+    its run file here, whose base state is taken from `carried` (the published
+    dispersion.nc: carried_base_state). workers: processes that solve the base states (the
+    numbers do not depend on it)."""
     entries = _manifest(files, manifest)
     if runs is not None and len(runs) != len(files):
         raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
@@ -315,13 +367,17 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     base_status = np.empty((n_run, n_g), dtype=object)
     # ~0.5 s per run and g at H = 40, ~2.6 s at H = 80: the study's last job, so spread over
     # the cores it has (one solve per process: each is serial)
-    args = [(str(f), law0, list(g_run[r]), modes) for r, f in enumerate(runs or [])]
+    solved = [r for r, f in enumerate(runs or []) if str(f) != NO_RUN_FILE]
+    args = [(str(runs[r]), law0, list(g_run[r]), modes) for r in solved]
     with _solver_pool(workers) if workers > 1 and len(args) > 1 else \
             contextlib.nullcontext() as pool:
         results = (pool.map(_base_state, *zip(*args, strict=True)) if pool else
                    (_base_state(*a) for a in args))
-        for r, (omega0, quality, status) in enumerate(results):
+        for r, (omega0, quality, status) in zip(solved, results, strict=True):
             base["omega0"][r], base["quality"][r], base_status[r] = omega0, quality, status
+    for r in sorted(set(range(len(runs or []))) - set(solved)):
+        base["omega0"][r], base["quality"][r], base_status[r] = carried_base_state(
+            carried, entries[r]["path"], law0, g_run[r], modes)
     pooled = {k: np.full((n_cond, n_mode, n_c), np.nan) for k in
               ("omega0", "omega0_stderr", "quality", "quality_stderr")}
     pooled["n"] = np.zeros((n_cond, n_mode, n_c), dtype=int)

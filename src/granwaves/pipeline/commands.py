@@ -61,7 +61,11 @@ def register(sub) -> None:
                    "variable, or one per phi with a phi_bulk coordinate, e.g. "
                    "continuum.nc:g_fitted), added to the model's g (dispersion)")
     p.add_argument("--runs", nargs="+", help="the run files of the analysis files, same "
-                   "order: the model on their measured base states (dispersion)")
+                   "order: the model on their measured base states; '-' for a run without "
+                   "one, whose base state --carried gives (dispersion)")
+    p.add_argument("--carried", help="the published dataset that carries what run files "
+                   "absent here give: the reference's snapshot and trace (signals, in place "
+                   "of --reference), published runs' base states (dispersion)")
     p.add_argument("--workers", type=int, default=1, metavar="N",
                    help="processes for the base-state solves (dispersion; default 1)")
     p.add_argument("--omega-ratio-min", type=float, default=DEFAULT_OMEGA_RATIO_RANGE[0],
@@ -198,11 +202,18 @@ def _reduce(args) -> int:
         ds = dispersion.reduce_dispersion(args.analyses, json.loads(args.manifest),
                                           _open(args.rheology), args.g_values, args.fitted_g,
                                           args.group or "", args.runs,
-                                          workers=max(1, args.workers))
+                                          workers=max(1, args.workers),
+                                          carried=_open(args.carried) if args.carried
+                                          else None)
     elif args.kind == "signals":
-        _needs(args, "reference", "reference_path", "spontaneous", "group")
-        ds = signals.reduce_signals(_open(args.reference), args.reference_path,
-                                    _open(args.spontaneous), args.group)
+        _needs(args, "reference_path", "spontaneous", "group")
+        if (args.reference is None) == (args.carried is None):
+            raise DatasetError("workflow-reduce signals: --reference and --carried; allowed: "
+                               "exactly one of them")
+        reference = (signals.run_reference(_open(args.reference)) if args.reference else
+                     signals.carried_reference(_open(args.carried), args.reference_path))
+        ds = signals.reduce_signals(reference, args.reference_path, _open(args.spontaneous),
+                                    args.group)
     else:
         _needs(args, "rheology", "spontaneous", "forced")
         ds = model.reduce_continuum(_open(args.rheology), _open(args.spontaneous),
