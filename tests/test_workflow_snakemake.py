@@ -612,3 +612,74 @@ def test_a_published_study_is_extended_without_its_run_files(complete, tmp_path)
     assert res.returncode != 0 and "Job stats" not in out
     assert "reference is published without its run file" in out
     assert f"{ROOT}/runs/forced/omega_ratio~0.5+1.13/phi~0.74" in out, out
+
+
+EXTENDING = """#!/usr/bin/env bash
+# The real granwaves, but a synthetic run file for `simulate` (tests/synthetic_runs.py) and
+# no engine compile.
+case "$1" in
+  workflow-compile) exit 0;;
+  simulate) exec {python} -c 'import sys; sys.path.insert(0, "{tests}")
+import synthetic_runs as syn
+from granwaves.config import load_yaml
+syn.write_run(load_yaml(sys.argv[1]), sys.argv[2], seed=7)' "$2" "$4";;
+esac
+exec {granwaves} "$@"
+"""
+
+
+def test_extended_datasets_hold_the_published_conditions_unchanged(replayed, tmp_path):
+    """A fresh clone of a published study (the replayed synthetic one, without its run
+    files), a phi appended to its scan, run through Snakemake with the real commands: the
+    new runs alone are simulated and analysed; the datasets then hold every published run
+    as it was (its measured values; forced.nc untouched, the reference's snapshot and trace
+    carried over) plus the new ones; no published analysis is rewritten."""
+    import xarray as xr
+
+    wd, replay, _ = replayed
+    clone = tmp_path / "clone"
+    shutil.copytree(wd, clone, ignore=shutil.ignore_patterns("results", ROOT, ".snakemake",
+                                                             "calls.txt"))
+    shutil.copytree(replay / "results", clone / "results",
+                    ignore=shutil.ignore_patterns("run.nc", "*.checkpoint*"))
+    python = Path(sys.executable)
+    (clone / "bin" / "granwaves").write_text(EXTENDING.format(
+        python=python, tests=REPO / "tests", granwaves=python.with_name("granwaves")))
+    published = _files(clone / "results")
+    assert scheduled(clone, "config/replay.yaml") in ({}, {"figure": 4, "all": 1})
+    cfg = variant_config(clone, "more.yaml", lambda c: None)
+    more = yaml.safe_load((clone / "config" / "replay.yaml").read_text())
+    more["studies"]["spontaneous"]["sweeps"][0]["axes"]["phi"].append(0.77)
+    (clone / cfg).write_text(yaml.safe_dump(more))
+    jobs = scheduled(clone, cfg)
+    assert jobs["simulate"] == 1 and jobs["analyse"] == 1 and "reduce_forced" not in jobs
+    res = smk(clone, "-j2", config=cfg)
+    assert res.returncode == 0, res.stderr[-3000:]
+
+    after = _files(clone / "results")
+    analyses = [p for p in published if p.endswith("analysis.nc")]
+    assert all(after[p] == published[p] for p in analyses)  # no published analysis redone
+    assert after["datasets/forced.nc"] == published["datasets/forced.nc"]
+    new = "phi~0.77"
+    with xr.open_dataset(replay / "results/datasets/spontaneous.nc") as old, \
+            xr.open_dataset(clone / "results/datasets/spontaneous.nc") as ext:
+        assert [r for r in ext["run"].values if r != new] == list(old["run"].values)
+        assert new in ext["run"].values
+        for name, variable in old.data_vars.items():
+            if "run" in variable.dims:
+                np.testing.assert_array_equal(ext[name].sel(run=old["run"]).values,
+                                              variable.values, err_msg=name)
+    with xr.open_dataset(replay / "results/datasets/signals.nc") as old, \
+            xr.open_dataset(clone / "results/datasets/signals.nc") as ext:
+        for name in ("grain_x", "u_hat_z"):
+            np.testing.assert_array_equal(ext[name].values, old[name].values)
+        assert new in ext["run"].values
+    with xr.open_dataset(replay / "results/datasets/dispersion.nc") as old, \
+            xr.open_dataset(clone / "results/datasets/dispersion.nc") as ext:
+        for name in ("omega0", "quality", "polarisation_amplitude"):
+            np.testing.assert_array_equal(ext[name].sel(run=old["run"]).values,
+                                          old[name].values)
+        # the rheology fit moved with the new phi: no published base state is carried over
+        status = ext["base_state_status"].sel(run=old["run"]).values
+        assert all("another rheology fit" in s for s in status.ravel()), status
+        assert np.isfinite(ext["base_state_omega0"].sel(run=new).values).any()

@@ -136,12 +136,13 @@ def run_set_file(file: str | Path, run_paths: list[str], dataset: str | Path) ->
 
 
 def _dataset_runs(dataset: str | Path) -> list[str] | None:
-    """The `run` coordinate of a dataset (None if it has none or cannot be read)."""
+    """The runs of a dataset's `run` variable, each once, in order (forced.nc has one entry
+    per tone); None if it has none or cannot be read."""
     import netCDF4
 
     try:
         with netCDF4.Dataset(dataset, "r") as nc:
-            return [str(v) for v in nc.variables["run"][:]] if "run" in nc.variables \
-                else None
+            return list(dict.fromkeys(str(v) for v in nc.variables["run"][:])) \
+                if "run" in nc.variables else None
     except (OSError, KeyError):
         return None
