@@ -103,17 +103,18 @@ def changed_tracked_files(root: str | Path) -> list[str]:
 
 
 def stamp_fresh_clone(stamp: str | Path, files: Iterable[str | Path], kind: str) -> None:
-    """A fresh clone holds no code stamps (granwaves.pipeline.code_versions.code_stamp): if
-    `stamp` is missing and every existing file of `files` records the current `kind` code,
-    write it dated 1970, older than them, so that they count as made by it (else its rule
-    would write it now and everything made from that code would be remade)."""
+    """A fresh clone holds no code stamps (granwaves.pipeline.code_versions.code_stamp), and
+    Snakemake does not rerun a job whose outputs exist because an input is missing: write a
+    missing `stamp` here, dated 1970 (older than them) if every existing file of `files`
+    records the current `kind` code, else now (newer: they are remade from it)."""
     stamp = Path(stamp)
     existing = [f for f in files if Path(f).exists()]
-    if stamp.exists() or not existing or stale_files(existing, kind):
+    if stamp.exists() or not existing:
         return
     stamp.parent.mkdir(parents=True, exist_ok=True)
     stamp.touch()
-    os.utime(stamp, (0, 0))
+    if not stale_files(existing, kind):
+        os.utime(stamp, (0, 0))
 
 
 def run_set_file(file: str | Path, run_paths: list[str], dataset: str | Path) -> str:
