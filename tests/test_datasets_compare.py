@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import synthetic_runs as syn
@@ -36,17 +38,19 @@ def test_rheology_rows_are_the_fits_of_the_synthetic_law():
     # the synthetic forced phase is a constant -1.2 rad: no resonance in range, said so
     assert "does not cross zero" in text
     # the replicated condition (phi 0.76, three seeds) is one row of the conditions table
-    rows = [line for line in text.splitlines() if line.startswith("| phi~0.76 |")]
+    # (named by its physics, not its path)
+    rows = [line for line in text.splitlines() if line.startswith("| phi = 0.76 |")]
     assert len(rows) == 1 and "| 3/3 |" in rows[0]
 
 
-def _spontaneous_condition(name: str, omega0: float, err: float) -> xr.Dataset:
+def _spontaneous_condition(name: str, point: dict, omega0: float, err: float) -> xr.Dataset:
     return xr.Dataset(
         {"pooled_omega0_over_shear_rate": ("condition", [omega0]),
          "pooled_omega0_over_shear_rate_stderr": ("condition", [err]),
          "pooled_omega0_over_shear_rate_dof": ("condition", [2.0]),
          "gap_height": ("run", [12.0])},
-        coords={"condition": ("condition", [name])})
+        coords={"condition": ("condition", [name]),
+                "condition_swept_values": ("condition", [json.dumps(point)])})
 
 
 def test_resonance_per_replica_pooled_and_against_the_spontaneous_omega0():
@@ -76,15 +80,16 @@ def test_resonance_per_replica_pooled_and_against_the_spontaneous_omega0():
         coords={"run": ("point", [f"run-{i // 3}" for i in range(12)]),  # opaque names
                 "param_phi": ("point", np.full(12, 0.78)),
                 "swept_values": swept_coord("point", points)})
-    spontaneous = _spontaneous_condition("phi~0.78", w0, 0.05)
+    spontaneous = _spontaneous_condition("phi~0.78", {"phi": 0.78}, w0, 0.05)
     rows = resonance_rows(forced, spontaneous, _datasets()[1])
-    replicas = [r for r in rows if "seed~" in r[0]]
-    assert [r[0].split(":")[0] for r in replicas] == ["phi~0.78/seed~1", "phi~0.78/seed~2"]
+    replicas = [r for r in rows if "replica " in r[0]]
+    assert [r[0].split(":")[0] for r in replicas] == ["phi = 0.78, replica 1",
+                                                      "phi = 0.78, replica 2"]
     (name, measured, other), = [r for r in rows if "replicas pooled" in r[0]]
-    assert name.startswith("phi~0.78:")
+    assert name.startswith("phi = 0.78:")
     value, err = (float(v) for v in measured.split(" (")[0].split("+-"))
     assert value == pytest.approx(w0, abs=3 * err + 0.03 * w0)
-    assert "2 replicas" in measured and "spontaneous omega_0 of phi~0.78" in other
+    assert "2 replicas" in measured and "spontaneous omega_0 of phi = 0.78" in other
 
 
 def test_deviation_uses_the_quantile_of_its_degrees_of_freedom():

@@ -26,6 +26,12 @@ from granwaves.continuum.forced import zero_phase_frequency
 from granwaves.datasets.cf import swept_values
 from granwaves.datasets.conditions import in_condition_group
 from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA0_BUDGET
+from granwaves.datasets.labels import (
+    condition_label,
+    condition_labels,
+    dataset_condition_labels,
+    number,
+)
 from granwaves.datasets.model import forced_condition, lockin_error_dof, reference_condition
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import LINEARITY_SIGNIFICANCE
@@ -56,8 +62,8 @@ def _pm(value: float, err: float, digits: int = 3) -> str:
     if not np.isfinite(value):
         return "not measured (NaN)"
     if not np.isfinite(err):
-        return f"{value:.{digits}g} (no error bar)"
-    return f"{value:.{digits}g} +- {err:.2g}"
+        return f"{number(value, digits)} (no error bar)"
+    return f"{number(value, digits)} +- {number(err, 2)}"
 
 
 def deviation(value: float, err: float, target: float, dof: float = math.inf) -> str:
@@ -69,7 +75,7 @@ def deviation(value: float, err: float, target: float, dof: float = math.inf) ->
     dist = stats.norm if not np.isfinite(dof) else stats.t(dof)
     p = 2 * float(dist.sf(abs(n)))
     quantile = "normal" if not np.isfinite(dof) else f"Student-t {dof:.3g} dof"
-    return f"{n:+.1f} standard errors from {target:g} (p = {p:.2g}, {quantile})"
+    return f"{n:+.1f} standard errors from {target:g} (p = {number(p, 2)}, {quantile})"
 
 
 def _scalar(ds: xr.Dataset, name: str) -> tuple[float, float]:
@@ -88,8 +94,9 @@ def _chi2(rheology: xr.Dataset, fit: str) -> str:
             f"{float(rheology[f'{fit}_error_scale']):.3g}")
 
 
-def rheology_rows(rheology: xr.Dataset) -> list[tuple]:
-    """(quantity, granwaves, paper) rows of the fits (Eqs. 2-3, the omega_0 power law)."""
+def rheology_rows(rheology: xr.Dataset, labels: dict[str, str] | None = None) -> list[tuple]:
+    """(quantity, granwaves, paper) rows of the fits (Eqs. 2-3, the omega_0 power law);
+    labels: {condition: label} (dataset_condition_labels) naming the condition left out."""
     rows = []
     for fit, names in (("pressure_fit", ("phi_c", "b")),
                        ("friction_fit", ("a", "mu_c", "delta_mu"))):
@@ -97,9 +104,10 @@ def rheology_rows(rheology: xr.Dataset) -> list[tuple]:
         rows.append((f"{fit} goodness", _chi2(rheology, fit), ""))
     left_out = rheology.attrs.get("omega_fit_left_out", "none")
     estimator = rheology.attrs.get("omega_fit_estimator", "")
+    lowest = str(rheology.attrs.get("omega_fit_lowest_phi", "?"))
     for fit, prefix, what in (("omega_fit", "omega_star_", "all conditions"),
                               ("omega_fit_without_lowest_phi", "omega_star_without_lowest_phi_",
-                               f"without {rheology.attrs.get('omega_fit_lowest_phi', '?')}")):
+                               f"without {(labels or {}).get(lowest, lowest)}")):
         value, err = _scalar(rheology, f"{prefix}exponent")
         rows.append((f"omega*/gamma_dot ~ (phi_c - phi)^x ({estimator}), {what}: x",
                      f"{_pm(value, err)}; {_chi2(rheology, fit)}"
@@ -126,6 +134,7 @@ def condition_rows(spontaneous: xr.Dataset, continuum: xr.Dataset) -> list[tuple
     """One row per spontaneous condition: the pooled DEM values and the model at the
     replicas' own states (continuum.nc), omega_0 against omega_0."""
     rows = []
+    names = dataset_condition_labels(spontaneous)
     order = np.argsort(spontaneous["pooled_phi_bulk"].values, kind="stable")
     for c in order:
         cond = spontaneous.isel(condition=c)
@@ -146,7 +155,8 @@ def condition_rows(spontaneous: xr.Dataset, continuum: xr.Dataset) -> list[tuple
                   f"{deviation(omega0 - model, combined, 0.0, dof)}"
                   if np.isfinite(model) else "no model (phi beyond the fitted phi_c)")
         rows.append((
-            str(cond["condition"].values), f"{int(cond['n_pooled'])}/{int(cond['n_replicas'])}",
+            names[str(cond["condition"].values)],
+            f"{int(cond['n_pooled'])}/{int(cond['n_replicas'])}",
             _pm(*pooled("phi_bulk"), 4), _pm(omega0, omega0_err), _pm(quality, quality_err),
             _pm(1 / quality, quality_err / quality**2, 2),  # FWHM/omega_0 = 1/Q, one fit
             _pm(*pooled("omega_acf_over_shear_rate")),
@@ -172,6 +182,7 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference_condition: str) 
     err = sel["pooled_omega0_over_shear_rate_stderr"].values
     dof = sel["pooled_omega0_over_shear_rate_dof"].values
     ref = names.index(reference_condition) if reference_condition in names else None
+    labels = dataset_condition_labels(spontaneous)
     rows = []
     for j, name in enumerate(names):
         against = ""
@@ -183,7 +194,7 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference_condition: str) 
                 else math.inf
             against = "vs reference: " + deviation(omega[j] - omega[ref],
                                                    math.sqrt(s2.sum()), 0.0, diff_dof)
-        rows.append((name, _pm(omega[j], err[j]), against))
+        rows.append((labels[name], _pm(omega[j], err[j]), against))
     if omega.size >= 2 and np.isfinite(omega).all():
         rows.append(("spread of omega_0/gamma_dot over these conditions (max - min) / mean",
                      f"{(omega.max() - omega.min()) / omega.mean():.1%}",
@@ -217,6 +228,7 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
     points = _series_points(forced)
     series = forced_series(forced)
     spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
+    names = dataset_condition_labels(spontaneous)
     by_condition: dict[str, list[tuple]] = {}
     rows = []
     for name, idx in sorted(series.items()):
@@ -228,7 +240,7 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
         model = (zero_phase_frequency(law, phi, gap) if phi < law.phi_c else math.nan)
         measured = (f"{_pm(res['omega'], res['stderr'])} (line chi2/dof "
                     f"{res['chi2_per_dof']:.2g})" if res["status"] == "ok" else res["status"])
-        rows.append((f"{name}: resonance / gamma_dot", measured,
+        rows.append((f"{condition_label(points[idx[0]])}: resonance / gamma_dot", measured,
                      f"model phase zero at its phi_bulk {phi:.4f}: {model:.3g}"))
         if res["status"] == "ok":
             by_condition.setdefault(forced_condition(points[idx[0]]), []).append(
@@ -243,13 +255,14 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
             w0, e0 = (float(s["pooled_omega0_over_shear_rate"]),
                       float(s["pooled_omega0_over_shear_rate_stderr"]))
             dofs = [pooled.interval_dof, float(s["pooled_omega0_over_shear_rate_dof"])]
-            other = (f"spontaneous omega_0 of {ref}: {_pm(w0, e0)}; forced / spontaneous "
+            other = (f"spontaneous omega_0 of {names[ref]}: {_pm(w0, e0)}; forced / spontaneous "
                      f"{pooled.value / w0:.3f}; "
                      + deviation(pooled.value - w0, math.hypot(pooled.stderr, e0), 0.0,
                                  min(dofs)))
         else:
             other = f"no spontaneous condition {ref}"
-        rows.append((f"{cond}: resonance / gamma_dot, replicas pooled", text,
+        label = condition_label({k: v for k, v in found[0][2].items() if k != "seed"})
+        rows.append((f"{label}: resonance / gamma_dot, replicas pooled", text,
                      f"{PAPER['resonance']}; {other}"))
     return rows
 
@@ -260,6 +273,7 @@ def g_rows(continuum: xr.Dataset, spontaneous: xr.Dataset) -> list[tuple]:
     model's at g = model_g."""
     rows = []
     spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
+    names = dataset_condition_labels(spontaneous)
     model_g = float(continuum.attrs.get("model_g", np.nan))
     for i in range(continuum.sizes["phi"]):
         c = continuum.isel(phi=i)
@@ -283,12 +297,13 @@ def g_rows(continuum: xr.Dataset, spontaneous: xr.Dataset) -> list[tuple]:
             j = spont[ref]
             mq, mqe = (float(continuum["model_quality_pooled"].values[j]),
                        float(continuum["model_quality_pooled_stderr"].values[j]))
-            note += (f"; spontaneous Q of {ref} {_pm(q, qe)}, model Q at g = {model_g:g}: "
+            note += (f"; spontaneous Q of {names[ref]} {_pm(q, qe)}, model Q at g = "
+                     f"{model_g:g}: "
                      f"{_pm(mq, mqe)}, "
                      + deviation(q - mq, math.hypot(qe, mqe if np.isfinite(mqe) else 0.0), 0.0,
                                  float(s["pooled_quality_oscillator_dof"])))
-        rows.append((f"g at phi {float(c['phi']):g} ({c['g_condition'].values}, phi_bulk "
-                     f"{float(c['phi_bulk']):.4f})", text, note))
+        rows.append((f"g at phi {float(c['phi']):g} (forced at {names.get(ref, ref)}, "
+                     f"phi_bulk {float(c['phi_bulk']):.4f})", text, note))
     return rows
 
 
@@ -299,18 +314,21 @@ def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
     spontaneous condition against omega0_budget, the relative |chi_z| error of each forced
     point against amplitude_budget (the largest per series shown, and how many exceed it)."""
     rows = []
+    names = dataset_condition_labels(spontaneous)
     for c in range(spontaneous.sizes["condition"]):
         cond = spontaneous.isel(condition=c)
         rel = (float(cond["pooled_omega0_over_shear_rate_stderr"])
                / float(cond["pooled_omega0_over_shear_rate"]))
         verdict = "met" if rel <= omega0_budget else "missed"
-        rows.append((f"{cond['condition'].item()}: pooled omega_0 relative error",
+        rows.append((f"{names[cond['condition'].item()]}: pooled omega_0 relative error",
                      f"{rel:.1%} ({verdict})", f"<= {omega0_budget:.0%}"))
     rel = forced["chi_amplitude_z_stderr"].values / forced["chi_amplitude_z"].values
-    series = np.array([point_path(p) for p in _series_points(forced)])
+    points = _series_points(forced)
+    series = np.array([point_path(p) for p in points])
     for name in np.unique(series):
         r = rel[series == name]
-        rows.append((f"{name}: \\|chi_z\\| relative error, largest of {r.size} points",
+        label = condition_label(points[int(np.flatnonzero(series == name)[0])])
+        rows.append((f"{label}: \\|chi_z\\| relative error, largest of {r.size} points",
                      f"{np.max(r):.1%} ({int(np.sum(r > amplitude_budget))} above)",
                      f"<= {amplitude_budget:.0%} per point"))
     return rows
@@ -323,10 +341,16 @@ def linearity_rows(forced: xr.Dataset) -> list[tuple]:
     if n == 0:
         return [("tones measured at more than one forcing amplitude", "none", "")]
     rows = []
+    # linearity_run: a point's path without its amplitude and record keys
+    runs = {}
+    for p in swept_values(forced):
+        rest = {k: v for k, v in p.items() if k != "forcing_amplitude" and k not in RECORD_KEYS}
+        runs[point_path(rest)] = condition_label(rest)
     for t in range(n):
         test = forced.isel(linearity_test=t)
         p = float(test["linearity_p_value"])
-        rows.append((f"{test['linearity_run'].item()} at {float(test['linearity_omega_ratio']):g}"
+        run = str(test["linearity_run"].item())
+        rows.append((f"{runs.get(run, run)} at {float(test['linearity_omega_ratio']):g}"
                      " omega*", f"p = {p:.2g}; chi2 {float(test['linearity_chi2']):.3g} "
                      f"({int(test['linearity_dof'])} dof); largest deviation "
                      f"{float(test['linearity_max_deviation']):.2g} standard errors",
@@ -339,9 +363,14 @@ def linearity_rows(forced: xr.Dataset) -> list[tuple]:
 
 
 def non_stationary_rows(spontaneous: xr.Dataset) -> list[tuple]:
-    text = spontaneous.attrs.get("non_stationary_runs", "none")
+    """The runs whose record failed the stationarity check, by their physics, with the
+    checks they failed."""
+    failed = spontaneous["stationarity_passed"].values == 0
+    labels = condition_labels(swept_values(spontaneous))
+    text = "; ".join(f"{label} ({failures})" for label, failures, bad in zip(
+        labels, spontaneous["stationarity_failures"].values, failed, strict=True) if bad)
     return [("runs whose record failed the stationarity check (left out of the pooled "
-             "values and the fits)", text, "")]
+             "values and the fits)", text or "none", "")]
 
 
 def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: xr.Dataset,
@@ -359,7 +388,8 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
     header = tuple(h.format(g=f"{model_g:g}") for h in CONDITION_HEADER)
     sections = [
         ("Rheology fits (Eqs. 2-3) and the omega* power law, on the pooled conditions of "
-         f"{rheology_group}", ("quantity", "granwaves", "paper"), rheology_rows(rheology)),
+         f"{rheology_group}", ("quantity", "granwaves", "paper"),
+         rheology_rows(rheology, dataset_condition_labels(spontaneous))),
         ("Conditions: DEM (replicas pooled) against the model at the replicas' own states",
          header, condition_rows(spontaneous, continuum)),
         ("omega_0 over e, kappa_n, kappa_t (Fig. 1c)", ("condition", "omega_0/gamma_dot",
