@@ -231,7 +231,7 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
     names = dataset_condition_labels(spontaneous)
     by_condition: dict[str, list[tuple]] = {}
     rows = []
-    for name, idx in sorted(series.items()):
+    for _series, idx in sorted(series.items()):
         pts = forced.isel(point=idx)
         res = phase_zero_resonance(pts["omega_over_shear_rate"].values, pts["phase_z"].values,
                                    pts["phase_z_stderr"].values)
@@ -245,7 +245,7 @@ def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
         if res["status"] == "ok":
             by_condition.setdefault(forced_condition(points[idx[0]]), []).append(
                 (res["omega"], res["stderr"], points[idx[0]], lockin_error_dof(forced, idx)))
-    for cond, found in sorted(by_condition.items()):
+    for _condition, found in sorted(by_condition.items()):
         values, errors, dofs = (np.array([f[i] for f in found]) for i in (0, 1, 3))
         pooled = pool_replicas(values, errors, dofs)
         ref = reference_condition(found[0][2])
