@@ -34,8 +34,8 @@ def test_no_legend_holds_a_path_token(monkeypatch, number):
     """Legends name physics (e = 0.2, kappa_n = ..., F = 0.1 P/d), never a run path's
     'key~value' tokens; the synthetic study has variants in e and forcing amplitude."""
     fig = _drawn(monkeypatch, number, syn.cached_datasets()[0])
-    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
-             for t in ax.get_legend().get_texts()]
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] + fig.legends
+    texts = [t.get_text() for legend in legends for t in legend.get_texts()]
     assert texts and not [t for t in texts if "~" in t]
     if number == 3:
         assert any("F = 0.1 P/d" in t for t in texts)

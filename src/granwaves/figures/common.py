@@ -1,15 +1,20 @@
 """Saving a figure: PDF and PNG, atomically, with the parameters in the file metadata; the
-font sizes every figure uses (legible at the size the figures are shown); physics labels."""
+font sizes every figure uses (legible at the size the figures are shown); physics labels;
+plain tick labels on log axes, numbers as 1.7 x 10^3, phase curves broken at their wraps."""
 
 from __future__ import annotations
 
 import json
+import math
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")  # files only: no display on clusters or CI
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
+from granwaves.datasets.labels import number  # noqa: E402
 from granwaves.io import atomic_path, provenance_attrs  # noqa: E402
 
 # Font sizes [pt] for figures some 11-13 in wide shown at about half size: nothing below 8.
@@ -28,6 +33,35 @@ def value_label(key: str, value) -> str:
     """'e = 0.1'-style text for a swept key's value (never a path token)."""
     text = f"{value:g}" if isinstance(value, int | float) else str(value)
     return KEY_LABELS.get(key, key.replace("_", " ") + " = {}").format(text)
+
+
+def tex_number(value: float, digits: int = 2) -> str:
+    """A number for a legend or title: 836, 0.78, or $1.7\times10^{3}$ (never 1.67e+03)."""
+    text = number(value, digits, tex=True)
+    return f"${text}$" if "times" in text else text
+
+
+def plain_log_axis(axis, subs=(1.0, 2.0, 5.0)) -> None:
+    """Tick labels of a log axis as plain numbers (0.02, 3, 20, 1000), at 1, 2, 5 x 10^k:
+    never 3x10^0 or 10^3."""
+    axis.set_major_locator(LogLocator(subs=subs))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: _plain_tick(v)))
+    axis.set_minor_formatter(NullFormatter())
+
+
+def _plain_tick(value: float) -> str:
+    if value <= 0 or not math.isfinite(value):
+        return ""
+    digits = max(0, -math.floor(math.log10(value)))
+    return f"{value:.{digits}f}" if digits else f"{value:.0f}"
+
+
+def without_wraps(x, y, jump: float = math.pi):
+    """(x, y) with NaN put between neighbours whose y differ by more than `jump` (a phase
+    wrapping from +pi to -pi), so that a line is not drawn across the wrap."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    cut = np.flatnonzero(np.abs(np.diff(y)) > jump) + 1
+    return np.insert(x, cut, np.nan), np.insert(y, cut, np.nan)
 
 
 def metadata_of(datasets, title: str) -> dict:

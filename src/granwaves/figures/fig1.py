@@ -1,11 +1,13 @@
-"""Fig. 1: (a) the cell (a snapshot drawn to scale), (b) u_hat_z(t), (c) C(gamma_dot tau)."""
+"""Fig. 1: (a) the cell (a snapshot drawn to scale), (b) u_hat_z(t), (c) C(gamma_dot tau), one
+curve per condition (the mean of its replicas), dashed where a replica's record failed the
+stationarity check; the legend beside the axes, clear of the curves."""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.collections import EllipseCollection
 
-from granwaves.figures.common import metadata_of, save, subplots
+from granwaves.figures.common import metadata_of, save, subplots, tex_number
 
 # Fig. 1c shows C over this many strain units (the paper's few oscillation periods).
 LAG_SHOWN = 10.0
@@ -22,7 +24,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     """Draw Fig. 1 from datasets["signals"] (snapshot, trace, autocorrelations) and
     datasets["spontaneous"] (which runs are replicas of one condition)."""
     s = datasets["signals"]
-    fig, axes = subplots(1, 3, figsize=(13, 4.2),
+    fig, axes = subplots(1, 3, figsize=(15, 4.2),
                          gridspec_kw={"width_ratios": [1.1, 1.3, 1.3]})
     ax = axes[0]
     _disks(ax, s["grain_x"].values, s["grain_z"].values, s["grain_diameter"].values,
@@ -50,22 +52,26 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     sp = datasets.get("spontaneous")
     condition = (dict(zip(sp["run"].values, sp["run_condition"].values, strict=True))
                  if sp is not None else {})
+    stationary = (dict(zip(sp["run"].values, sp["stationarity_passed"].values, strict=True))
+                  if sp is not None and "stationarity_passed" in sp else {})
     runs = [str(r) for r in s["c_run"].values]
     groups: dict[str, list[int]] = {}
     for i, run in enumerate(runs):
         groups.setdefault(str(condition.get(run, run)), []).append(i)
     for idx in groups.values():
-        label = (rf"$\kappa_n$ = {float(s['c_kappa_n'][idx].mean()):.3g}, "
-                 rf"$\kappa_t$ = {float(s['c_kappa_t'][idx].mean()):.3g}, "
+        failed = sum(1 for i in idx if not int(stationary.get(runs[i], 1)))
+        label = (rf"$\kappa_n$ = {tex_number(float(s['c_kappa_n'][idx].mean()))}, "
+                 rf"$\kappa_t$ = {tex_number(float(s['c_kappa_t'][idx].mean()))}, "
                  f"e = {float(s['c_restitution'][idx[0]]):g}"
-                 + (f" ({len(idx)} replicas)" if len(idx) > 1 else ""))
+                 + (f" ({len(idx)} replicas)" if len(idx) > 1 else "")
+                 + (f"\n  {failed} of {len(idx)} not stationary (dashed)" if failed else ""))
         ax.plot(s["strain_lag"].values, s["autocorrelation"].values[idx].mean(axis=0), lw=1.2,
-                label=label)
+                ls="--" if failed else "-", label=label)
     ax.axhline(0, color="0.6", lw=0.5)
     ax.set_xlim(0, min(LAG_SHOWN, float(s["strain_lag"].values[-1])))
     ax.set_xlabel(r"$\dot\gamma \tau$")
     ax.set_ylabel(r"$\mathcal{C}(\dot\gamma\tau)$")
     ax.set_title("(c) autocorrelation of $\\hat u_z$")
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     save(fig, pdf, png, dpi, metadata_of({"signals": s}, "granwaves Fig. 1"))

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from granwaves.datasets.conditions import in_condition_group
-from granwaves.figures.common import INSET_FONT, metadata_of, save, subplots
+from granwaves.figures.common import INSET_FONT, metadata_of, plain_log_axis, save, subplots
 
 INSET_POSITIONS = ([0.50, 0.62, 0.21, 0.3], [0.78, 0.62, 0.21, 0.3])
 
@@ -27,20 +27,22 @@ def _insets(ax, sg, sel, order):
             continue
         idx = runs.index(first)
         inset = ax.inset_axes(pos)
-        inset.plot(sg["frequency"].values, sg["psd"].values[idx], "k-", lw=0.8, label="PSD")
-        inset.plot(sg["frequency"].values, sg["psd_gaussian_fit"].values[idx], ":",
+        # D in units of 10^k, so that the ticks read plainly (no offset text)
+        k = int(np.floor(np.log10(np.nanmax(sg["psd"].values[idx]))))
+        inset.plot(sg["frequency"].values, sg["psd"].values[idx] / 10.0**k, "k-", lw=0.8,
+                   label="PSD")
+        inset.plot(sg["frequency"].values, sg["psd_gaussian_fit"].values[idx] / 10.0**k, ":",
                    color="0.4", lw=1.2, label="Gaussian fit")
         omega0 = float(sel["pooled_omega0_over_shear_rate"].values[c])
         inset.set_xlim(0, 3 * omega0 if np.isfinite(omega0) else None)
         inset.xaxis.set_major_locator(MaxNLocator(3))
         inset.yaxis.set_major_locator(MaxNLocator(3))
-        inset.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
-        inset.yaxis.get_offset_text().set_fontsize(INSET_FONT - 1)
         inset.tick_params(labelsize=INSET_FONT - 1)
         inset.set_title(rf"$\phi$ = {float(sel['pooled_phi_bulk'][c]):.3f}",
                         fontsize=INSET_FONT)
         inset.set_xlabel(r"$\omega/\dot\gamma$", fontsize=INSET_FONT, labelpad=1)
-        inset.set_ylabel(r"$D$ [$d^2\dot\gamma$]", fontsize=INSET_FONT, labelpad=1)
+        scale = "" if k == 0 else rf"$10^{{{k}}}\,$"
+        inset.set_ylabel(rf"$D$ [{scale}$d^2\dot\gamma$]", fontsize=INSET_FONT, labelpad=1)
 
 
 def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", **_) -> None:
@@ -75,6 +77,8 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
     ax.plot(xs, anchor * xs**-1.5, ":", color="0.4", label="slope -3/2")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    plain_log_axis(ax.xaxis, subs=(1.0, 2.0, 3.0, 5.0))
+    plain_log_axis(ax.yaxis, subs=(1.0, 2.0, 3.0, 5.0))
     ax.set_xlabel(rf"$\phi_c - \phi$ ($\phi_c$ = {phi_c:.4f} fitted, $\phi$ bulk)")
     ax.set_ylabel(r"$\omega_0 / \dot\gamma$ (bulk shear rate)")
     expo, err = float(rh["omega_star_exponent"]), float(rh["omega_star_exponent_stderr"])
@@ -92,6 +96,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, group: str = "phi_scan", 
                 label=rf"$b^2/(\phi_c-\phi)^2$, b = {float(rh['b']):.3f}, "
                       rf"$\phi_c$ = {phi_c:.4f}")
     bx.set_yscale("log")
+    plain_log_axis(bx.yaxis)
     bx.set_xlabel(r"$\phi$ (measured bulk)")
     bx.set_ylabel(r"$\mathcal{P} / (\rho d^2 \dot\gamma^2)$ (bulk shear rate)")
     bx.set_title(f"(b) pressure scaling (χ²/dof {float(rh['pressure_fit_chi2_per_dof']):.2g})")

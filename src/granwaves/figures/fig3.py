@@ -1,7 +1,9 @@
 """Fig. 3: amplitude and phase of the z (a) and x (b) responses versus omega; symbols per
 variant (e, kappa_n, forcing amplitude; the replicas of one variant share a symbol), lines
 for the model with the configured g values and the fitted g (a wide pale line under them, so
-that a fitted g equal to a configured one leaves both visible)."""
+that a fitted g equal to a configured one leaves both visible), broken where the phase wraps
+from +pi to -pi; the legend below the panels, clear of the data. The forced dataset holds
+no stationarity check of the forced runs, so none is marked here."""
 
 from __future__ import annotations
 
@@ -9,7 +11,14 @@ import numpy as np
 
 from granwaves.config import RECORD_KEYS
 from granwaves.datasets.cf import swept_values
-from granwaves.figures.common import metadata_of, save, subplots, value_label
+from granwaves.figures.common import (
+    metadata_of,
+    save,
+    subplots,
+    tex_number,
+    value_label,
+    without_wraps,
+)
 from granwaves.points import REPLICA_KEY
 
 MARKERS = "osD^v<>phX*"
@@ -23,12 +32,12 @@ NOT_A_VARIANT = ("omega_ratio", "phi", REPLICA_KEY, *RECORD_KEYS)
 
 def variant_label(point: dict, kappa_n: float, reference: str) -> str:
     """A variant's legend text from its swept values (physics symbols, never path tokens):
-    'e = 0.1', 'kappa_n = 5e+03', 'F = 0.0072 P/d'; `reference` where nothing differs."""
+    'e = 0.1', 'kappa_n = 5 x 10^3', 'F = 0.0072 P/d'; `reference` where nothing differs."""
     parts = []
     for key in sorted(point):
         if key in NOT_A_VARIANT:
             continue
-        parts.append(rf"$\kappa_n$ = {kappa_n:.2g}" if key == "kn"
+        parts.append(rf"$\kappa_n$ = {tex_number(kappa_n)}" if key == "kn"
                      else value_label(key, point[key]))
     return ", ".join(parts) or reference
 
@@ -38,7 +47,7 @@ def _reference_label(pts) -> str:
     parts = []
     if "param_restitution" in pts.coords:
         parts.append(value_label("restitution", float(pts["param_restitution"].values[0])))
-    parts.append(rf"$\kappa_n$ = {float(pts['kappa_n'].mean()):.2g}")
+    parts.append(rf"$\kappa_n$ = {tex_number(float(pts['kappa_n'].mean()))}")
     parts.append(f"F = {float(np.median(pts['forcing_in_P_per_d'].values)):.2g} P/d")
     return "reference: " + ", ".join(parts)
 
@@ -53,7 +62,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
     pts = fo.isel(point=mask)
     phi_bulk = float(pts["phi_bulk"].mean())
     i_phi = int(np.argmin(np.abs(co["phi"].values - phi)))
-    fig, axes = subplots(2, 2, figsize=(12, 8), sharex=True)
+    fig, axes = subplots(2, 2, figsize=(12, 9), sharex=True)
     points = swept_values(pts)
     keys = [tuple(sorted((k, str(v)) for k, v in p.items() if k not in NOT_A_VARIANT))
             for p in points]
@@ -76,7 +85,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
                 style = {"color": "C0", "lw": 1.3, "zorder": 2,
                          "ls": LINESTYLES[j % len(LINESTYLES)], "label": f"model, g = {g}"}
             amp_ax.plot(omega, co["amplitude"].sel(component=comp).values[i_phi, j], **style)
-            ph_ax.plot(omega, co["phase"].sel(component=comp).values[i_phi, j],
+            ph_ax.plot(*without_wraps(omega, co["phase"].sel(component=comp).values[i_phi, j]),
                        **{k: v for k, v in style.items() if k != "label"})
         for k, v in enumerate(variants):
             idx = [i for i, key in enumerate(keys) if key == v]
@@ -96,6 +105,8 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, phi: float = 0.78, **_) -
         ph_ax.set_ylabel(rf"$\alpha_{comp}$ [rad]")
         ph_ax.axhline(0, color="0.6", lw=0.5)
         ph_ax.set_xlabel(r"$\omega\, d\sqrt{\rho/\mathcal{P}}$")
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
+    # below the panels: panel a's curves and symbols name every panel's
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), fontsize=9, loc="lower center",
+               ncol=2, frameon=False)
     save(fig, pdf, png, dpi, metadata_of({"forced": fo, "continuum": co}, "granwaves Fig. 3"))
