@@ -62,19 +62,40 @@ def test_fig3_keeps_the_g0_curve_visible_under_a_fitted_g_of_zero(monkeypatch):
 
 
 @pytest.mark.parametrize("with_base_state", [True, False])
-def test_fig4_draws_the_base_state_model_where_the_dataset_holds_it(monkeypatch,
-                                                                    with_base_state):
-    """The synthetic study's dispersion.nc holds the base-state model and a g fitted per phi:
-    Fig. 4 names both in its legend; without the base-state variables it draws the rest."""
+def test_fig4_draws_one_model_reading_per_panel(monkeypatch, with_base_state):
+    """Each panel of Fig. 4 holds one model reading, named in its title: the uniform model
+    at the first g, then the measured base state where dispersion.nc holds it (else the
+    uniform model at the fitted g), and that reading again at two gaps; one model line per
+    condition drawn."""
     data = dict(syn.cached_datasets()[0])
     ds = data["dispersion"]
     assert "condition_base_state_omega0" in ds and np.isnan(ds["g_value"].values[-1])
     if not with_base_state:
         data["dispersion"] = ds.drop_vars([v for v in ds.variables if "base_state" in str(v)])
     fig = _drawn(monkeypatch, 4, data)
-    texts = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
-    base = [t for t in texts if t.startswith("model, measured base state")]
-    assert any("fitted g at each condition's phi" in t for t in texts)
-    assert len(base) == (2 if with_base_state else 0), texts
-    markers = {ln.get_marker() for ax in fig.axes[:2] for ln in ax.get_lines()}
-    assert ("D" in markers) == with_base_state
+    titles = [ax.get_title() for ax in fig.axes]
+    assert len(titles) == 6 and all(t.count("model: ") == 1 for t in titles)
+    assert "uniform state, forced resonance, g = 2" in titles[0]
+    second = "measured base state" if with_base_state else "g fitted at each condition's phi"
+    assert second in titles[2] and second in titles[4]
+    points = [c for c in fig.axes[0].containers]  # one errorbar per condition
+    models = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "-"
+              and ln.get_marker() in ("None", "")]
+    assert len(models) == len(points) > 1
+
+
+def test_fig4_marks_a_condition_whose_replica_is_not_stationary(monkeypatch):
+    """A replica whose record failed the stationarity check (spontaneous.nc) is said in the
+    legend entry of its condition; a condition with no stationary replica is drawn open."""
+    data = dict(syn.cached_datasets()[0])
+    sp = data["spontaneous"].copy(deep=True)
+    conditions = sp["run_condition"].values
+    replicated = next(c for c in conditions if list(conditions).count(c) > 1)
+    first = list(conditions).index(replicated)
+    sp["stationarity_passed"].values[first] = 0
+    data["spontaneous"] = sp
+    fig = _drawn(monkeypatch, 4, data)
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend()
+             for t in ax.get_legend().get_texts()]
+    n = list(conditions).count(replicated)
+    assert any(f"({n - 1} of {n} stationary)" in t for t in texts), texts

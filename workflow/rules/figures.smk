@@ -12,7 +12,7 @@ FIGURE_INPUTS = {
         f"{ROOT}/datasets/signals.nc",
     ],
     3: [f"{ROOT}/datasets/forced.nc", f"{ROOT}/datasets/continuum.nc"],
-    4: [f"{ROOT}/datasets/dispersion.nc"],
+    4: [f"{ROOT}/datasets/dispersion.nc", f"{ROOT}/datasets/spontaneous.nc"],
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.

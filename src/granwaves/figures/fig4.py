@@ -1,13 +1,16 @@
-"""Fig. 4: the dispersion relation over modes sin(n pi z / H), measured and modelled.
+"""Fig. 4: the dispersion relation over modes sin(n pi z / H), measured and modelled, one model
+reading per panel (its title names it), for a talk.
 
 (a) omega_0 / gamma_dot and (b) Q of modes n = 1..n_modes of u_hat_z (damped-oscillator fit,
-replicas pooled) against k_n H / pi = n, at each phi of the scan, with the continuum model's
-forced resonance of each mode (uniform base state at the replicas' phi_bulk, for each g, the
-fitted g included: NaN, so not drawn, outside its fitted phi range) and, where the dataset
-holds it, the free modes of the model on the measured base state (wall layers and slip),
-for the first g (the paper's) and the fitted g; (c), (d) the same against k_n d for the
-conditions run at two gaps (H = 40 d and 80 d), where a dispersion relation of the bulk puts
-both gaps on one curve. From dispersion.nc only.
+replicas pooled) against k_n H / pi = n at each phi of the scan, beside the continuum model's
+forced resonance of each mode on the uniform state at the replicas' phi_bulk for the first g
+(the paper's); (c), (d) the same beside the free modes of the model on the measured base
+state (wall layers and slip), first g, where the dataset holds it (else the uniform model at
+the fitted g); (e), (f) that reading against k_n d for the conditions run at two gaps
+(H = 40 d and 80 d), where a dispersion relation of the bulk puts both gaps on one curve.
+The other g of dispersion.nc are in the dataset and in the comparison table, not drawn.
+Conditions with a replica whose record failed the stationarity check (spontaneous.nc) are
+marked in the legend, drawn open where no replica passed.
 """
 
 from __future__ import annotations
@@ -16,18 +19,9 @@ import json
 
 import matplotlib.lines as mlines
 import numpy as np
-from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
-from granwaves.figures.common import metadata_of, save, subplots
+from granwaves.figures.common import metadata_of, plain_log_axis, save, subplots
 
-G_STYLES = ("-", "--", ":", "-.")
-BASE_STATE_MARKERS = ("D", "v")   # the first g, the fitted g
-
-
-def _base_state_g(ds) -> list[int]:
-    """The g drawn on the measured base state: the first (the paper's g) and the fitted."""
-    labels = list(ds["g"].values)
-    return [0] + ([labels.index("fitted")] if "fitted" in labels[1:] else [])
 
 
 def _phi_of(ds, c: int) -> float:
@@ -64,94 +58,120 @@ def _g_label(ds, j: int) -> str:
     if label != "fitted":
         return f"g = {value:g}"
     if np.isfinite(value):
-        return f"g fitted = {value:.2g}"
-    return "fitted g at each condition's phi (interpolated; none outside the fits' phi range)"
+        return f"fitted g = {value:.2g}"
+    return "g fitted at each condition's phi (none outside the fits' phi range)"
 
 
-def _draw_condition(axes, ds, c, x, colour, marker, filled, label):
-    """DEM points (u_hat_z, pooled) and the model lines of condition c on (omega, Q) axes."""
+def readings(ds) -> list[tuple[str, int, str]]:
+    """The model readings drawn, one per row of panels: (variable prefix, g index, title).
+    The uniform model at the first g; the measured base state at the first g where the
+    dataset holds it, else the uniform model at the fitted g."""
+    first = ("condition_model_", 0, f"uniform state, forced resonance, {_g_label(ds, 0)}")
+    if "condition_base_state_omega0" in ds:
+        return [first, ("condition_base_state_", 0, "measured base state (wall layers, "
+                                                    f"slip), free modes, {_g_label(ds, 0)}")]
+    labels = list(ds["g"].values)
+    if "fitted" in labels:
+        j = labels.index("fitted")
+        return [first, ("condition_model_", j, "uniform state, forced resonance, "
+                                               f"{_g_label(ds, j)}")]
+    return [first]
+
+
+def stationarity_notes(ds, spontaneous) -> dict[int, tuple[str, bool]]:
+    """{condition index: (legend note, drawn filled)} of the conditions with a replica whose
+    record failed the stationarity check (spontaneous.nc's stationarity_passed); empty
+    without spontaneous.nc."""
+    if spontaneous is None or "stationarity_passed" not in spontaneous:
+        return {}
+    passed: dict[str, list[int]] = {}
+    for cond, ok in zip(spontaneous["run_condition"].values,
+                        spontaneous["stationarity_passed"].values, strict=True):
+        passed.setdefault(str(cond), []).append(int(ok))
+    notes = {}
+    for c, cond in enumerate(ds["condition"].values):
+        flags = passed.get(str(cond), [])
+        if flags and not all(flags):
+            notes[c] = ((" (no replica stationary)", False) if not any(flags) else
+                        (f" ({sum(flags)} of {len(flags)} stationary)", True))
+    return notes
+
+
+def _draw_condition(axes, ds, c, x, colour, marker, filled, label, reading):
+    """DEM points (u_hat_z, pooled) and one model reading of condition c on (omega, Q)
+    axes."""
+    prefix, j, _ = reading
     z = list(ds["component"].values).index("z")
     for ax, name in zip(axes, ("omega0", "quality"), strict=True):
         y = ds[f"pooled_{name}"].values[c, :, z]
         err = ds[f"pooled_{name}_stderr"].values[c, :, z]
-        ax.errorbar(x, y, yerr=err, fmt=marker, color=colour, ms=5, capsize=2,
+        ax.errorbar(x, y, yerr=err, fmt=marker, color=colour, ms=6, capsize=2,
                     mfc=colour if filled else "none", label=label, zorder=3)
-        for j in range(ds.sizes["g"]):
-            ax.plot(x, ds[f"condition_model_{name}"].values[c, :, j],
-                    linestyle=G_STYLES[j % len(G_STYLES)], color=colour, lw=0.9)
-        base = f"condition_base_state_{name}"
-        if base in ds:
-            for k, j in enumerate(_base_state_g(ds)):
-                ax.plot(x, ds[base].values[c, :, j], linestyle=G_STYLES[j % len(G_STYLES)],
-                        marker=BASE_STATE_MARKERS[k], ms=4, mfc="white", color=colour,
-                        lw=0.5, zorder=2)
+        ax.plot(x, ds[f"{prefix}{name}"].values[c, :, j], "-", color=colour, lw=1.2, zorder=2)
 
 
-def _style_legend(ds) -> list:
-    handles = [mlines.Line2D([], [], color="k", linestyle=G_STYLES[j % len(G_STYLES)], lw=0.9,
-                             label=f"model, uniform, forced resonance, {_g_label(ds, j)}")
-               for j in range(ds.sizes["g"])]
-    if "condition_base_state_omega0" in ds:
-        handles += [mlines.Line2D([], [], color="k", linestyle=G_STYLES[j % len(G_STYLES)],
-                                  marker=BASE_STATE_MARKERS[k], ms=4, mfc="white", lw=0.5,
-                                  label="model, measured base state (wall layers, slip), "
-                                        f"free modes, {_g_label(ds, j)}")
-                    for k, j in enumerate(_base_state_g(ds))]
-    return handles
+def _model_handle():
+    return mlines.Line2D([], [], color="k", lw=1.2, label="model (as titled), in the\n"
+                                                         "colour of its condition")
 
 
 def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
-    """Draw Fig. 4 from the dispersion dataset."""
+    """Draw Fig. 4 from the dispersion dataset (and spontaneous.nc, if given, for the
+    stationarity marks)."""
     ds = datasets["dispersion"]
+    notes = stationarity_notes(ds, datasets.get("spontaneous"))
     modes = ds["mode"].values.astype(float)
     scan = _scan_conditions(ds)
     pairs = _gap_pairs(ds, scan)
-    fig, axes = subplots(2, 2, figsize=(11, 8.5))
-    (ax, bx), (cx, dx) = axes
+    rows = readings(ds)
+    fig, axes = subplots(len(rows) + 1, 2, figsize=(15, 4.2 * (len(rows) + 1)), squeeze=False)
     phis = [float(ds["condition_phi_bulk"].values[c]) for c in scan]
     cmap = _colours(phis)
-    for c, phi in zip(scan, phis, strict=True):
-        _draw_condition((ax, bx), ds, c, modes, cmap(phi), "o", True,
-                        rf"DEM, $\phi$ = {phi:.3f}")
-    for s, w in pairs:
-        for c, marker, filled in ((s, "o", True), (w, "s", False)):
-            gap = float(ds["condition_gap_height"].values[c])
-            phi = float(ds["condition_phi_bulk"].values[c])
-            _draw_condition((cx, dx), ds, c, modes * np.pi / gap, cmap(phi), marker, filled,
-                            rf"DEM, H = {gap:g} d, $\phi$ = {phi:.3f}")
+    letters = iter("abcdefgh")
     gap = float(ds["condition_gap_height"].values[scan[0]])
-    for axis in (ax, bx):
-        axis.set_xlabel(r"$k_n H / \pi = n$" + f"  (H = {gap:g} d)")
-        axis.set_xticks(modes)
-    for axis in (cx, dx):
+    for row, reading in zip(axes[:-1], rows, strict=True):
+        for c, phi in zip(scan, phis, strict=True):
+            note, filled = notes.get(c, ("", True))
+            _draw_condition(row, ds, c, modes, cmap(phi), "o", filled,
+                            rf"DEM, $\phi$ = {phi:.3f}{note}", reading)
+        for axis, what in zip(row, ("mode frequencies", "quality factors"), strict=True):
+            axis.set_title(f"({next(letters)}) {what}\nmodel: {reading[2]}", fontsize=10)
+            axis.set_xlabel(r"$k_n H / \pi = n$" + f"  (H = {gap:g} d)")
+            axis.set_xticks(modes)
+    two_gaps = axes[-1]
+    for s, w in pairs:
+        for c, marker in ((s, "o"), (w, "s")):
+            g_c = float(ds["condition_gap_height"].values[c])
+            phi = float(ds["condition_phi_bulk"].values[c])
+            note, filled = notes.get(c, ("", True))
+            _draw_condition(two_gaps, ds, c, modes * np.pi / g_c, cmap(phi), marker, filled,
+                            rf"DEM, H = {g_c:g} d, $\phi$ = {phi:.3f}{note}", rows[-1])
+    for axis, what in zip(two_gaps, ("two gaps: frequency", "two gaps: quality factor"),
+                          strict=True):
+        axis.set_title(f"({next(letters)}) {what}\nmodel: {rows[-1][2]}", fontsize=10)
         axis.set_xlabel(r"$k_n d = n \pi d / H$")
         if not pairs:
             axis.text(0.5, 0.5, "no condition of this study at a second gap",
                       transform=axis.transAxes, ha="center", va="center", fontsize=9)
-    for axis in (ax, cx):
+    for axis in axes[:, 0]:
         axis.set_yscale("log")
-        axis.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-        axis.yaxis.set_major_formatter(ScalarFormatter())
-        axis.yaxis.set_minor_formatter(NullFormatter())
+        plain_log_axis(axis.yaxis)
         axis.set_ylabel(r"$\omega_0 / \dot\gamma$ (bulk shear rate)")
-    for axis in (bx, dx):
+    for axis in axes[:, 1]:
         axis.set_ylabel(r"quality factor $Q$")
         axis.axhline(0.5, color="0.6", lw=0.6)
-    ax.set_title(r"(a) mode frequencies, damped-oscillator fit of $\hat u_z$", fontsize=9)
-    bx.set_title(r"(b) quality factors ($Q < 1/2$: overdamped, not shown)", fontsize=9)
-    cx.set_title("(c) two gaps: frequency against the wavenumber", fontsize=9)
-    dx.set_title("(d) two gaps: quality factor against the wavenumber", fontsize=9)
-    ax.legend(fontsize=6, loc="upper left")
-    if pairs:
-        cx.legend(fontsize=6, loc="upper left")
-    styles = _style_legend(ds)
-    fig.legend(handles=styles, fontsize=7, loc="lower center", frameon=False)
-    fig.suptitle(r"Errors: replicas pooled (standard error). Model, uniform: forced resonance "
-                 r"of $\sin(n\pi z/H)$ between the walls, at the replicas' bulk $\phi$"
-                 + (r"; on the measured base state: $|\omega|$ and $|\omega| / 2\,"
-                    r"\mathrm{Im}\,\omega$ of the free modes"
-                    if "condition_base_state_omega0" in ds else ""), fontsize=8)
-    fig.tight_layout(rect=(0, 0.018 * len(styles) + 0.005, 1, 1))
+        axis.text(0.01, 0.5, "Q = 1/2", transform=axis.get_yaxis_transform(), ha="left",
+                  va="bottom", fontsize=8, color="0.4")
+    fig.tight_layout(rect=(0, 0, 0.74, 1))
+    for axis in (axes[0, 1], axes[-1, 1]):
+        if axis is axes[-1, 1] and not pairs:
+            continue
+        source = axes[0, 0] if axis is axes[0, 1] else axes[-1, 0]
+        handles, labels = source.get_legend_handles_labels()
+        axis.legend([*handles, _model_handle()], [*labels, _model_handle().get_label()],
+                    loc="upper left", bbox_to_anchor=(1.03, 1.0), fontsize=9, frameon=False,
+                    title="errors: replicas pooled (s.e.);\nopen: no stationary replica",
+                    title_fontsize=9)
     save(fig, pdf, png, dpi, metadata_of({"dispersion": ds}, "granwaves Fig. 4"))
 
 
