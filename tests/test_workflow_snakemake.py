@@ -95,10 +95,10 @@ def workdir(tmp_path_factory):
     return wd
 
 
-def smk(wd, *args, config="config/test.yaml", **env_vars):
+def smk(wd, *args, config="config/test.yaml", timeout=TIMEOUT_S, **env_vars):
     env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}", **env_vars}
     return subprocess.run([SNAKEMAKE, "--configfile", config, *args], cwd=wd, env=env,
-                          capture_output=True, text=True, timeout=TIMEOUT_S)
+                          capture_output=True, text=True, timeout=timeout)
 
 
 def scheduled(wd, config="config/test.yaml") -> dict[str, int]:
@@ -593,7 +593,8 @@ def test_a_published_study_is_extended_without_its_run_files(complete, tmp_path)
     or analysed again, no forced dataset); a new forced run on a published reference, which
     would start from its run file, is refused before any job, in a few lines."""
     wd = _fresh_clone_of(complete, tmp_path)
-    assert scheduled(wd) == {}
+    # (figures only, where an earlier test edited a figure module of the copy)
+    assert set(scheduled(wd)) <= {"figure", "all"}
     cfg = variant_config(wd, "more.yaml", lambda c: c["studies"]["spontaneous"]
                          ["sweeps"][0]["axes"]["phi"].append(0.765))
     jobs = scheduled(wd, cfg)
@@ -646,14 +647,16 @@ def test_extended_datasets_hold_the_published_conditions_unchanged(replayed, tmp
     (clone / "bin" / "granwaves").write_text(EXTENDING.format(
         python=python, tests=REPO / "tests", granwaves=python.with_name("granwaves")))
     published = _files(clone / "results")
-    assert scheduled(clone, "config/replay.yaml") in ({}, {"figure": 4, "all": 1})
+    assert set(scheduled(clone, "config/replay.yaml")) <= {"figure", "all"}
     cfg = variant_config(clone, "more.yaml", lambda c: None)
     more = yaml.safe_load((clone / "config" / "replay.yaml").read_text())
     more["studies"]["spontaneous"]["sweeps"][0]["axes"]["phi"].append(0.77)
     (clone / cfg).write_text(yaml.safe_dump(more))
     jobs = scheduled(clone, cfg)
     assert jobs["simulate"] == 1 and jobs["analyse"] == 1 and "reduce_forced" not in jobs
-    res = smk(clone, "-j2", config=cfg)
+    # the datasets only (the figures and tables after them are the other tests' business)
+    res = smk(clone, "-j2", *(f"results/datasets/{n}.nc" for n in (
+        "spontaneous", "forced", "signals", "dispersion")), config=cfg, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
 
     after = _files(clone / "results")

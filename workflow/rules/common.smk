@@ -205,10 +205,11 @@ try:
                   file=sys.stderr)
         _changed = changed_tracked_files(ROOT)
         if _changed:
+            _listed = "\n  ".join(_changed)
             print(f"granwaves: {len(_changed)} tracked files under {ROOT}/ differ from the "
                   "last commit (a study in progress or stopped midway; a finished study "
-                  "makes them agree again, `git checkout -- " + ROOT + "` restores them):\n  "
-                  + "\n  ".join(_changed), file=sys.stderr)
+                  f"makes them agree again, `git checkout -- {ROOT}` restores them):\n  "
+                  f"{_listed}", file=sys.stderr)
 except GranwavesError as err:
     raise WorkflowError(str(err)) from None
 
@@ -224,6 +225,14 @@ RUN_SETS = {study: run_set_file(f"{ROOT}/plan/{study}-runs.json",
 def run_input(study, path, name="run.nc"):
     """A run's file as a rule's input: none for a published run (its analysis stands in)."""
     return [] if (study, path) in PUBLISHED else [run_file(study, path, name)]
+
+
+def analyse_inputs(wildcards):
+    """The analyse rule's inputs: the run file and the analysis code's stamp; nothing for a
+    published run, whose analysis file is kept as it is."""
+    if (wildcards.study, wildcards.path) in PUBLISHED:
+        return {}
+    return {"run": run_file(wildcards.study, wildcards.path), "code": CODE_STAMPS["analysis"]}
 
 
 def run_file_words(study):

@@ -71,14 +71,6 @@ rule simulate:
         "granwaves simulate {input.config} -o {output.run} >> {params.attempts} 2>&1"
 
 
-def analyse_inputs(wildcards):
-    """The run file and the analysis code's stamp; nothing for a published run, whose
-    analysis file is kept as it is (common.smk, PUBLISHED)."""
-    if (wildcards.study, wildcards.path) in PUBLISHED:
-        return {}
-    return {"run": run_file(wildcards.study, wildcards.path), "code": CODE_STAMPS["analysis"]}
-
-
 rule analyse:
     input:
         unpack(analyse_inputs),
