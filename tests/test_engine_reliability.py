@@ -21,8 +21,8 @@ from granwaves.cli import main as cli_main
 from granwaves.config import RunConfig
 from granwaves.engine.advance import BlowUpError
 from granwaves.engine.checkpoint import load_checkpoint
-from granwaves.engine.commands import checkpoint_path
 from granwaves.engine.run import simulate
+from granwaves.io import checkpoint_path
 
 KILL_WAIT_S = 120.0  # longest wait for the first checkpoint of the killed run
 

@@ -20,8 +20,8 @@ import yaml
 
 from granwaves.config import RunConfig
 from granwaves.engine.checkpoint import load_checkpoint
-from granwaves.engine.commands import checkpoint_path
 from granwaves.engine.schedule import make_schedule
+from granwaves.io import checkpoint_path
 from granwaves.progress import (
     Attempt,
     PlannedRun,

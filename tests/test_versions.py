@@ -36,7 +36,7 @@ def _hash(tmp_path: Path, text: str) -> str:
     (pkg / "analysis").mkdir(parents=True, exist_ok=True)
     (pkg / "analysis" / "m.py").write_text(text)
     versions.code_hash.cache_clear()
-    return versions.code_hash(("analysis",), pkg)
+    return versions.code_hash(("analysis/m.py",), pkg)
 
 
 @pytest.mark.parametrize("edit, same", [
@@ -50,21 +50,66 @@ def test_code_hash_sees_code_not_comments_or_docstrings(tmp_path, edit, same):
     assert (_hash(tmp_path, SOURCE) == _hash(tmp_path, edit(SOURCE))) == same
 
 
-def test_reduction_hash_covers_the_analysis_and_a_new_file(tmp_path):
-    pkg = tmp_path / "granwaves"
+@pytest.fixture(scope="module")
+def package_copy(tmp_path_factory):
+    pkg = tmp_path_factory.mktemp("src") / "granwaves"
     shutil.copytree(PACKAGE, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    return pkg
+
+
+def _stage_code(stage: str, pkg: Path) -> str:
     versions.code_hash.cache_clear()
-    before = {s: versions.code_hash(s, pkg) for s in (versions.ANALYSIS_SOURCES,
-                                                      versions.REDUCTION_SOURCES)}
-    assert before[versions.ANALYSIS_SOURCES] == versions.analysis_code()
-    (pkg / "analysis" / "new.py").write_text("X = 1\n")
-    versions.code_hash.cache_clear()
-    after = {s: versions.code_hash(s, pkg) for s in before}
-    assert all(after[s] != before[s] for s in before)
-    (pkg / "analysis" / "new.py").unlink()
-    (pkg / "figures" / "fig1.py").write_text("X = 1\n")  # figures are rule inputs instead
-    versions.code_hash.cache_clear()
-    assert {s: versions.code_hash(s, pkg) for s in before} == before
+    return versions.stage_code(stage, pkg)
+
+
+@pytest.mark.parametrize("stage", sorted(versions.STAGE_ENTRIES))
+def test_a_stamp_changes_with_every_module_its_stage_imports_and_no_other(package_copy,
+                                                                          stage):
+    """Each module the stage imports is edited in turn (a line of code appended) in a copy
+    of the package, and then every other module at once: the stage's stamp changes with
+    each of the first and not with the others."""
+    before = _stage_code(stage, package_copy)
+    assert before == versions.stage_code(stage)   # the copy hashes as the package
+    imported = set(versions.stage_sources(stage, package_copy))
+    files = {f.relative_to(package_copy).as_posix(): f for f in package_copy.rglob("*.py")}
+    texts = {name: f.read_text() for name, f in files.items()}
+    changed = set()
+    for name in sorted(imported):
+        files[name].write_text(texts[name] + "\n_STAMP_PROBE = 1\n")
+        try:
+            changed |= {name} if _stage_code(stage, package_copy) != before else set()
+        finally:
+            files[name].write_text(texts[name])
+    assert changed == imported
+    others = set(files) - imported
+    try:
+        for name in others:
+            files[name].write_text(texts[name] + "\n_STAMP_PROBE = 1\n")
+        assert _stage_code(stage, package_copy) == before
+    finally:
+        for name in others:
+            files[name].write_text(texts[name])
+    # anchors read off the imports by hand: what each stage must and must not see
+    must = {"analysis": {"analysis/per_run.py", "analysis/stationarity.py", "runfile.py",
+                         "config.py"},
+            "reduction": {"datasets/runs.py", "datasets/conditions.py", "points.py",
+                          "config.py", "analysis/pooling.py", "continuum/modes.py"}}[stage]
+    must_not = {"engine/integrate.py", "figures/fig1.py", "progress.py", "cli.py"}
+    assert must <= changed and not must_not & changed and must_not <= others
+
+
+def test_a_new_import_brings_its_module_into_the_stamp(package_copy):
+    conditions = package_copy / "datasets" / "conditions.py"
+    text = conditions.read_text()
+    before = _stage_code("reduction", package_copy)
+    assert "figures/fig4.py" not in versions.stage_sources("reduction", package_copy)
+    conditions.write_text(text.replace("import numpy as np\n",
+                                       "import numpy as np\n\nimport granwaves.figures.fig4\n"))
+    try:
+        assert "figures/fig4.py" in versions.stage_sources("reduction", package_copy)
+        assert _stage_code("reduction", package_copy) != before
+    finally:
+        conditions.write_text(text)
 
 
 def _nc(path: Path, **attrs) -> Path:

@@ -1,4 +1,5 @@
-"""Files: atomic writes and provenance attributes shared by every output.
+"""Files: atomic writes, provenance attributes shared by every output, where a run's
+checkpoint lies.
 
 Every file is written to a temporary name in the same folder, fsynced, then renamed, so
 that a reader (or Snakemake) sees either the complete file or none.
@@ -15,6 +16,13 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import granwaves
+
+
+def checkpoint_path(output: str | os.PathLike) -> Path:
+    """Where `granwaves simulate` keeps the checkpoint of the run file `output` (beside it:
+    RUN.nc.checkpoint.npz); the workflow looks for it when it builds the DAG."""
+    output = Path(output)
+    return output.with_name(output.name + ".checkpoint.npz")
 
 
 @contextlib.contextmanager

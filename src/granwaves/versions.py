@@ -6,14 +6,18 @@
   that changes a run's numbers (contact law, integration, forcing, wall stresses, profiles...);
   leave it for a change that keeps runs bit-identical (speed, logging, checkpoint layout).
   The workflow refuses to reuse a run file of another physics version.
-- `code_hash(ANALYSIS_SOURCES)` / `code_hash(REDUCTION_SOURCES)`: a hash of the source of the
-  per-run analysis (written into every analysis file as `analysis_code`) and of the reductions
-  (every dataset: `reduction_code`). It hashes the code's syntax tree without docstrings, so
-  an edit of a comment, a docstring or the layout changes nothing, and any other edit counts.
-  The workflow recomputes every analysis file and dataset whose recorded hash is not the
-  current one (they take seconds to minutes; the runs they read are kept).
+- `analysis_code()` / `reduction_code()`: a hash of the source of the per-run analysis
+  (written into every analysis file as `analysis_code`) and of the reductions (every
+  dataset: `reduction_code`): of every module of the package that the stage's entry point
+  (STAGE_ENTRIES: the function its workflow command runs) may import, found by reading the
+  imports (granwaves.import_graph), so that a module added to a stage counts without a list
+  to keep. It hashes the code's syntax tree without docstrings, so an edit of a comment, a
+  docstring or the layout changes nothing, and any other edit counts. The workflow
+  recomputes every analysis file and dataset whose recorded hash is not the current one
+  (they take seconds to minutes; the runs they read are kept).
 
-Pure Python, standard library only: the workflow imports it when the DAG is built.
+Pure Python, standard library only, nothing of the package imported to hash it: the
+workflow computes the stamps when the DAG is built, without loading numba.
 """
 
 from __future__ import annotations
@@ -23,12 +27,15 @@ import functools
 import hashlib
 from pathlib import Path
 
+from granwaves.import_graph import closure, modules
+
 PHYSICS_VERSION = 1
 
-#: Sources (relative to the granwaves package) that make an analysis file.
-ANALYSIS_SOURCES = ("analysis", "response.py", "runfile.py")
-#: Sources that make a dataset: the analysis (the reductions call it) and the reductions.
-REDUCTION_SOURCES = (*ANALYSIS_SOURCES, "datasets", "continuum")
+#: The entry point of each stage whose files record their code ("module:function", as
+#: granwaves.import_graph.closure takes it): `granwaves analyse` (analysis files) and
+#: `granwaves workflow-reduce` (datasets).
+STAGE_ENTRIES = {"analysis": "granwaves.analysis.commands:_analyse",
+                 "reduction": "granwaves.pipeline.commands:_reduce"}
 
 #: The attributes that record them: run files, analysis files, datasets.
 PHYSICS_ATTR = "engine_physics_version"
@@ -48,25 +55,35 @@ def _without_docstrings(tree: ast.AST) -> ast.AST:
     return tree
 
 
+def stage_sources(stage: str, package: Path = _PACKAGE) -> tuple[str, ...]:
+    """The source files (relative to `package`, in path order) of every module the stage's
+    entry point may import."""
+    files = modules(package)
+    return tuple(sorted(files[m].relative_to(package).as_posix()
+                        for m in closure([STAGE_ENTRIES[stage]], package)))
+
+
 @functools.cache
 def code_hash(sources: tuple[str, ...], package: Path = _PACKAGE) -> str:
-    """16 hex digits: sha256 over each source file under `package` named by `sources`
-    (folders: their *.py, recursively), in path order, of its name and its syntax tree
-    without docstrings."""
+    """16 hex digits: sha256 over each source file under `package` named by `sources`, in
+    the order given, of its name and its syntax tree without docstrings."""
     digest = hashlib.sha256()
     for name in sources:
-        root = package / name
-        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
-        for file in files:
-            tree = _without_docstrings(ast.parse(file.read_text(), str(file)))
-            digest.update(file.relative_to(package).as_posix().encode())
-            digest.update(ast.dump(tree).encode())
+        file = package / name
+        tree = _without_docstrings(ast.parse(file.read_text(), str(file)))
+        digest.update(name.encode())
+        digest.update(ast.dump(tree).encode())
     return digest.hexdigest()[:16]
 
 
+def stage_code(stage: str, package: Path = _PACKAGE) -> str:
+    """The hash of the stage's code (STAGE_ENTRIES)."""
+    return code_hash(stage_sources(stage, package), package)
+
+
 def analysis_code() -> str:
-    return code_hash(ANALYSIS_SOURCES)
+    return stage_code("analysis")
 
 
 def reduction_code() -> str:
-    return code_hash(REDUCTION_SOURCES)
+    return stage_code("reduction")

@@ -17,8 +17,8 @@ if shutil.which("granwaves") is None and not workflow.deployment_settings.deploy
                         "active (e.g. `. .venv/bin/activate`, or `make reproduce`)")
 
 from granwaves.analysis.defaults import CONFIG_OPTIONS, DEFAULT_LOCKIN_BLOCKS  # noqa: E402
-from granwaves.engine.commands import checkpoint_path  # noqa: E402
 from granwaves.errors import DatasetError, GranwavesError  # noqa: E402
+from granwaves.io import checkpoint_path  # noqa: E402
 from granwaves.pipeline.code_versions import (  # noqa: E402
     check_runs,
     code_stamp,

@@ -15,7 +15,8 @@ import shlex
 import signal
 import sys
 import time
-from pathlib import Path
+
+from granwaves.io import checkpoint_path
 
 
 def register(sub) -> None:
@@ -32,11 +33,6 @@ def register(sub) -> None:
                             "run, so that the runs started next load them instead of each "
                             "compiling them")
     p.set_defaults(func=_compile)
-
-
-def checkpoint_path(output: str | Path) -> Path:
-    output = Path(output)
-    return output.with_name(output.name + ".checkpoint.npz")
 
 
 class _Terminated(KeyboardInterrupt):
