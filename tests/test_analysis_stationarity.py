@@ -8,8 +8,9 @@ import pytest
 import synthetic_runs as syn
 
 from granwaves.analysis.series import AnalysisError
-from granwaves.analysis.stationarity import halves_drift, record_stationarity
+from granwaves.analysis.stationarity import record_stationarity
 from granwaves.config import RunConfig
+from granwaves.contract.replicas import halves_drift
 
 
 @pytest.fixture(scope="module")

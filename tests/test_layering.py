@@ -26,7 +26,7 @@ WORKFLOW = "workflow"
 LAYERS = (
     ("errors", "import_graph"),
     ("config", "binary_collision", "response", "io", "yamlfile", "versions"),
-    ("runfile", "points"),
+    ("runfile", "points", "contract"),
     ("measure",),
     ("engine",),
     ("analysis", "continuum"),

@@ -202,6 +202,30 @@ def test_bad_config_stops_before_any_job(workdir, edit, names):
     assert "Job stats" not in out
 
 
+#: Snakemake's own command line, run in this process, which reports at its exit whether numba
+#: was imported (atexit: after Snakemake's sys.exit).
+NUMBA_PROBE = """
+import atexit, sys
+atexit.register(lambda: print("numba loaded:", "numba" in sys.modules, file=sys.__stderr__))
+from snakemake.cli import main
+sys.argv = ["snakemake", *sys.argv[1:]]
+main()
+"""
+
+
+@pytest.mark.parametrize("config", ["config/config.yaml", "config/test.yaml"])
+def test_building_the_dag_loads_no_numba(workdir, config):
+    """A dry run of the study (and of the tiny study) plans every job without importing numba:
+    the rules' Python reads configs, plans and code stamps only."""
+    env = {**os.environ, "PATH": f"{workdir / 'bin'}:{os.environ['PATH']}"}
+    res = subprocess.run([sys.executable, "-c", NUMBA_PROBE, "--configfile", config, "-n",
+                          "--quiet", "rules"], cwd=workdir, env=env, capture_output=True,
+                         text=True, timeout=TIMEOUT_S)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "simulate" in res.stdout + res.stderr   # the DAG was built: runs are planned
+    assert "numba loaded: False" in res.stderr, res.stderr[-3000:]
+
+
 def test_numbers_in_any_notation_plan_the_same_jobs(workdir):
     """`kn: 2e5` (a string to Snakemake's YAML 1.1) in run_defaults and as an axis value is
     the same number as 2.0e+5 and 200000."""

@@ -2,10 +2,11 @@
 
 The engine's `stationary` attribute tests P and tau only; a bulk that is still compacting
 (the lowest phi of the paper cell keeps compacting for ~200 strain at fixed L) shows in
-phi_bulk first. Same criterion as the engine's (docs/model.md, "Run scalars and
-stationarity"): each half of the record cut into STATIONARITY_BLOCKS blocks, the halves'
-means must differ by at most STATIONARITY_SIGMAS combined block standard errors, for each
-series. Runs that fail are left out of the fits and listed (docs/analysis.md).
+phi_bulk first. The criterion is the engine's, the replica policy's one test
+(granwaves.contract.replicas; docs/model.md, "Run scalars and stationarity"): each half of
+the record cut into blocks, the halves' means must differ by at most a few combined block
+standard errors, for each series. Runs that fail are left out of the pooled values and the
+fits, and listed (docs/analysis.md).
 
 The block error of the bulk phi, which the run file does not store, comes from the same
 series: `phi_bulk_stderr` (block spread over PHI_BULK_BLOCKS blocks, as the steady-state P).
@@ -19,28 +20,11 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.series import AnalysisError, check_finite
+from granwaves.contract.replicas import halves_drift, passes
 
-STATIONARITY_BLOCKS = 5      # per half, as the engine's test
-STATIONARITY_SIGMAS = 3.0
 PHI_BULK_BLOCKS = 4          # as analysis.summary.steady_state
 #: run-file series tested, and the name each goes by in the attributes
 SERIES = {"pressure": "pressure", "phi_bulk_series": "phi_bulk"}
-
-
-def halves_drift(series, n_blocks: int = STATIONARITY_BLOCKS) -> tuple[float, float]:
-    """(mean of the second half - mean of the first, combined block standard error) of a
-    series [n_time] (each half cut into n_blocks blocks; >= 2 samples per block)."""
-    x = check_finite("series", series).ravel()
-    half = x.size // 2
-    if half < 2 * n_blocks:
-        raise AnalysisError(f"series: {x.size} samples; allowed: >= {4 * n_blocks} (two "
-                            f"halves of {n_blocks} blocks of >= 2 samples)")
-    means, errors = [], []
-    for part in (x[:half], x[half:2 * half]):
-        blocks = np.array([b.mean() for b in np.array_split(part, n_blocks)])
-        means.append(part.mean())
-        errors.append(blocks.std(ddof=1) / math.sqrt(n_blocks))
-    return float(means[1] - means[0]), float(math.hypot(*errors))
 
 
 def record_stationarity(ds: xr.Dataset) -> dict:
@@ -57,10 +41,10 @@ def record_stationarity(ds: xr.Dataset) -> dict:
         if variable not in ds:
             raise AnalysisError(f"run file: variable {variable!r} is missing; allowed: a run "
                                 "file as described in docs/run-file.md")
-        drift, error = halves_drift(ds[variable].values)
+        drift, error = halves_drift(check_finite(variable, ds[variable].values))
         out[f"stationarity_{name}_drift"] = drift
         out[f"stationarity_{name}_drift_error"] = error
-        if abs(drift) > STATIONARITY_SIGMAS * error:
+        if not passes(drift, error):
             failed.append(name)
     out["stationarity_passed"] = int(not failed)
     out["stationarity_failures"] = ", ".join(failed) or "none"

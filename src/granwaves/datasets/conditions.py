@@ -3,7 +3,8 @@
 
 A condition is a run's point without its seed (granwaves.points.condition_path); its
 replicas are the runs that share it. Each quantity of runfile.POOLED_QUANTITIES is pooled
-over the condition's stationary replicas by analysis.pooling: pool_replicas where every
+over the replicas the replica policy selects (granwaves.contract.replicas: the stationary
+ones) by analysis.pooling: pool_replicas where every
 replica has a within-run error (random effects where they scatter beyond those errors),
 mean_of_replicas where a run has none (the bulk shear rate; an ACF omega* without a
 jackknife error). A condition none of whose replicas is stationary is pooled over all of
@@ -21,6 +22,7 @@ import xarray as xr
 
 from granwaves.analysis.estimator_bias import acf_max_over_omega0
 from granwaves.analysis.pooling import PooledEstimate, mean_of_replicas, pool_replicas
+from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import var
 from granwaves.points import condition_point, group_replicas
 from granwaves.runfile import POOLED_FIELDS, POOLED_QUANTITIES
@@ -61,6 +63,7 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
     or None)}, NaN where a run has no value; stationary [run] bool.
     """
     conditions = group_replicas(points)
+    selected = select_conditions(conditions, stationary)
     names = list(conditions)
     n_cond = len(names)
     out = {f"pooled_{q}{s}": np.full(n_cond, np.nan) for q, *_ in POOLED_QUANTITIES
@@ -69,9 +72,8 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
     n_pooled, cond_stationary, used_runs, cond_groups = [], [], [], []
     for c, name in enumerate(names):
         members = np.asarray(conditions[name])
-        keep = members[stationary[members]]
-        cond_stationary.append(int(keep.size > 0))
-        keep = keep if keep.size else members
+        keep = np.asarray(selected[name].pooled)
+        cond_stationary.append(int(selected[name].stationary))
         n_pooled.append(keep.size)
         used_runs.append(", ".join(runs[i] for i in keep))
         cond_groups.append(",".join(dict.fromkeys(

@@ -4,13 +4,15 @@ granwaves.runfile, docs/run-file.md).
 
 Per spontaneous run (dim `run`), from its analysis file (analysis/modes.py): each mode's
 omega_0 and Q of the damped-oscillator fit (the study's estimator) for u_hat_z and u_hat_x,
-frequencies over the run's bulk shear rate, and the polarisation u_x / u_z. Per condition
-(its replicas: granwaves.points.group_replicas, dim `condition`): the same pooled with
-analysis.pooling.pool_replicas over the replicas in which the mode is measured.
+frequencies over the run's bulk shear rate, the polarisation u_x / u_z, and the run's
+stationarity. Per condition (its replicas: granwaves.points.group_replicas, dim
+`condition`): the same pooled with analysis.pooling.pool_replicas over the replicas the
+replica policy selects (granwaves.contract.replicas: the stationary ones, as spontaneous.nc)
+in which the mode is measured; every per-condition mean is over the same replicas.
 
 The model (continuum/modes.py) at each run's own phi_bulk, for each g (the given values and,
 where given, the fitted g): the free mode at k_n = n pi / H and the forced resonance of the
-force sin(n pi z / H) between the walls; per condition the mean over its replicas.
+force sin(n pi z / H) between the walls; per condition the mean over its pooled replicas.
 
 The fitted g (fitted_g_value): one number, or the g fitted per phi (continuum.nc's g_fitted
 at its fitted conditions' phi_bulk), read at each condition's mean phi_bulk by linear
@@ -21,7 +23,7 @@ Where the run files are given: the model on each run's measured base state (its
 time-averaged phi(z), shear rate(z) and wall slip: continuum.base_state.free_modes_of_run,
 Navier slip, walls at the wall lines), the free modes only, for each g: omega_0 = |omega| and
 Q = |omega| / (2 Im omega), as the uniform model's free mode (model_omega0_free), to which it
-reduces for flat profiles without slip; per condition the mean over its replicas.
+reduces for flat profiles without slip; per condition the mean over its pooled replicas.
 """
 
 from __future__ import annotations
@@ -44,9 +46,10 @@ from granwaves.analysis.pooling import pool_replicas
 from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
+from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import _manifest, _parameter_coords
+from granwaves.datasets.runs import _manifest, _parameter_coords, _stationarity
 from granwaves.errors import DatasetError, GranwavesError
 from granwaves.points import condition_point, group_replicas
 from granwaves.runfile import DATASETS
@@ -292,9 +295,12 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
 
     groups = group_replicas([e["point"] for e in entries])
+    stationary, failures = _stationarity(files, analyses)
+    selected = select_conditions(groups, stationary)
+    pooled_runs = [list(r.pooled) for r in selected.values()]   # the replica policy's
     conditions = list(groups)
     n_cond = len(conditions)
-    condition_phi = np.array([phi[m].mean() for m in groups.values()])
+    condition_phi = np.array([phi[m].mean() for m in pooled_runs])
     # g per run [run, g]: the given values, then the fitted g at the run's condition
     g_run = np.tile(np.array([float(g) for g in g_values] + [math.nan] * (g_fit is not None)),
                     (n_run, 1))
@@ -328,7 +334,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     pooled_pol = {k: np.full((n_cond, n_mode), np.nan) for k in
                   ("polarisation_amplitude", "polarisation_amplitude_stderr",
                    "polarisation_phase", "polarisation_phase_stderr")}
-    for c, members in enumerate(groups.values()):
+    for c, members in enumerate(pooled_runs):
         for i in range(n_mode):
             for j in range(n_c):
                 for q in ("omega0", "quality"):
@@ -344,7 +350,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     def condition_mean(values):
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
             warnings.simplefilter("ignore", RuntimeWarning)
-            return np.stack([np.nanmean(values[m], axis=0) for m in groups.values()])
+            return np.stack([np.nanmean(values[m], axis=0) for m in pooled_runs])
 
     data = {
         "phi_bulk": _entry("phi_bulk", phi), "shear_rate_bulk": _entry("shear_rate_bulk", rate),
@@ -362,6 +368,14 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
         "condition_gap_height": _entry("condition_gap_height", condition_mean(gap)),
         "condition_n_replicas": _entry("condition_n_replicas",
                                        np.array([len(m) for m in groups.values()])),
+        "stationarity_passed": _entry("stationarity_passed", stationary.astype(int)),
+        "stationarity_failures": _entry("stationarity_failures", np.asarray(failures)),
+        "condition_n_pooled": _entry("condition_n_pooled",
+                                     np.array([len(m) for m in pooled_runs])),
+        "condition_stationary": _entry("condition_stationary", np.array(
+            [int(r.stationary) for r in selected.values()])),
+        "condition_runs": _entry("condition_runs", np.asarray(
+            [", ".join(entries[i]["path"] for i in m) for m in pooled_runs])),
         "pooled_n_replicas": _entry("pooled_n_replicas", pooled.pop("n")),
         **{f"pooled_{k}": _entry(f"pooled_{k}", v) for k, v in pooled.items()},
         **{f"pooled_{k}": _entry(f"pooled_{k}", v) for k, v in pooled_pol.items()},

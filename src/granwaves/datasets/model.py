@@ -28,6 +28,7 @@ from granwaves.continuum.forced import (
 from granwaves.continuum.g_fit import fit_g_at_state
 from granwaves.continuum.per_run import predict_run
 from granwaves.continuum.rheology_law import ModelInputError
+from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import finish, swept_values, var
 from granwaves.datasets.conditions import pool
 from granwaves.datasets.defaults import (
@@ -111,10 +112,10 @@ def _per_run(law, spontaneous: xr.Dataset, g: float) -> tuple[dict, dict]:
     for i, c in enumerate(spontaneous["run_condition"].values):
         members[str(c)].append(i)
     stationary = spontaneous["stationarity_passed"].values.astype(bool)
+    selected = select_conditions(members, stationary)
     pooled = {n: np.full(len(conditions), np.nan) for n in per_run}
     for c, name in enumerate(conditions):
-        idx = np.asarray(members[name])
-        idx = idx[stationary[idx]] if stationary[idx].any() else idx
+        idx = np.asarray(selected[name].pooled)
         for key in RUN_PREDICTIONS.values():
             est = pool(per_run[key][idx], per_run[f"{key}_stderr"][idx], None)
             if est is not None:

@@ -21,6 +21,7 @@ import xarray as xr
 from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
 from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
+from granwaves.contract.replicas import run_verdict
 from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
 from granwaves.datasets.conditions import pool_conditions
 from granwaves.errors import DatasetError
@@ -251,20 +252,17 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
 
 def _stationarity(files: Sequence, analyses: Sequence[xr.Dataset]
                   ) -> tuple[np.ndarray, list[str]]:
-    """Each run's verdict [run] bool and what failed: the analysis' check of P and phi_bulk
-    (analysis.stationarity) and the engine's of P and tau (`stationary`)."""
+    """Each run's verdict [run] bool and what failed (the replica policy's run_verdict: the
+    analysis' check of P and phi_bulk and the engine's of P and tau)."""
     passed, failures = [], []
     for file, a in zip(files, analyses, strict=True):
         if "stationarity_passed" not in a.attrs:
             raise DatasetError(f"{file}: no stationarity check; allowed: an analysis file "
                                "written by this version of `granwaves analyse` (analyse the "
                                "run again, e.g. snakemake --forcerun analyse)")
-        failed = [] if a.attrs["stationarity_failures"] == "none" else \
-            [str(a.attrs["stationarity_failures"])]
-        if not int(a.attrs["stationary"]):
-            failed.append("engine (P, tau)")
-        passed.append(not failed)
-        failures.append(", ".join(failed) or "none")
+        ok, failed = run_verdict(a.attrs)
+        passed.append(ok)
+        failures.append(failed)
     return np.asarray(passed), failures
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from granwaves.config import TONE_DIRECTIONS, RunConfig
+from granwaves.contract.replicas import halves_drift, passes
 from granwaves.engine.integrate import (
     SR_KE,
     SR_MAX_OV,
@@ -32,18 +33,13 @@ from granwaves.engine.integrate import (
 )
 from granwaves.engine.schedule import Schedule
 from granwaves.engine.state import State
+from granwaves.errors import AnalysisError
 from granwaves.io import provenance_attrs
 from granwaves.measure.sample import PR_AREA, PR_MASS, PR_MUX, PR_MUX2, PR_MUZ, PR_MUZ2
 from granwaves.runfile import config_attrs, run_dataset
 from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 
 log = logging.getLogger("granwaves.engine")
-
-#: Blocks per half of the record for the stationarity test's standard errors.
-STATIONARITY_BLOCKS = 5
-#: First and second half of the record agree if their means differ by less than this many
-#: combined standard errors (block averages).
-STATIONARITY_SIGMAS = 3.0
 
 #: Run-file time series (units and long names: granwaves.runfile) -> row of `series`.
 _SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
@@ -112,19 +108,14 @@ def bulk_shear_rate(z: np.ndarray, u_x: np.ndarray, gap: float) -> float:
 
 
 def halves_agree(x: np.ndarray) -> tuple[bool, float, float]:
-    """(agree, mean2 - mean1, combined standard error) of the record's two halves, each
-    split into STATIONARITY_BLOCKS blocks for the standard error of its mean."""
-    half = x.size // 2
-    parts = [x[:half], x[half:2 * half]]
-    means, errs = [], []
-    for p in parts:
-        blocks = np.array_split(p, STATIONARITY_BLOCKS)
-        bm = np.array([b.mean() for b in blocks])
-        means.append(p.mean())
-        errs.append(bm.std(ddof=1) / math.sqrt(len(bm)))
-    diff = means[1] - means[0]
-    err = math.hypot(*errs)
-    return bool(abs(diff) <= STATIONARITY_SIGMAS * err), float(diff), float(err)
+    """(agree, mean2 - mean1, combined standard error) of the record's two halves: the
+    replica policy's stationarity test (granwaves.contract.replicas); a record of fewer
+    than 20 samples does not agree (NaN drift)."""
+    try:
+        drift, error = halves_drift(x)
+    except AnalysisError:
+        return False, math.nan, math.nan
+    return passes(drift, error), drift, error
 
 
 def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
@@ -141,10 +132,8 @@ def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
         log.warning("PHI TARGET MISSED: measured bulk phi %.5f, target %.5f, tolerance %.4g "
                     "(run seed %d); the run is kept and marked phi_target_missed = 1",
                     phi_bulk, cfg.phi, cfg.phi_tolerance, cfg.seed)
-    stat_p, drift_p, err_p = (halves_agree(values["pressure"]) if sched.n_samples >= 20
-                              else (False, math.nan, math.nan))
-    stat_t, drift_t, err_t = (halves_agree(values["shear_stress"])
-                              if sched.n_samples >= 20 else (False, math.nan, math.nan))
+    stat_p, drift_p, err_p = halves_agree(values["pressure"])
+    stat_t, drift_t, err_t = halves_agree(values["shear_stress"])
     forcing = [n_density * t.amplitude / p for t in cfg.forcing] if p > 0 else []
     n_wall = state.params.n_wall_bottom
     return {
