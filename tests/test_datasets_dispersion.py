@@ -223,3 +223,34 @@ def test_base_state_workers_solve_with_one_blas_thread(monkeypatch):
         seen = list(pool.map(os.getenv, ["OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"]))
     assert seen == ["1", "1"]
     assert os.environ["OPENBLAS_NUM_THREADS"] == "2"  # the parent's are given back
+
+
+def test_a_non_stationary_replica_is_left_out_as_spontaneous_nc_leaves_it(built, tmp_path):
+    """The replica policy in dispersion.nc: a replica whose record failed the stationarity
+    check is left out of its condition's pooled values and means, the same runs as
+    spontaneous.nc pools."""
+    from granwaves.analysis.pooling import pool_replicas
+    from granwaves.datasets.runs import reduce_spontaneous
+
+    _, files, manifest, _ = built
+    drifting = xr.load_dataset(files[2])
+    drifting.attrs.update(stationarity_passed=0, stationarity_failures="phi_bulk")
+    write_netcdf(drifting, tmp_path / "analysis.nc")
+    files = [*files[:2], tmp_path / "analysis.nc", *files[3:]]
+    ds = reduce_dispersion(files, manifest, _rheology(), [2.0])
+    assert ds["stationarity_passed"].values.tolist() == [1, 1, 0, 1, 1, 1]
+    assert ds["stationarity_failures"].values[2] == "phi_bulk"
+    assert ds["condition_n_replicas"].values.tolist() == [3, 3]
+    assert ds["condition_n_pooled"].values.tolist() == [2, 3]
+    assert ds["condition_stationary"].values.tolist() == [1, 1]
+    spontaneous = reduce_spontaneous(files, manifest)
+    assert ds["condition_runs"].values.tolist() == spontaneous["condition_runs"].values.tolist()
+    assert ds["condition_runs"].values[0] == "phi~0.74/seed~1, phi~0.74/seed~2"
+    z = ds.sel(component="z").isel(mode=0)
+    kept = z.isel(run=[0, 1])
+    dof = xr.load_dataset(files[0]).attrs["mode_n_blocks"] - 1
+    expected = pool_replicas(kept["omega0"].values, kept["omega0_stderr"].values, dof)
+    assert float(z["pooled_omega0"].isel(condition=0)) == pytest.approx(expected.value)
+    assert int(z["pooled_n_replicas"].isel(condition=0)) == 2
+    assert float(ds["condition_phi_bulk"].values[0]) == pytest.approx(
+        ds["phi_bulk"].values[:2].mean())

@@ -1,0 +1,94 @@
+"""The published datasets (results/datasets) pool exactly the replicas that the replica
+policy (granwaves.contract.replicas) selects, from each run's verdict recomputed from its
+published analysis file (results/runs)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granwaves.analysis.pooling import pool_replicas
+from granwaves.contract.replicas import Replicas, run_verdict, select_conditions
+from granwaves.points import condition_path
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+def _analysis(path: str) -> dict:
+    with xr.open_dataset(RESULTS / "runs" / "spontaneous" / path / "analysis.nc") as a:
+        return dict(a.attrs)
+
+
+def _selection(ds: xr.Dataset) -> tuple[dict[str, Replicas], list[tuple[bool, str]]]:
+    """The policy's replicas of each condition, and each run's verdict, from the analysis
+    files."""
+    verdicts = [run_verdict(_analysis(str(r))) for r in ds["run"].values]
+    run_condition = [condition_path(json.loads(str(p))) for p in ds["swept_values"].values]
+    members = {str(c): [i for i, rc in enumerate(run_condition) if rc == c]
+               for c in ds["condition"].values}
+    return select_conditions(members, [ok for ok, _ in verdicts]), verdicts
+
+
+def _check_verdicts(ds: xr.Dataset, verdicts) -> None:
+    assert ds["stationarity_passed"].values.astype(bool).tolist() == [ok for ok, _ in verdicts]
+    assert ds["stationarity_failures"].values.tolist() == [f for _, f in verdicts]
+
+
+def _pooled_value(values, stderrs, dof) -> float:
+    ok = np.isfinite(values) & np.isfinite(stderrs) & (stderrs > 0)
+    return pool_replicas(values[ok], stderrs[ok], dof[ok]).value if ok.any() else np.nan
+
+
+def _check(ds, selection, value, stderr, pooled, dof, stationary_var, n_pooled_var) -> int:
+    """Every condition's pooled value is the pooling of the selected runs; returns how many
+    conditions leave a replica out (where the check tells the rule from pooling all)."""
+    runs = [str(r) for r in ds["run"].values]
+    left_out = 0
+    for c, rep in enumerate(selection.values()):
+        sel = list(rep.pooled)
+        expected = _pooled_value(value[sel], stderr[sel], dof[sel])
+        np.testing.assert_allclose(pooled[c], expected, rtol=1e-12, equal_nan=True,
+                                   err_msg=f"condition {c}: not the pooling of {sel}")
+        assert ds["condition_runs"].values[c] == ", ".join(runs[i] for i in rep.pooled)
+        assert int(ds[n_pooled_var].values[c]) == len(rep.pooled)
+        assert int(ds[stationary_var].values[c]) == int(rep.stationary)
+        left_out += len(rep.pooled) < len(rep.members)
+    return left_out
+
+
+def test_spontaneous_nc_pools_the_selected_replicas():
+    ds = xr.load_dataset(RESULTS / "datasets" / "spontaneous.nc")
+    selection, verdicts = _selection(ds)
+    _check_verdicts(ds, verdicts)
+    dof = np.array([_analysis(str(r))["omega0_oscillator_n_blocks"] - 1.0
+                    for r in ds["run"].values])
+    left_out = _check(ds, selection, ds["omega0_over_shear_rate"].values,
+                      ds["omega0_over_shear_rate_stderr"].values,
+                      ds["pooled_omega0_over_shear_rate"].values, dof,
+                      "condition_stationary", "n_pooled")
+    assert left_out > 0
+
+
+@pytest.mark.xfail(strict=True, reason="the published dispersion.nc predates the replica "
+                   "policy (it pools non-stationary replicas) and cannot be remade without "
+                   "the run files (its base-state model reads them)")
+def test_dispersion_nc_pools_the_selected_replicas():
+    ds = xr.load_dataset(RESULTS / "datasets" / "dispersion.nc")
+    selection, verdicts = _selection(ds)
+    dof = np.array([_analysis(str(r))["mode_n_blocks"] - 1.0 for r in ds["run"].values])
+    left_out = 0
+    for mode in ds["mode"].values:
+        for component in ds["component"].values:
+            one = ds.sel(mode=mode, component=component)
+            left_out += _check(ds, selection, one["omega0"].values, one["omega0_stderr"].values,
+                               one["pooled_omega0"].values, dof, "condition_stationary",
+                               "condition_n_pooled")
+    assert left_out > 0
+    _check_verdicts(ds, verdicts)
+    for c, rep in enumerate(selection.values()):
+        assert ds["condition_phi_bulk"].values[c] == pytest.approx(
+            ds["phi_bulk"].values[list(rep.pooled)].mean(), rel=1e-12)
