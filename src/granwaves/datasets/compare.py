@@ -116,6 +116,13 @@ def rheology_rows(rheology: xr.Dataset) -> list[tuple]:
     return rows
 
 
+def _replicas_cell(cond) -> str:
+    """R: replicas pooled / runs of the condition (the replica policy's), flagged where no
+    replica is stationary (all pooled, left out of the fits)."""
+    cell = f"{int(cond['n_pooled'])}/{int(cond['n_replicas'])}"
+    return cell if int(cond["condition_stationary"]) else f"{cell} (none stationary)"
+
+
 CONDITION_HEADER = ("condition", "R", "phi_bulk", "omega_0/gd", "Q", "FWHM/omega_0",
                     "ACF omega*/gd", "ACF/omega_0 (expected at Q)", "replica scatter of "
                     "omega_0 (sd; Birge)", "model omega_0/gd (g = {g})", "model Q",
@@ -146,7 +153,7 @@ def condition_rows(spontaneous: xr.Dataset, continuum: xr.Dataset) -> list[tuple
                   f"{deviation(omega0 - model, combined, 0.0, dof)}"
                   if np.isfinite(model) else "no model (phi beyond the fitted phi_c)")
         rows.append((
-            str(cond["condition"].values), f"{int(cond['n_pooled'])}/{int(cond['n_replicas'])}",
+            str(cond["condition"].values), _replicas_cell(cond),
             _pm(*pooled("phi_bulk"), 4), _pm(omega0, omega0_err), _pm(quality, quality_err),
             _pm(1 / quality, quality_err / quality**2, 2),  # FWHM/omega_0 = 1/Q, one fit
             _pm(*pooled("omega_acf_over_shear_rate")),

@@ -254,8 +254,14 @@ def _reproduction_check(args) -> int:
     return 1 if any(r.differs for r in rows) else 0
 
 
+#: runs.csv's columns of each run's stationarity (the replica policy's verdict).
+VERDICT_COLUMNS = ("stationarity_passed", "stationarity_failures")
+
+
 def _tables(args) -> int:
     from pathlib import Path
+
+    from granwaves.contract.replicas import run_verdict
 
     rh = _open(args.rheology)
     rows = [("parameter", "value", "stderr", "long_name")]
@@ -267,8 +273,12 @@ def _tables(args) -> int:
     configs = []
     for file in args.analyses:
         run = Path(file).parent.relative_to(args.runs_root).as_posix()
-        configs.append({"run": run, **json.loads(_open(file).attrs["config_json"])})
-    keys = ["run"] + sorted({k for c in configs for k in c} - {"run"})
+        analysis = _open(file)
+        passed, failures = run_verdict(analysis.attrs)
+        configs.append({"run": run, **json.loads(analysis.attrs["config_json"]),
+                        **dict(zip(VERDICT_COLUMNS, (int(passed), failures), strict=True))})
+    keys = ["run", *VERDICT_COLUMNS] + sorted({k for c in configs for k in c}
+                                              - {"run", *VERDICT_COLUMNS})
     _write_csv([keys] + [[c.get(k, "") for k in keys] for c in configs], args.runs_csv)
     return 0
 
