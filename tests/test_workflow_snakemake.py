@@ -214,12 +214,14 @@ main()
 
 
 @pytest.mark.parametrize("config", ["config/config.yaml", "config/test.yaml"])
-def test_building_the_dag_loads_no_numba(workdir, config):
-    """A dry run of the study (and of the tiny study) plans every job without importing numba:
-    the rules' Python reads configs, plans and code stamps only."""
-    env = {**os.environ, "PATH": f"{workdir / 'bin'}:{os.environ['PATH']}"}
+def test_building_the_dag_loads_no_numba(workdir, tmp_path, config):
+    """A dry run of the study (and of the tiny study), from nothing on disk, plans every job
+    without importing numba: the rules' Python reads configs, plans and code stamps only."""
+    wd = tmp_path / "wf"
+    shutil.copytree(workdir, wd, ignore=shutil.ignore_patterns("results", ROOT, ".snakemake"))
+    env = {**os.environ, "PATH": f"{wd / 'bin'}:{os.environ['PATH']}"}
     res = subprocess.run([sys.executable, "-c", NUMBA_PROBE, "--configfile", config, "-n",
-                          "--quiet", "rules"], cwd=workdir, env=env, capture_output=True,
+                          "--quiet", "rules"], cwd=wd, env=env, capture_output=True,
                          text=True, timeout=TIMEOUT_S)
     assert res.returncode == 0, res.stderr[-3000:]
     assert "simulate" in res.stdout + res.stderr   # the DAG was built: runs are planned
