@@ -23,7 +23,6 @@ import numpy as np
 from granwaves.figures.common import metadata_of, plain_log_axis, save, subplots
 
 
-
 def _phi_of(ds, c: int) -> float:
     return float(json.loads(str(ds["condition_swept_values"].values[c])).get("phi", np.nan))
 
