@@ -21,6 +21,8 @@ import math
 
 from numba import njit
 
+from granwaves.engine.packed import AFX, AFZ, ATQ, KR, KVPX, KVPZ, KVX, KVZ, KW, KX, KZ
+
 # Indices into the `stats` array filled on measuring steps.
 ST_N_CONTACTS, ST_SUM_OVERLAP, ST_MAX_OVERLAP, ST_VIR_XX, ST_VIR_ZZ, ST_VIR_XZ = range(6)
 N_STATS = 6
@@ -67,22 +69,20 @@ def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
 
 
 @njit(cache=True)
-def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, force,
-                   torque, n_free, n_wall_bottom_end, length, dt, kn, kt, mu, wall_speed,
-                   max_overlap, wall_force, fault_grains, fault_value):
-    """Accumulate contact forces [N, 2] and torques [N] of the first n_pairs listed pairs,
-    and the grains' force on each wall into wall_force [4]. Callers pass every argument by
-    keyword (the names are those of the records' fields, records.py).
+def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bottom_end,
+                   length, dt, kn, kt, mu, max_overlap, wall_force, fault_grains,
+                   fault_value):
+    """Accumulate the contact forces and torques of the first n_pairs listed pairs into acc
+    [N + N_wall, 4] (free rows), and the grains' force on each wall into wall_force [4].
 
-    pos [N + N_wall, 2], rad [N + N_wall] (radii); vel [N, 2], spin [N]: half-step
-    velocities v(t - dt/2), which give the slip increment over the step (v_ij . t) dt;
-    vel_pred [N, 2]: v(t) predicted as v(t - dt/2) + (dt/2) F(t - dt)/m, which gives
-    the damping rate d(delta)/dt at t (second order in dt: a clamped collision returns e
-    within 1 % at the default dt, test_engine_contacts.py);
-    pair_i/nbr/hist/gam [capacity]: free grain i, neighbour id j, tangential displacement
-    xi and gamma_n of each pair (neighbours.py). Wall grains have ids >= n_free; ids <
-    n_wall_bottom_end are the bottom wall (velocity -wall_speed), the others the top wall
-    (+wall_speed).
+    kin [N + N_wall, 8]: the step loop's rows of x, z, r, the half-step velocities
+    v(t - dt/2) and spin, which give the slip increment over the step (v_ij . t) dt, and
+    v(t) predicted as v(t - dt/2) + (dt/2) F(t - dt)/m, which gives the damping rate
+    d(delta)/dt at t (second order in dt: a clamped collision returns e within 1 % at the
+    default dt, test_engine_contacts.py); wall rows hold their wall's velocity and no spin
+    (packed.py). pair_i/nbr/hist/gam [capacity]: free grain i, neighbour id j, tangential
+    displacement xi and gamma_n of each pair (neighbours.py). Wall grains have ids >=
+    n_free; ids < n_wall_bottom_end are the bottom wall, the others the top wall.
     Returns OK, or OVERLAP_BLOWUP with the first pair whose overlap exceeds max_overlap *
     the smaller diameter in fault_grains [2] (i, j) and that overlap / smaller diameter in
     fault_value [1] (scratch arrays: the same carried through the loop as local values
@@ -99,10 +99,10 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
     for p in range(n_pairs):
         i = pair_i[p]
         j = nbr[p]
-        dx = minimum_image(pos[j, 0] - pos[i, 0], length)
-        dz = pos[j, 1] - pos[i, 1]
-        ri = rad[i]
-        rj = rad[j]
+        dx = minimum_image(kin[j, KX] - kin[i, KX], length)
+        dz = kin[j, KZ] - kin[i, KZ]
+        ri = kin[i, KR]
+        rj = kin[j, KR]
         rs = ri + rj
         d2 = dx * dx + dz * dz
         if d2 >= rs * rs:
@@ -112,32 +112,24 @@ def contact_forces(pos, vel, spin, vel_pred, rad, pair_i, nbr, n_pairs, hist, ga
         nx = dx / r
         nz = dz / r
         delta = rs - r
-        wi = spin[i]
-        if j < n_free:
-            vxj = vel[j, 0]
-            vzj = vel[j, 1]
-            rot = ri * wi + rj * spin[j]
-            # normal rate from the predicted velocities (rotation does not enter it)
-            vn = ((vel_pred[i, 0] - vel_pred[j, 0]) * nx
-                  + (vel_pred[i, 1] - vel_pred[j, 1]) * nz)
-        else:
-            vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
-            vzj = 0.0
-            rot = ri * wi
-            vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
-        vrx = vel[i, 0] - vxj - rot * nz
-        vrz = vel[i, 1] - vzj + rot * nx
+        # wall rows: their wall's velocity and no spin (the same numbers as the wall's
+        # own formulas: x - 0.0 is x, and a + 0.0 is a)
+        rot = ri * kin[i, KW] + rj * kin[j, KW]
+        # normal rate from the predicted velocities (rotation does not enter it)
+        vn = (kin[i, KVPX] - kin[j, KVPX]) * nx + (kin[i, KVPZ] - kin[j, KVPZ]) * nz
+        vrx = kin[i, KVX] - kin[j, KVX] - rot * nz
+        vrz = kin[i, KVZ] - kin[j, KVZ] + rot * nx
         vt = vrz * nx - vrx * nz
         fn, ft, hist[p] = spring_dashpot(delta, vn, vt, hist[p], gam[p], kn, kt, mu, dt)
         fx = -fn * nx - ft * nz
         fz = -fn * nz + ft * nx
-        force[i, 0] += fx
-        force[i, 1] += fz
-        torque[i] += ri * ft
+        acc[i, AFX] += fx
+        acc[i, AFZ] += fz
+        acc[i, ATQ] += ri * ft
         if j < n_free:
-            force[j, 0] -= fx
-            force[j, 1] -= fz
-            torque[j] += rj * ft
+            acc[j, AFX] -= fx
+            acc[j, AFZ] -= fz
+            acc[j, ATQ] += rj * ft
         elif j < n_wall_bottom_end:
             wall_force[WF_BOTTOM_X] -= fx
             wall_force[WF_BOTTOM_Z] -= fz

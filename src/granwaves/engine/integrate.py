@@ -43,6 +43,24 @@ from granwaves.engine.contacts import (
     minimum_image,
 )
 from granwaves.engine.neighbours import build_neighbours
+from granwaves.engine.packed import (
+    AFX,
+    AFZ,
+    ATQ,
+    KVPX,
+    KVPZ,
+    KVX,
+    KVZ,
+    KW,
+    KX,
+    KZ,
+    N_ACC,
+    N_KIN,
+    pack,
+    unpack_forces,
+    unpack_motion,
+    unpack_positions,
+)
 from granwaves.engine.records import Counters, Fault
 from granwaves.measure.sample import (
     GS_KE,
@@ -73,48 +91,52 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     step has not started and can be re-run after growing the pair list's capacity.
     The record's series are filled while params.recording.
 
-    The records are unpacked here, once per chunk, and the loop takes their fields by
-    keyword: numba compiles the hot loops tighter over arrays and scalars passed as
-    arguments than over fields taken from a record inside the loop's function
-    (BENCHMARKS.md, "Typed interface").
+    The loop works on a packed copy of the grains (packed.py), made here and unpacked into
+    the records on the steps whose kernels read them (rebuilds, samples) and at the end.
     """
-    out = _run_steps(
-        n_steps=n_steps, pos=grains.pos, vel=grains.vel, spin=grains.spin, rad=grains.rad,
-        mass=grains.mass, inv_mass=grains.inv_mass, inertia=grains.inertia,
-        inv_inertia=grains.inv_inertia, wall_base=grains.wall_base, force=grains.force,
-        torque=grains.torque, vel_pred=grains.vel_pred, pos_build=grains.pos_build,
-        sin_kz=grains.sin_kz, cos_kz=grains.cos_kz, pair_i=pairs.pair_i, nbr=pairs.nbr,
-        nbr_start=pairs.nbr_start, hist=pairs.hist, gam=pairs.gam,
-        tone_dir=tones.direction, tone_amp=tones.amplitude,
-        tone_omega=tones.angular_frequency, wall_force=record.wall_force,
-        stats=record.stats, gs=record.gs, series=record.series, u_hat=record.u_hat,
-        prof=record.prof, dt=params.dt, kn=params.kn, kt=params.kt, mu=params.friction,
-        length=params.length, gap=params.gap, half_v=params.half_wall_speed,
-        skin=params.skin, max_overlap=params.max_overlap, ke_scale=params.ke_scale,
-        damping_scale=params.damping_scale, n_free=params.n_free,
-        n_wall_bottom=params.n_wall_bottom, n_sample=params.n_sample,
-        recording=params.recording, rec_start=params.record_start, step=counters.step,
-        sample=counters.sample, rebuild=counters.rebuild, n_rebuilds=counters.n_rebuilds,
-        shift_bottom=counters.shift_bottom, shift_top=counters.shift_top,
-        t_build=counters.t_build, ke_prev=counters.ke_prev, phi_sum=counters.phi_sum,
-        phi_samples=counters.phi_samples)
-    (status, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build, ke_prev,
-     phi_sum, phi_samples, bad_grain, bad_other, bad_value) = out
-    advanced = Counters(step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
-                        ke_prev, phi_sum, phi_samples)
-    return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
+    pos = grains.pos
+    vel = grains.vel
+    spin = grains.spin
+    rad = grains.rad
+    inv_mass = grains.inv_mass
+    inv_inertia = grains.inv_inertia
+    wall_base = grains.wall_base
+    pos_build = grains.pos_build
+    sin_kz = grains.sin_kz
+    cos_kz = grains.cos_kz
+    pair_i = pairs.pair_i
+    nbr = pairs.nbr
+    nbr_start = pairs.nbr_start
+    hist = pairs.hist
+    gam = pairs.gam
+    tone_dir = tones.direction
+    tone_amp = tones.amplitude
+    tone_omega = tones.angular_frequency
+    wall_force = record.wall_force
+    stats = record.stats
+    gs = record.gs
+    dt = params.dt
+    length = params.length
+    gap = params.gap
+    half_v = params.half_wall_speed
+    skin = params.skin
+    n_free = params.n_free
+    n_wall_bottom = params.n_wall_bottom
+    n_wall_bottom_end = n_free + n_wall_bottom
+    n_sample = params.n_sample
+    recording = params.recording
+    rec_start = params.record_start
+    step = counters.step
+    sample = counters.sample
+    rebuild = counters.rebuild
+    n_rebuilds = counters.n_rebuilds
+    shift_bottom = counters.shift_bottom
+    shift_top = counters.shift_top
+    t_build = counters.t_build
+    ke_prev = counters.ke_prev
+    phi_sum = counters.phi_sum
+    phi_samples = counters.phi_samples
 
-
-@njit(cache=True)
-def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inertia,
-               wall_base, force, torque, vel_pred, pos_build, sin_kz, cos_kz, pair_i, nbr,
-               nbr_start, hist, gam, tone_dir, tone_amp, tone_omega, wall_force, stats, gs,
-               series, u_hat, prof, dt, kn, kt, mu, length, gap, half_v, skin, max_overlap,
-               ke_scale, damping_scale, n_free, n_wall_bottom, n_sample, recording,
-               rec_start, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top,
-               t_build, ke_prev, phi_sum, phi_samples):
-    """The step loop of run_chunk: the records' fields and the counters' values in (called
-    by keyword only), the advanced counters and the fault out."""
     n_total = pos.shape[0]
     h = 0.5 * dt
     slab_lo = 0.25 * gap
@@ -127,6 +149,16 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
     bad_value = 0.0
     fault_grains = np.full(2, -1, np.int64)
     fault_value = np.zeros(1)
+    kin = np.empty((n_total, N_KIN))
+    acc = np.empty((n_total, N_ACC))
+    pack(pos=pos, vel=vel, spin=spin, rad=rad, force=grains.force, torque=grains.torque,
+         n_free=n_free, n_wall_bottom=n_wall_bottom, half_v=half_v, kin=kin, acc=acc)
+    for i in range(n_free):  # v(t) predicted for the first step; the drift predicts the next
+        kin[i, KVPX] = kin[i, KVX] + h * (acc[i, AFX] * inv_mass[i])
+        kin[i, KVPZ] = kin[i, KVZ] + h * (acc[i, AFZ] * inv_mass[i])
+    # the wall-driven flow at each grain's height at the last build (rebuild test below)
+    u_build = np.empty(n_free)
+    _flow_at_build(pos_build, gap, half_v, n_free, u_build)
     # rebuild test: the largest relative displacement of two grains that can meet is
     # 2 max_i |a_i| + (V / H) (2 r_max + skin) t, a_i a grain's displacement since the build
     # less u(z) t, u(z) = (V/2)(2 z / H - 1) the flow the walls drive (which the wall grains
@@ -141,17 +173,19 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
         for k in range(n_total - n_free):
             x = wall_base[k] + (shift_bottom if k < n_wall_bottom else shift_top)
             x = x % length
-            pos[n_free + k, 0] = x
+            kin[n_free + k, KX] = x
         if rebuild:
+            unpack_positions(kin, pos)
             status, bad_grain = build_neighbours(
-                pos=pos, rad=rad, mass=mass, n_free=n_free, length=length, gap=gap, skin=skin,
-                damping_scale=damping_scale, pair_i=pair_i, nbr=nbr, nbr_start=nbr_start,
-                hist=hist, gam=gam, pos_build=pos_build)
+                pos=pos, rad=rad, mass=grains.mass, n_free=n_free, length=length, gap=gap,
+                skin=skin, damping_scale=params.damping_scale, pair_i=pair_i, nbr=nbr,
+                nbr_start=nbr_start, hist=hist, gam=gam, pos_build=pos_build)
             if status != OK:
                 break
             rebuild = False
             n_rebuilds += 1
             t_build = t
+            _flow_at_build(pos_build, gap, half_v, n_free, u_build)
             if n_tones > 0:  # exact sin/cos(k z) at each rebuild, rotated in between
                 for i in range(n_free):
                     sin_kz[i] = math.sin(k_force * pos[i, 1])
@@ -163,27 +197,23 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
             sampling = (step - rec_start + 1) % n_sample == 0
         else:
             sampling = step % n_sample == 0
-        for i in range(n_free):  # predicted v(t) for the damping, from F(t - dt)
-            vel_pred[i, 0] = vel[i, 0] + h * (force[i, 0] * inv_mass[i])
-            vel_pred[i, 1] = vel[i, 1] + h * (force[i, 1] * inv_mass[i])
-            force[i, 0] = 0.0
-            force[i, 1] = 0.0
-            torque[i] = 0.0
+        acc[:n_free] = 0.0
         n_pairs = nbr_start[n_free]
         status = contact_forces(
-            pos=pos, vel=vel, spin=spin, vel_pred=vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
-            n_pairs=n_pairs, hist=hist, gam=gam, force=force, torque=torque, n_free=n_free,
-            n_wall_bottom_end=n_free + n_wall_bottom, length=length, dt=dt, kn=kn, kt=kt,
-            mu=mu, wall_speed=half_v, max_overlap=max_overlap, wall_force=wall_force,
-            fault_grains=fault_grains, fault_value=fault_value)
+            kin=kin, acc=acc, pair_i=pair_i, nbr=nbr, n_pairs=n_pairs, hist=hist, gam=gam,
+            n_free=n_free, n_wall_bottom_end=n_wall_bottom_end, length=length, dt=dt,
+            kn=params.kn, kt=params.kt, mu=params.friction, max_overlap=params.max_overlap,
+            wall_force=wall_force, fault_grains=fault_grains, fault_value=fault_value)
         if sampling:
+            unpack_positions(kin, pos)
+            unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
             for q in range(N_STATS):
                 stats[q] = 0.0
-            contact_stats(pos=pos, vel_pred=vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
+            contact_stats(pos=pos, vel_pred=grains.vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
                           n_pairs=n_pairs, hist=hist, gam=gam, n_free=n_free,
-                          n_wall_bottom_end=n_free + n_wall_bottom, length=length, kn=kn,
-                          kt=kt, mu=mu, wall_speed=half_v, slab_lo=slab_lo, slab_hi=slab_hi,
-                          stats=stats)
+                          n_wall_bottom_end=n_wall_bottom_end, length=length, kn=params.kn,
+                          kt=params.kt, mu=params.friction, wall_speed=half_v,
+                          slab_lo=slab_lo, slab_hi=slab_hi, stats=stats)
         if status != OK:
             bad_grain = fault_grains[0]
             bad_other = fault_grains[1]
@@ -200,20 +230,22 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
                     fz_t += a
             for i in range(n_free):
                 s = sin_kz[i]
-                force[i, 0] += fx_t * s
-                force[i, 1] += fz_t * s
+                acc[i, AFX] += fx_t * s
+                acc[i, AFZ] += fz_t * s
         # 3. v(t) and the measurements
         if sampling:
             for i in range(n_free):
-                vel[i, 0] += h * (force[i, 0] * inv_mass[i])
-                vel[i, 1] += h * (force[i, 1] * inv_mass[i])
-                spin[i] += h * (torque[i] * inv_inertia[i])
-            sample_grains(pos=pos, vel=vel, spin=spin, rad=rad, mass=mass, inertia=inertia,
-                          n_free=n_free, length=length, gap=gap, slab_lo=slab_lo,
-                          slab_hi=slab_hi, prof=prof, gs=gs, accumulate=recording)
+                kin[i, KVX] += h * (acc[i, AFX] * inv_mass[i])
+                kin[i, KVZ] += h * (acc[i, AFZ] * inv_mass[i])
+                kin[i, KW] += h * (acc[i, ATQ] * inv_inertia[i])
+            unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
+            sample_grains(pos=pos, vel=vel, spin=spin, rad=rad, mass=grains.mass,
+                          inertia=grains.inertia, n_free=n_free, length=length, gap=gap,
+                          slab_lo=slab_lo, slab_hi=slab_hi, prof=record.prof, gs=gs,
+                          accumulate=recording)
             ke = gs[GS_KE]
             # (no jump test on the first sample: there is nothing to jump from)
-            jump = ke_prev > 0.0 and ke > KE_JUMP_FACTOR * max(ke_prev, ke_scale)
+            jump = ke_prev > 0.0 and ke > KE_JUMP_FACTOR * max(ke_prev, params.ke_scale)
             if not math.isfinite(ke) or jump:
                 status = NOT_FINITE if not math.isfinite(ke) else KE_JUMP
                 bad_grain = _fastest_grain(vel, n_free)
@@ -223,60 +255,92 @@ def _run_steps(n_steps, pos, vel, spin, rad, mass, inv_mass, inertia, inv_inerti
             ke_prev = ke
             if recording:
                 _record_sample(k=sample, n_sample=n_sample, length=length, gap=gap, pos=pos,
-                               vel=vel, mass=mass, n_free=n_free, stats=stats,
-                               wall_force=wall_force, gs=gs, series=series, u_hat=u_hat)
+                               vel=vel, mass=grains.mass, n_free=n_free, stats=stats,
+                               wall_force=wall_force, gs=gs, series=record.series,
+                               u_hat=record.u_hat)
                 sample += 1
             else:
                 phi_sum += gs[GS_PHI_BULK]
                 phi_samples += 1
             for q in range(4):
                 wall_force[q] = 0.0
-        # 4. v(t + dt/2), x(t + dt), rebuild test (off sampling steps both half kicks here,
-        # in the same order of operations, so sampling does not change the trajectory)
-        max_d2 = 0.0
+        # 4. v(t + dt/2), x(t + dt), the rebuild test, and v(t + dt) predicted for the next
+        # step's damping from F(t) (off sampling steps both half kicks here, in the same
+        # order of operations, so sampling does not change the trajectory)
         since_build = (step + 1) * dt - t_build
-        for i in range(n_free):
-            ax = force[i, 0] * inv_mass[i]
-            az = force[i, 1] * inv_mass[i]
-            al = torque[i] * inv_inertia[i]
-            vel[i, 0] += h * ax
-            vel[i, 1] += h * az
-            spin[i] += h * al
-            if not sampling:
-                vel[i, 0] += h * ax
-                vel[i, 1] += h * az
-                spin[i] += h * al
-            x = pos[i, 0] + dt * vel[i, 0]
-            if x >= length:
-                x -= length
-            elif x < 0.0:
-                x += length
-            pos[i, 0] = x
-            dz_step = dt * vel[i, 1]
-            pos[i, 1] += dz_step
-            if n_tones > 0:
-                # sin/cos(k z) advanced by the angle k dz (|k dz| ~ 1e-5: Taylor to third
-                # order is exact to round-off) instead of a sin per grain and step
-                th = k_force * dz_step
-                sn = th - th * th * th / 6.0
-                cs = 1.0 - 0.5 * th * th
-                s_old = sin_kz[i]
-                sin_kz[i] = s_old * cs + cos_kz[i] * sn
-                cos_kz[i] = cos_kz[i] * cs - s_old * sn
-            # displacement since the build less the wall-driven shear flow's
-            u_build = half_v * (2.0 * pos_build[i, 1] / gap - 1.0)
-            dx = minimum_image(x - pos_build[i, 0] - u_build * since_build, length)
-            dz = pos[i, 1] - pos_build[i, 1]
-            d2 = dx * dx + dz * dz
-            if d2 > max_d2:
-                max_d2 = d2
+        max_d2 = _kick_drift(kin, acc, inv_mass, inv_inertia, pos_build, u_build, sin_kz,
+                             cos_kz, n_free, dt, length, k_force, since_build, sampling,
+                             n_tones > 0)
         shift_bottom = (shift_bottom - half_v * dt) % length
         shift_top = (shift_top + half_v * dt) % length
         step += 1
         if 2.0 * math.sqrt(max_d2) + shear_reach * since_build > skin:
             rebuild = True
-    return (status, step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
-            ke_prev, phi_sum, phi_samples, bad_grain, bad_other, bad_value)
+    unpack_positions(kin, pos)
+    unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
+    unpack_forces(acc, grains.force, grains.torque, n_free)
+    advanced = Counters(step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
+                        ke_prev, phi_sum, phi_samples)
+    return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
+
+
+@njit(cache=True)
+def _flow_at_build(pos_build, gap, half_v, n_free, u_build):
+    """u_build [N] <- u(z) = (V/2)(2 z / H - 1) at each grain's height at the last build."""
+    for i in range(n_free):
+        u_build[i] = half_v * (2.0 * pos_build[i, 1] / gap - 1.0)
+
+
+@njit(cache=True)
+def _kick_drift(kin, acc, inv_mass, inv_inertia, pos_build, u_build, sin_kz, cos_kz, n_free,
+                dt, length, k_force, since_build, sampling, forced):
+    """Step 4 of the loop on kin (the second half kick, or both off sampling steps; the
+    drift with the periodic wrap in x; sin/cos(k z) rotated if forced; v(t + dt) predicted
+    from F(t) in acc). Returns the largest squared displacement since the build less the
+    wall-driven flow's."""
+    h = 0.5 * dt
+    max_d2 = 0.0
+    for i in range(n_free):
+        ax = acc[i, AFX] * inv_mass[i]
+        az = acc[i, AFZ] * inv_mass[i]
+        al = acc[i, ATQ] * inv_inertia[i]
+        vx = kin[i, KVX] + h * ax
+        vz = kin[i, KVZ] + h * az
+        w = kin[i, KW] + h * al
+        if not sampling:
+            vx += h * ax
+            vz += h * az
+            w += h * al
+        kin[i, KVX] = vx
+        kin[i, KVZ] = vz
+        kin[i, KW] = w
+        kin[i, KVPX] = vx + h * ax
+        kin[i, KVPZ] = vz + h * az
+        x = kin[i, KX] + dt * vx
+        if x >= length:
+            x -= length
+        elif x < 0.0:
+            x += length
+        kin[i, KX] = x
+        dz_step = dt * vz
+        z = kin[i, KZ] + dz_step
+        kin[i, KZ] = z
+        if forced:
+            # sin/cos(k z) advanced by the angle k dz (|k dz| ~ 1e-5: Taylor to third
+            # order is exact to round-off) instead of a sin per grain and step
+            th = k_force * dz_step
+            sn = th - th * th * th / 6.0
+            cs = 1.0 - 0.5 * th * th
+            s_old = sin_kz[i]
+            sin_kz[i] = s_old * cs + cos_kz[i] * sn
+            cos_kz[i] = cos_kz[i] * cs - s_old * sn
+        # displacement since the build less the wall-driven shear flow's
+        dx = minimum_image(x - pos_build[i, 0] - u_build[i] * since_build, length)
+        dz = z - pos_build[i, 1]
+        d2 = dx * dx + dz * dz
+        if d2 > max_d2:
+            max_d2 = d2
+    return max_d2
 
 
 @njit(cache=True)
