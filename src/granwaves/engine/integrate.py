@@ -62,6 +62,16 @@ from granwaves.engine.packed import (
     unpack_positions,
 )
 from granwaves.engine.records import Counters, Fault
+from granwaves.engine.ticks import (
+    PT_CONTACT_STATS,
+    PT_FORCES,
+    PT_FORCING,
+    PT_KICK_DRIFT,
+    PT_MEASUREMENTS,
+    PT_REBUILD,
+    PT_WALLS,
+    read_ticks,
+)
 from granwaves.measure.sample import (
     GS_KE,
     GS_KIN_XX,
@@ -167,13 +177,19 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     for k in range(n_total):
         r_max = max(r_max, rad[k])
     shear_reach = (2.0 * half_v / gap) * (2.0 * r_max + skin)
+    ticks = record.ticks
     for _ in range(n_steps):
         t = step * dt
         # 1. walls at t, then the neighbour list
+        t0 = read_ticks()
         for k in range(n_total - n_free):
+            # base and shift in [0, L): one subtraction wraps (exact, as x % L is)
             x = wall_base[k] + (shift_bottom if k < n_wall_bottom else shift_top)
-            x = x % length
+            if x >= length:
+                x -= length
             kin[n_free + k, KX] = x
+        t1 = read_ticks()
+        ticks[PT_WALLS] += t1 - t0
         if rebuild:
             unpack_positions(kin, pos)
             status, bad_grain = build_neighbours(
@@ -190,6 +206,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 for i in range(n_free):
                     sin_kz[i] = math.sin(k_force * pos[i, 1])
                     cos_kz[i] = math.cos(k_force * pos[i, 1])
+            t0 = t1
+            t1 = read_ticks()
+            ticks[PT_REBUILD] += t1 - t0
         # 2. forces at t
         if recording:
             # sample k at rec_start + (k + 1) n_sample - 1: the last falls on the record's
@@ -204,6 +223,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
             n_free=n_free, n_wall_bottom_end=n_wall_bottom_end, length=length, dt=dt,
             kn=params.kn, kt=params.kt, mu=params.friction, max_overlap=params.max_overlap,
             wall_force=wall_force, fault_grains=fault_grains, fault_value=fault_value)
+        t0 = t1
+        t1 = read_ticks()
+        ticks[PT_FORCES] += t1 - t0
         if sampling:
             unpack_positions(kin, pos)
             unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
@@ -214,6 +236,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                           n_wall_bottom_end=n_wall_bottom_end, length=length, kn=params.kn,
                           kt=params.kt, mu=params.friction, wall_speed=half_v,
                           slab_lo=slab_lo, slab_hi=slab_hi, stats=stats)
+            t0 = t1
+            t1 = read_ticks()
+            ticks[PT_CONTACT_STATS] += t1 - t0
         if status != OK:
             bad_grain = fault_grains[0]
             bad_other = fault_grains[1]
@@ -232,6 +257,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 s = sin_kz[i]
                 acc[i, AFX] += fx_t * s
                 acc[i, AFZ] += fz_t * s
+            t0 = t1
+            t1 = read_ticks()
+            ticks[PT_FORCING] += t1 - t0
         # 3. v(t) and the measurements
         if sampling:
             for i in range(n_free):
@@ -264,6 +292,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 phi_samples += 1
             for q in range(4):
                 wall_force[q] = 0.0
+            t0 = t1
+            t1 = read_ticks()
+            ticks[PT_MEASUREMENTS] += t1 - t0
         # 4. v(t + dt/2), x(t + dt), the rebuild test, and v(t + dt) predicted for the next
         # step's damping from F(t) (off sampling steps both half kicks here, in the same
         # order of operations, so sampling does not change the trajectory)
@@ -271,6 +302,7 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
         max_d2 = _kick_drift(kin, acc, inv_mass, inv_inertia, pos_build, u_build, sin_kz,
                              cos_kz, n_free, dt, length, k_force, since_build, sampling,
                              n_tones > 0)
+        ticks[PT_KICK_DRIFT] += read_ticks() - t1
         shift_bottom = (shift_bottom - half_v * dt) % length
         shift_top = (shift_top + half_v * dt) % length
         step += 1

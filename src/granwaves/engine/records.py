@@ -66,6 +66,8 @@ class Record(NamedTuple):
     series: np.ndarray  # [N_SERIES, n_samples]
     u_hat: np.ndarray  # [2, n_modes, n_samples] mode projections of v_x, v_z
     prof: np.ndarray  # [N_PROF, n_bins] profile accumulators, summed over samples
+    ticks: np.ndarray  # [N_PARTS] int64 cycle-counter ticks spent in each part of the step
+                       # loop since the start (ticks.py: a profile, not physics)
 
 
 class Params(NamedTuple):

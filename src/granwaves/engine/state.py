@@ -16,13 +16,15 @@ from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.engine.contacts import N_STATS
 from granwaves.engine.integrate import N_SERIES
 from granwaves.engine.records import Counters, Grains, Pairs, Params, Record, Tones
+from granwaves.engine.ticks import N_PARTS
 from granwaves.measure.sample import N_GS, N_PROF
 
 #: Version of what the state's records mean, stored in checkpoints (checkpoint.py). Bump it
-#: when a record's fields or their meaning change. 3: named records (Grains, Pairs, Tones,
-#: Record, Params, Counters) instead of one dict of arrays with index arrays for the
-#: parameters and counters (2); 2: a flat pair list instead of fixed slots per grain (1).
-STATE_LAYOUT = 3
+#: when a record's fields or their meaning change. 4: Record.ticks, the loop's profile;
+#: 3: named records (Grains, Pairs, Tones, Record, Params, Counters) instead of one dict of
+#: arrays with index arrays for the parameters and counters (2); 2: a flat pair list
+#: instead of fixed slots per grain (1).
+STATE_LAYOUT = 4
 
 #: Initial capacity of the pair list per free grain (doubled automatically when a rebuild
 #: needs more; the paper cell lists 2-3 pairs per grain in the half list).
@@ -124,7 +126,8 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         angular_frequency=np.array([t.angular_frequency for t in tones], float))
     record = Record(wall_force=np.zeros(4), stats=np.zeros(N_STATS), gs=np.zeros(N_GS),
                     series=np.zeros((N_SERIES, n_samples)),
-                    u_hat=np.zeros((2, cfg.n_modes, n_samples)), prof=np.zeros((N_PROF, n_bins)))
+                    u_hat=np.zeros((2, cfg.n_modes, n_samples)), prof=np.zeros((N_PROF, n_bins)),
+                    ticks=np.zeros(N_PARTS, np.int64))
     return State(grains=grains, pairs=pairs, tones=forcing, record=record, params=params,
                  counters=counters)
 
