@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from granwaves.engine.packed import AFX, AFZ, ATQ, KR, KVPX, KVPZ, KVX, KVZ, KW, KX, KZ
@@ -97,8 +98,9 @@ def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bot
     """
     status = OK
     for p in range(n_pairs):
-        i = pair_i[p]
-        j = nbr[p]
+        # unsigned: no negative-index wraparound in the indexing below
+        i = np.uint32(pair_i[p])
+        j = np.uint32(nbr[p])
         dx = minimum_image(kin[j, KX] - kin[i, KX], length)
         dz = kin[j, KZ] - kin[i, KZ]
         ri = kin[i, KR]
