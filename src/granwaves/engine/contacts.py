@@ -54,19 +54,15 @@ def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
     F_n = max(0, kn delta + gamma_n vn); xi += vt dt, F_t = -kt xi, capped at |F_t| = mu F_n
     with xi set back to the cap (sliding). Scalars only, inlined: no call cost in the loop.
     """
-    fn = kn * delta + gamma_n * vn
-    if fn < 0.0:
-        fn = 0.0
+    # min/max and selects, not branches: whether a contact slides or separates changes
+    # from step to step in no order the CPU can predict (the same numbers as the branches)
+    fn = max(kn * delta + gamma_n * vn, 0.0)
     xi = xi + vt * dt
     ft = -kt * xi
     fmax = mu * fn
-    if ft > fmax:
-        ft = fmax
-        xi = -fmax / kt
-    elif ft < -fmax:
-        ft = -fmax
-        xi = fmax / kt
-    return fn, ft, xi
+    capped = min(max(ft, -fmax), fmax)
+    xi = -capped / kt if capped != ft else xi
+    return fn, capped, xi
 
 
 @njit(cache=True)
