@@ -38,6 +38,17 @@ import numpy as np
 PAPER = dict(n_grains=2000, gap_height=40.0, phi=0.78, restitution=0.5, kn=1.0e6)
 
 
+def study_numerics() -> dict:
+    """The run_defaults of config/config.yaml that set the cost of a step."""
+    import yaml
+
+    with open(os.path.join(os.path.dirname(__file__), "..", "config", "config.yaml")) as fh:
+        defaults = yaml.safe_load(fh)["run_defaults"]
+    keys = ("kn", "kt_ratio", "restitution", "friction", "dt_fraction", "shear_rate",
+            "samples_per_strain", "neighbour_skin", "n_modes")
+    return {k: defaults[k] for k in keys if k in defaults}
+
+
 def _prepared(n_grains: int, kn: float, prep_strain: float, extra: dict):
     from granwaves.config import RunConfig
     from granwaves.engine.run import prepared_state
@@ -50,7 +61,11 @@ def _prepared(n_grains: int, kn: float, prep_strain: float, extra: dict):
 
 
 def time_case(n_grains: int, kn: float, particle_steps: float, extra: dict) -> dict:
-    """ns per particle-step of the record phase (CPU and wall), after a warm-up chunk."""
+    """ns per particle-step of the record phase (CPU and wall), after a warm-up chunk; the
+    loop's own profile of that phase (Record.ticks, per part and particle-step) and the
+    floor's ns per particle-step on the same state (engine_floor.py)."""
+    from engine_floor import floor_ns
+
     from granwaves.engine.advance import advance
     from granwaves.engine.integrate import SR_N_CONTACTS
 
@@ -59,9 +74,12 @@ def time_case(n_grains: int, kn: float, particle_steps: float, extra: dict) -> d
     t_c = cfg.contact_duration
     advance(state, sched.n_sample, cfg.shear_rate, t_c)  # warm-up
     n_steps = max(sched.n_sample, int(particle_steps / n_grains))
+    ticks0 = state.record.ticks.copy()
+    rate = _tick_rate()
     c0, w0 = time.process_time(), time.perf_counter()
     advance(state, n_steps, cfg.shear_rate, t_c)
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    parts = 1e9 * (state.record.ticks - ticks0) / rate / (n_steps * n_grains)
     k = state.counters.sample
     contacts = float(np.mean(state.record.series[SR_N_CONTACTS][max(0, k - 5):k]))
     return {"n": n_grains, "steps": n_steps, "cpu_ns": 1e9 * cpu / (n_steps * n_grains),
@@ -69,7 +87,39 @@ def time_case(n_grains: int, kn: float, particle_steps: float, extra: dict) -> d
             "contacts_per_grain": contacts / n_grains,
             "capacity": state.pairs.nbr.size / n_grains,
             "pairs": state.pairs.nbr_start[n_grains] / n_grains,
-            "length": state.length}
+            "length": state.length, "parts": parts,
+            "floor_ns": floor_ns(state, max(1, n_steps // 4))}
+
+
+def _tick_rate() -> float:
+    """Cycle-counter ticks per second (engine/ticks.py), over 0.2 s."""
+    from numba import njit
+
+    from granwaves.engine.ticks import read_ticks
+
+    @njit
+    def now():
+        return read_ticks()
+
+    now()
+    t0, k0 = time.perf_counter(), now()
+    time.sleep(0.2)
+    return (now() - k0) / (time.perf_counter() - t0)
+
+
+def print_profile(rows: list[dict]) -> None:
+    """The loop's parts (wall ns per particle-step on the core, from its cycle counter)
+    and the floor beside the engine's CPU ns, per case."""
+    from granwaves.engine.ticks import PART_NAMES
+
+    print("profile of the record phase, ns per particle-step (cycle counter), and the floor "
+          "(engine_floor.py, CPU ns):")
+    print(f"{'N':>6} " + " ".join(f"{name:>13}" for name in PART_NAMES)
+          + f" {'sum':>6} {'engine':>7} {'floor':>6} {'engine/floor':>12}")
+    for r in rows:
+        print(f"{r['n']:>6} " + " ".join(f"{x:>13.2f}" for x in r["parts"])
+              + f" {sum(r['parts']):>6.2f} {r['cpu_ns']:>7.2f} {r['floor_ns']:>6.2f}"
+              f" {r['cpu_ns'] / r['floor_ns']:>12.2f}")
 
 
 def _kernel_costs(state, reps: int = 200) -> tuple[float, float]:
@@ -251,6 +301,10 @@ def main() -> None:
                         help="skip the compile-time measurement")
     parser.add_argument("--particle-steps", type=float, default=2e8,
                         help="particle-steps timed per case (default 2e8)")
+    parser.add_argument("--study", action="store_true",
+                        help="the study's numerics (config/config.yaml's run_defaults: kn, "
+                        "dt_fraction, neighbour_skin, ...) instead of the paper cell's; "
+                        "H = 40 d up to 2000 grains, 80 d above, as the study's cells")
     parser.add_argument("--run", action="store_true",
                         help="a real run's mix instead of the record alone (simulate)")
     parser.add_argument("--kn", type=float, default=PAPER["kn"],
@@ -272,6 +326,9 @@ def main() -> None:
         if not sep:
             parser.error(f"--set {item!r}: allowed: KEY=VALUE")
         extra[key.strip()] = yaml.safe_load(value)
+    if args.study:
+        extra = {**study_numerics(), **extra}
+        args.kn = extra.pop("kn")
     load = os.getloadavg()[0]
     print(f"load average (1 min) at start: {load:.2f}" + ("  (> 1.5: machine busy, numbers "
                                                            "pessimistic)" if load > 1.5 else ""))
@@ -289,12 +346,15 @@ def main() -> None:
           f"{'contacts/grain':>15} {'pairs/grain':>12} {'capacity':>9} {'L [d]':>8}")
     rows = []
     for n in cases:
-        r = time_case(n, args.kn, args.particle_steps, extra)
+        # the study's cells: H = 40 d up to 2000 grains, 80 d above
+        cell = {"gap_height": 80.0} if args.study and n > 2000 else {}
+        r = time_case(n, args.kn, args.particle_steps, {**extra, **cell})
         rows.append(r)
         print(f"{r['n']:>6} {r['steps']:>8} {r['cpu_ns']:>14.1f} {r['wall_ns']:>15.1f} "
               f"{r['contacts_per_grain']:>15.2f} {r['pairs']:>12.2f} {r['capacity']:>9.0f} "
               f"{r['length']:>8.1f}",
               flush=True)
+    print_profile(rows)
     if len(rows) > 1:
         cpu = [r["cpu_ns"] for r in rows]
         print(f"max / min cpu ns per particle-step over N: {max(cpu) / min(cpu):.2f} "

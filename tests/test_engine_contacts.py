@@ -22,6 +22,7 @@ from granwaves.engine.contacts import (
     contact_stats,
 )
 from granwaves.engine.neighbours import build_neighbours, listed_pairs
+from granwaves.engine.packed import packed_copy, unpack_forces
 
 E_REL_TOL = 0.01  # required: restitution within 1 %, mean over contact-start phases
 TC_REL_TOL = 0.02  # required: contact duration within 2 %, mean over start phases
@@ -109,13 +110,14 @@ def _forces(st, n_pairs, wall_force, wall_speed, vel_pred, max_overlap=0.5):
     g, p, pr = st.grains, st.params, st.pairs
     g.force[:] = 0.0
     g.torque[:] = 0.0
-    return contact_forces(
-        pos=g.pos, vel=g.vel, spin=g.spin, vel_pred=vel_pred, rad=g.rad, pair_i=pr.pair_i,
-        nbr=pr.nbr, n_pairs=n_pairs, hist=pr.hist, gam=pr.gam, force=g.force,
-        torque=g.torque, n_free=p.n_free, n_wall_bottom_end=p.n_free + p.n_wall_bottom,
-        length=p.length, dt=p.dt, kn=p.kn, kt=p.kt, mu=p.friction, wall_speed=wall_speed,
-        max_overlap=max_overlap, wall_force=wall_force, fault_grains=np.zeros(2, np.int64),
-        fault_value=np.zeros(1))
+    kin, acc = packed_copy(g._replace(vel_pred=vel_pred), p._replace(half_wall_speed=wall_speed))
+    status = contact_forces(
+        kin=kin, acc=acc, pair_i=pr.pair_i, nbr=pr.nbr, n_pairs=n_pairs, hist=pr.hist,
+        gam=pr.gam, n_free=p.n_free, n_wall_bottom_end=p.n_free + p.n_wall_bottom,
+        length=p.length, dt=p.dt, kn=p.kn, kt=p.kt, mu=p.friction, max_overlap=max_overlap,
+        wall_force=wall_force, fault_grains=np.zeros(2, np.int64), fault_value=np.zeros(1))
+    unpack_forces(acc, g.force, g.torque, p.n_free)
+    return status
 
 
 def _force_step(cfg, st, wall_speed):

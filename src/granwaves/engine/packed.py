@@ -15,6 +15,7 @@ the records stay the run's state (checkpoints, sorting, restarts never see this 
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 # columns of kin: position x, z; radius; half-step velocity x, z; spin; predicted v(t) x, z
@@ -79,3 +80,18 @@ def unpack_forces(acc, force, torque, n_free):
         force[i, 0] = acc[i, AFX]
         force[i, 1] = acc[i, AFZ]
         torque[i] = acc[i, ATQ]
+
+
+def packed_copy(grains, params) -> tuple[np.ndarray, np.ndarray]:
+    """(kin, acc) of a state's Grains and Params, as run_chunk makes them at its start, with
+    the predicted velocities of grains.vel_pred (tests and benchmarks call the kernels on
+    them)."""
+    n_total = grains.pos.shape[0]
+    kin = np.empty((n_total, N_KIN))
+    acc = np.empty((n_total, N_ACC))
+    pack(pos=grains.pos, vel=grains.vel, spin=grains.spin, rad=grains.rad, force=grains.force,
+         torque=grains.torque, n_free=params.n_free, n_wall_bottom=params.n_wall_bottom,
+         half_v=params.half_wall_speed, kin=kin, acc=acc)
+    kin[:params.n_free, KVPX] = grains.vel_pred[:, 0]
+    kin[:params.n_free, KVPZ] = grains.vel_pred[:, 1]
+    return kin, acc
