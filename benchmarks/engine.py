@@ -88,7 +88,7 @@ def time_case(n_grains: int, kn: float, particle_steps: float, extra: dict) -> d
             "capacity": state.pairs.nbr.size / n_grains,
             "pairs": state.pairs.nbr_start[n_grains] / n_grains,
             "length": state.length, "parts": parts,
-            "floor_ns": floor_ns(state, max(1, n_steps // 4))}
+            "floor_ns": floor_ns(state, max(40, n_steps // 4))}
 
 
 def _tick_rate() -> float:
@@ -108,18 +108,18 @@ def _tick_rate() -> float:
 
 
 def print_profile(rows: list[dict]) -> None:
-    """The loop's parts (wall ns per particle-step on the core, from its cycle counter)
-    and the floor beside the engine's CPU ns, per case."""
-    from granwaves.engine.ticks import PART_NAMES
+    """The loop's parts (ns per particle-step on the core, from its cycle counter) and the
+    floor of its forces and kick-drift beside them, per case."""
+    from granwaves.engine.ticks import PART_NAMES, PT_FORCES, PT_KICK_DRIFT
 
-    print("profile of the record phase, ns per particle-step (cycle counter), and the floor "
-          "(engine_floor.py, CPU ns):")
+    print("profile of the record phase, ns per particle-step (cycle counter); the floor of "
+          "forces + kick-drift (engine_floor.py, CPU ns):")
     print(f"{'N':>6} " + " ".join(f"{name:>13}" for name in PART_NAMES)
-          + f" {'sum':>6} {'engine':>7} {'floor':>6} {'engine/floor':>12}")
+          + f" {'sum':>6} {'floor':>6} {'(forces+kick-drift)/floor':>26}")
     for r in rows:
+        hot = r["parts"][PT_FORCES] + r["parts"][PT_KICK_DRIFT]
         print(f"{r['n']:>6} " + " ".join(f"{x:>13.2f}" for x in r["parts"])
-              + f" {sum(r['parts']):>6.2f} {r['cpu_ns']:>7.2f} {r['floor_ns']:>6.2f}"
-              f" {r['cpu_ns'] / r['floor_ns']:>12.2f}")
+              + f" {sum(r['parts']):>6.2f} {r['floor_ns']:>6.2f} {hot / r['floor_ns']:>26.2f}")
 
 
 def _kernel_costs(state, reps: int = 200) -> tuple[float, float]:

@@ -6,9 +6,13 @@ law (spring-dashpot, tangential spring, Coulomb cap) with one branch, the contac
 history loaded and stored with no reset and no blow-up test, both grains' forces scattered
 with no wall branch (wall rows of acc take theirs); then over the grains a kick and a
 drift with no periodic wrap, no rebuild test and no prediction. No neighbour rebuild, no
-measurement. It runs on a packed copy of a real state (engine/packed.py), so it reads the
-memory the engine reads. Imported by benchmarks/engine.py, which prints it beside the
-engine's own profile.
+measurement: the floor of the engine's "forces" and "kick-drift" parts (its profile,
+engine/ticks.py). It runs on a packed copy of a real state (engine/packed.py), so it reads
+the memory the engine reads, in bursts shorter than the engine's steps between rebuilds,
+each from that state: run longer on one list, the grains would leave it, and a loop that
+misses contacts is cheap for the wrong reason. The minimum image is the engine's two
+comparisons (well predicted): the branch-free rounding costs more (BENCHMARKS.md).
+Imported by benchmarks/engine.py, which prints it beside the engine's profile.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import time
 import numpy as np
 from numba import njit
 
+from granwaves.engine.contacts import minimum_image
 from granwaves.engine.packed import (
     AFX,
     AFZ,
@@ -38,14 +43,12 @@ from granwaves.engine.packed import (
 @njit(cache=True)
 def floor_steps(n_steps, kin, acc, pair_i, nbr, n_pairs, hist, gam, inv_mass, inv_inertia,
                 n_free, length, dt, kn, kt, mu):
-    inv_length = 1.0 / length
     for _ in range(n_steps):
         acc[:] = 0.0
         for p in range(n_pairs):
             i = np.uint32(pair_i[p])
             j = np.uint32(nbr[p])
-            dx = kin[j, KX] - kin[i, KX]
-            dx -= length * math.floor(dx * inv_length + 0.5)
+            dx = minimum_image(kin[j, KX] - kin[i, KX], length)
             dz = kin[j, KZ] - kin[i, KZ]
             ri = kin[i, KR]
             rj = kin[j, KR]
@@ -79,16 +82,23 @@ def floor_steps(n_steps, kin, acc, pair_i, nbr, n_pairs, hist, gam, inv_mass, in
             kin[i, KZ] += dt * kin[i, KVZ]
 
 
-def floor_ns(state, n_steps: int) -> float:
-    """CPU ns per particle-step of n_steps floor steps on a packed copy of `state` (after
-    one step that compiles or loads the kernel)."""
+def floor_ns(state, n_steps: int, burst: int = 40) -> float:
+    """CPU ns per particle-step of about n_steps floor steps on packed copies of `state`,
+    in bursts of `burst` steps each from the state itself (after one step that compiles or
+    loads the kernel)."""
     g, p, pr = state.grains, state.params, state.pairs
+    n = p.n_free
     kin, acc = packed_copy(g, p)
     hist = pr.hist.copy()
-    n = p.n_free
     args = (kin, acc, pr.pair_i, pr.nbr, int(pr.nbr_start[n]), hist, pr.gam, g.inv_mass,
             g.inv_inertia, n, p.length, p.dt, p.kn, p.kt, p.friction)
     floor_steps(1, *args)
-    c0 = time.process_time()
-    floor_steps(n_steps, *args)
-    return 1e9 * (time.process_time() - c0) / (n_steps * n)
+    cpu = 0.0
+    bursts = max(1, n_steps // burst)
+    for _ in range(bursts):
+        kin[:], acc[:] = packed_copy(g, p)
+        hist[:] = pr.hist
+        c0 = time.process_time()
+        floor_steps(burst, *args)
+        cpu += time.process_time() - c0
+    return 1e9 * cpu / (bursts * burst * n)
