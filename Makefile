@@ -5,7 +5,7 @@
 #                    results/ untouched), then compare its headline numbers with the published
 #   make study       install, then run (or resume) the study of config/config.yaml into
 #                    results/: the published reference itself
-#   make test        install, then lint and run the default test suite
+#   make test        install, then lint, validate CITATION.cff and run the default test suite
 # and `make plan`: what `make reproduce` would run (job counts) and what it costs.
 # JOBS=N runs N simulations at a time (one core each); CONFIG=file picks the study.
 PYTHON ?= python3
@@ -20,7 +20,11 @@ CONFIGFILE = --configfile $(CONFIG)
 # The study's cost (it also reads the config first: a YAML error names its file and line)
 ESTIMATE = $(BIN)/granwaves workflow-estimate --summary -j$(JOBS) $(CONFIG)
 
-.PHONY: install plan figures reproduce study test test-slow lint bench clean
+# cffconvert (the citation file's validator) has a venv of its own: it pins jsonschema < 4,
+# which Snakemake cannot share.
+CFFCONVERT = $(VENV)-cffconvert/bin/cffconvert
+
+.PHONY: install plan figures reproduce study test test-slow lint cite-check bench clean
 
 $(BIN)/granwaves: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -50,7 +54,14 @@ study: install
 lint: install
 	$(BIN)/ruff check .
 
-test: install lint
+$(CFFCONVERT):
+	$(PYTHON) -m venv $(VENV)-cffconvert
+	$(VENV)-cffconvert/bin/pip install --quiet 'cffconvert==2.0.0'
+
+cite-check: $(CFFCONVERT)
+	$(CFFCONVERT) --validate -i CITATION.cff
+
+test: install lint cite-check
 	$(BIN)/pytest -q
 
 test-slow: install

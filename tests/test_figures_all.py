@@ -78,3 +78,19 @@ def test_fig4_draws_the_base_state_model_where_the_dataset_holds_it(monkeypatch,
     assert len(base) == (2 if with_base_state else 0), texts
     markers = {ln.get_marker() for ax in fig.axes[:2] for ln in ax.get_lines()}
     assert ("D" in markers) == with_base_state
+
+
+def test_redrawing_gives_the_same_bytes(tmp_path):
+    """The same datasets redraw byte-identical files (no drawing time or commit inside), so
+    that `make figures` leaves the published figures unmodified in git."""
+    import time
+
+    from granwaves.figures import fig3
+
+    data = syn.cached_datasets()[0]
+    for name in ("a", "b"):
+        fig3.draw(data, pdf=str(tmp_path / f"{name}.pdf"), png=str(tmp_path / f"{name}.png"),
+                  dpi=40, phi=0.78)
+        time.sleep(1.1)  # a creation date in seconds would differ
+    for ext in ("pdf", "png"):
+        assert (tmp_path / f"a.{ext}").read_bytes() == (tmp_path / f"b.{ext}").read_bytes()

@@ -75,15 +75,46 @@ def read_netcdf(path: str | os.PathLike, what: str = "netCDF file"):
                              f"{what}") from None
 
 
-def git_commit() -> str:
-    """The commit of the source tree granwaves runs from ('unknown' outside a git checkout)."""
-    here = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parent
+#: The paths of a checkout whose changes make its outputs' code differ from its commit: the
+#: package, the workflow and the configs. Outputs (results/, tracked or not) are not among
+#: them, so a workflow regenerating tracked outputs (whose files Snakemake removes before a
+#: job) does not mark its own commit "-dirty"; nor does an edit of the docs or the tests.
+CODE_PATHS = ("src", "workflow", "Snakefile", "config", "pyproject.toml")
+
+
+def _git(args: list[str], cwd: Path) -> str:
+    return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=10, check=True).stdout.strip()
+
+
+def _is_granwaves_checkout(top: Path, package: Path) -> bool:
+    """Whether the git work tree `top` is granwaves' own and `package` its source: its
+    pyproject.toml names the project granwaves and the package is its src/granwaves (an
+    installed copy inside another project's git repository is neither)."""
+    import tomllib
+
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                             text=True, timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=here, capture_output=True, text=True, timeout=10).stdout
-        return out + ("-dirty" if dirty.strip() else "")
+        with open(top / "pyproject.toml", "rb") as fh:
+            name = tomllib.load(fh).get("project", {}).get("name")
+    except (OSError, tomllib.TOMLDecodeError):
+        return False
+    return name == "granwaves" and package == top / "src" / "granwaves"
+
+
+def git_commit(package: Path = _PACKAGE) -> str:
+    """The commit of the granwaves checkout the package runs from, with '-dirty' where its
+    code (CODE_PATHS) differs from it; 'unknown' where the package is not the source of a
+    granwaves checkout (installed, even inside another git repository: the version says what
+    ran). package: the granwaves package folder (this one)."""
+    try:
+        top = Path(_git(["rev-parse", "--show-toplevel"], package)).resolve()
+        if not _is_granwaves_checkout(top, package.resolve()):
+            return "unknown"
+        head = _git(["rev-parse", "HEAD"], top)
+        dirty = _git(["status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS],
+                     top)
+        return head + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 

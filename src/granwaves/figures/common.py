@@ -10,7 +10,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only: no display on clusters or CI
 import matplotlib.pyplot as plt  # noqa: E402
 
-from granwaves.io import atomic_path, provenance_attrs  # noqa: E402
+import granwaves  # noqa: E402
+from granwaves.io import atomic_path  # noqa: E402
 
 # Font sizes [pt] for figures some 11-13 in wide shown at about half size: nothing below 8.
 FONT = {"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11, "legend.fontsize": 9,
@@ -31,19 +32,22 @@ def value_label(key: str, value) -> str:
 
 
 def metadata_of(datasets, title: str) -> dict:
-    """Text metadata: title, provenance and the datasets' global attributes [JSON]."""
+    """Text metadata: title, the package version and the datasets' global attributes [JSON]
+    (their commit and creation time: the figure's provenance). Neither the commit nor the
+    time of drawing: the same datasets and version redraw the same bytes."""
     params = {name: {k: (v if isinstance(v, int | float | str) else str(v))
                      for k, v in ds.attrs.items()} for name, ds in datasets.items()}
     return {"Title": title, "Subject": json.dumps(params, sort_keys=True),
-            "Creator": f"granwaves {provenance_attrs()['granwaves_version']} "
-                       f"({provenance_attrs()['git_commit']})"}
+            "Creator": f"granwaves {granwaves.__version__}"}
 
 
 def save(fig, pdf: str, png: str, dpi: int, metadata: dict) -> None:
-    """Write `fig` to pdf and png (PNG text chunks and PDF info carry `metadata`)."""
+    """Write `fig` to pdf and png (PNG text chunks and PDF info carry `metadata`; the PDF no
+    creation date, so that redrawing gives the same file)."""
     with atomic_path(pdf) as tmp:
-        fig.savefig(tmp, format="pdf", metadata={k: metadata[k] for k in
-                                                 ("Title", "Subject", "Creator")})
+        fig.savefig(tmp, format="pdf", metadata={**{k: metadata[k] for k in
+                                                    ("Title", "Subject", "Creator")},
+                                                 "CreationDate": None})
     with atomic_path(png) as tmp:
         fig.savefig(tmp, format="png", dpi=dpi, metadata=metadata)
     plt.close(fig)
