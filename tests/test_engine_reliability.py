@@ -219,3 +219,52 @@ def test_checkpoint_restores_every_record_field(tmp_path):
             back = getattr(getattr(loaded, name), key)
             assert type(back) is type(value) and back == value, (name, key, back, value)
     assert loaded.meta == state.meta
+
+
+@pytest.fixture
+def read_only_folder(tmp_path):
+    """A folder this process cannot write into: a mode-0555 folder, or, for root (whom the
+    mode does not stop), /sys."""
+    import tempfile
+
+    folder = tmp_path / "read-only"
+    folder.mkdir()
+    folder.chmod(0o555)
+    for candidate in (folder, Path("/sys")):
+        try:
+            os.close((probe := tempfile.mkstemp(dir=candidate))[0])
+            os.unlink(probe[1])
+        except OSError:
+            yield candidate
+            break
+    else:
+        pytest.skip("no folder this process cannot write")
+    folder.chmod(0o755)
+
+
+def test_simulate_refuses_an_unwritable_output_in_one_line_before_stepping(tmp_path,
+                                                                           read_only_folder):
+    out = read_only_folder / "run.nc"
+    t0 = time.monotonic()
+    r = subprocess.run(_cli(_write_config(tmp_path), out), capture_output=True, text=True,
+                       timeout=60)
+    took = time.monotonic() - t0
+    assert r.returncode == 2 and took < 20.0, (took, r.stderr)
+    assert r.stderr.count("\n") == 1 and f"{out}: cannot be written" in r.stderr, r.stderr
+    assert "start" not in r.stderr  # refused before the run started
+    assert not out.exists() and not checkpoint_path(out).exists()
+
+
+def test_simulate_refuses_an_existing_run_file_unless_told_to_overwrite(tmp_path, reference,
+                                                                        capsys):
+    config, out = _write_config(tmp_path), tmp_path / "run.nc"
+    out.write_bytes(b"an earlier run")
+    assert cli_main(["simulate", str(config), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{out}: exists" in err and "--overwrite" in err
+    assert out.read_bytes() == b"an earlier run"
+    assert cli_main(["simulate", str(config), "-o", str(out), "--overwrite"]) == 0
+    with xr.open_dataset(out) as ds:
+        _same_run(ds.load(), reference)
+    assert cli_main(["simulate", str(config), "-o", str(tmp_path)]) == 2  # a folder
+    assert f"{tmp_path}: is a folder" in capsys.readouterr().err

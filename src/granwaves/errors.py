@@ -9,9 +9,9 @@
     ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
     ├── StaleRunError       a run on disk that is not the run planned at its path
     ├── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
-    └── InputFileError      a file given that is missing, unreadable or not of its kind
-    ├── StalePhysicsError   a run file made by another version of the engine's physics
-    └── DatasetError        analyses and datasets that cannot be reduced (granwaves.datasets)
+    ├── InputFileError      a file given that is missing, unreadable or not of its kind
+    ├── OutputFileError     an output that cannot be written, or would replace a file unasked
+    └── StalePhysicsError   a run file made by another version of the engine's physics
 
 Each message names the key, the value and what is allowed. An error holds one message per
 problem (`problems`), so that a config with three bad keys says all three at once. They are
@@ -105,6 +105,13 @@ class InputFileError(GranwavesError):
     """A file given on the command line or in a config that is missing, cannot be read, or
     is not the kind of file asked for (not YAML, not netCDF, a run config where a workflow
     config belongs); the message names the file (and the line, for YAML)."""
+
+
+class OutputFileError(GranwavesError):
+    """An output that cannot be written, or that would replace an existing file unasked;
+    the message names the file."""
+
+
 class StalePhysicsError(GranwavesError):
     """Run files on disk made by another version of the engine's physics
     (granwaves.pipeline.code_versions)."""

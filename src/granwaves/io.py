@@ -49,6 +49,28 @@ def _umask() -> int:
     return mask
 
 
+def check_writable(path: str | os.PathLike, overwrite: bool = False) -> None:
+    """Refuse an output before any work is spent on it (OutputFileError, naming the file):
+    a folder, an existing file unless `overwrite`, or a file whose folder cannot be made or
+    written (tried as atomic_path writes: a temporary file beside it, removed at once)."""
+    from granwaves.errors import OutputFileError
+
+    path = Path(path)
+    if path.is_dir():
+        raise OutputFileError(f"{path}: is a folder; allowed: a file to write")
+    if path.exists() and not overwrite:
+        raise OutputFileError(f"{path}: exists; allowed: a new file, or --overwrite to "
+                              "replace it")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as err:
+        raise OutputFileError(f"{path}: cannot be written ({err.strerror}); allowed: a file "
+                              "in a folder you can write") from None
+
+
 def write_netcdf(dataset, path: str | os.PathLike) -> None:
     """Write an xarray Dataset to netCDF4 atomically."""
     with atomic_path(path) as tmp:

@@ -1,4 +1,7 @@
-"""`granwaves simulate CONFIG.yaml -o RUN.nc [--set key=value ...]`: one run, one file.
+"""`granwaves simulate CONFIG.yaml -o RUN.nc [--set key=value ...] [--overwrite]`: one run,
+one file. Before the first step it refuses (one line) an output it cannot write, and an
+existing run file unless --overwrite (the workflow's job never needs it: Snakemake removes a
+job's outputs before the job, and leaves its checkpoint).
 
 The checkpoint lives beside the output (RUN.nc.checkpoint.npz): rerunning the same command
 after a kill resumes from it; it is removed once the run file is written. SIGINT (Ctrl-C)
@@ -21,7 +24,12 @@ from pathlib import Path
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="run the DEM cell and write one netCDF run file")
     p.add_argument("config", help="YAML run configuration (granwaves schema)")
-    p.add_argument("-o", "--output", required=True, help="run file to write (netCDF)")
+    p.add_argument("-o", "--output", required=True, help="run file to write (netCDF); "
+                   "checked before the run starts: its folder must be writable, and an "
+                   "existing file is refused unless --overwrite")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing run file (it is kept until the new one is "
+                        "written)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter (value parsed as YAML); repeatable")
     p.add_argument("--progress-every", type=float, default=10.0, metavar="SECONDS",
@@ -50,7 +58,10 @@ def _raise_terminated(signum, frame):
 def _simulate(args) -> int:
     from granwaves.config import load_yaml
 
+    from granwaves.io import check_writable
+
     cfg = load_yaml(args.config, args.set)  # a bad config: one line, before the run starts
+    check_writable(args.output, overwrite=args.overwrite)  # so is an output it cannot write
     signal.signal(signal.SIGTERM, _raise_terminated)
     print(f"granwaves simulate: start {args.config} -> {args.output} at "
           f"{time.strftime('%Y-%m-%d %H:%M:%S')}", file=sys.stderr, flush=True)
@@ -95,7 +106,8 @@ def _stopped_line(args, cfg, signum: signal.Signals) -> str:
     from granwaves.engine.schedule import make_schedule
 
     command = shlex.join(["granwaves", "simulate", args.config, "-o", args.output,
-                          *[a for item in args.set for a in ("--set", item)]])
+                          *[a for item in args.set for a in ("--set", item)],
+                          *(["--overwrite"] if args.overwrite else [])])
     ckpt = checkpoint_path(args.output)
     state = load_checkpoint(ckpt, cfg.to_json())
     if state is None:
