@@ -57,7 +57,6 @@ def _raise_terminated(signum, frame):
 
 def _simulate(args) -> int:
     from granwaves.config import load_yaml
-
     from granwaves.io import check_writable
 
     cfg = load_yaml(args.config, args.set)  # a bad config: one line, before the run starts
