@@ -35,7 +35,10 @@ import time
 
 import numpy as np
 
-PAPER = dict(n_grains=2000, gap_height=40.0, phi=0.78, restitution=0.5, kn=1.0e6)
+# The numerics of BENCHMARKS.md's engine figures (dt = t_c/50, skin 0.1 d), not the schema
+# defaults (the study's 0.08 and 0.3 d), so that the figures stay comparable.
+PAPER = dict(n_grains=2000, gap_height=40.0, phi=0.78, restitution=0.5, kn=1.0e6,
+             dt_fraction=0.02, neighbour_skin=0.1)
 
 
 def _prepared(n_grains: int, kn: float, prep_strain: float, extra: dict):

@@ -44,8 +44,10 @@ from granwaves.engine.records import Pairs
 from granwaves.engine.run import prepared_state
 from granwaves.engine.state import State
 
+# The numerics of BENCHMARKS.md's engine figures (dt = t_c/50, skin 0.1 d), not the schema
+# defaults (the study's 0.08 and 0.3 d), so that the figures stay comparable.
 PAPER = dict(gap_height=40.0, phi=0.78, restitution=0.5, kn=1.0e6, record_strain=1000.0,
-             checkpoint_every_strain=0.0)
+             checkpoint_every_strain=0.0, dt_fraction=0.02, neighbour_skin=0.1)
 
 
 @njit(cache=True)

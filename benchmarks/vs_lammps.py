@@ -73,8 +73,10 @@ WALL_DENSITY = 1.0e12
 #: it (kn = 1e6,
 #: kappa_n ~ 1e4), with a transient and record long enough for a steady P and mu; any
 #: RunConfig field can be changed with --set.
+# The numerics of BENCHMARKS.md's engine figures (dt = t_c/50, skin 0.1 d), not the schema
+# defaults (the study's 0.08 and 0.3 d), so that the figures stay comparable.
 BENCH_CONFIG = {"kn": 1.0e6, "transient_strain": 20.0, "record_strain": 20.0,
-                "checkpoint_every_strain": 0.0}
+                "checkpoint_every_strain": 0.0, "dt_fraction": 0.02, "neighbour_skin": 0.1}
 #: Samples compared one by one at the start of the record, where the two trajectories from
 #: the same state have not yet decorrelated (a direct check of the contact law's mapping).
 EARLY_SAMPLES = 5

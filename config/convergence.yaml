@@ -18,6 +18,7 @@ run_defaults:
   transient_strain: 100.0
   samples_per_strain: 50.0
   checkpoint_every_strain: 20.0
+  neighbour_skin: 0.1         # the skin this study ran at (the schema default is now 0.3 d)
 
 analysis:
   omega_star_estimator: damped_oscillator

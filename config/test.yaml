@@ -20,6 +20,8 @@ run_defaults:
   transient_strain: 10.0
   samples_per_strain: 40.0
   checkpoint_every_strain: 0.0
+  dt_fraction: 0.02           # the numerics its records and Welch segments were sized at
+  neighbour_skin: 0.1         # (config/config.yaml's 0.08 and 0.3 d are the schema defaults)
   n_modes: 4                  # the dispersion relation over modes 1..4 (dispersion.nc, Fig. 4)
 
 path_keys: [phi, seed]        # as config/config.yaml: every path names its replica

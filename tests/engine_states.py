@@ -12,6 +12,11 @@ from granwaves.config import RunConfig
 from granwaves.engine.run import prepared_state
 from granwaves.engine.state import State, new_state
 
+#: The numerics the physics tests' tolerances were set at (the schema defaults until they
+#: became the published study's 0.08 and 0.3 d): the tests that check a run's physics pass
+#: them explicitly, so that their numbers do not move with the defaults.
+EARLIER_NUMERICS = {"dt_fraction": 0.02, "neighbour_skin": 0.1}
+
 #: A small sheared cell: 200 grains, H = 15 d, one strain of growth and one of transient.
 SHEARED = {"n_grains": 200, "gap_height": 15.0, "kn": 1e5, "growth_strain": 1.0,
            "transient_strain": 1.0, "record_strain": 1.0, "checkpoint_every_strain": 0.0}

@@ -12,6 +12,7 @@ import os
 import numpy as np
 import pytest
 import xarray as xr
+from engine_states import EARLIER_NUMERICS
 
 from granwaves.analysis.spectra import welch_psd
 from granwaves.analysis.summary import spontaneous_spectrum
@@ -23,7 +24,8 @@ BAND_IN_OMEGA_STAR = 3.0     # the band 0 < omega <= 3 omega*
 PHI_ATOL = 0.01
 # The paper's cell: ~2000 disks, H = 40 d, phi ~ 0.78, I ~ 0.1; kn = 1e5 gives
 # kappa_n = kn / P ~ 2e3, inside the paper's 1e3 - 1e4.
-CONFIG = {"n_grains": 2000, "gap_height": 40.0, "phi": 0.78, "restitution": 0.5, "kn": 1.0e5,
+CONFIG = {**EARLIER_NUMERICS, "n_grains": 2000, "gap_height": 40.0, "phi": 0.78,
+          "restitution": 0.5, "kn": 1.0e5,
           "transient_strain": 50.0, "record_strain": 250.0, "seed": 1,
           "checkpoint_every_strain": 0.0}
 

@@ -22,6 +22,7 @@ matters, by the forced study's amplitude variants (forced.nc: linearity test, P 
 
 import numpy as np
 import pytest
+from engine_states import EARLIER_NUMERICS
 
 from granwaves.analysis.summary import forced_response
 from granwaves.config import RunConfig
@@ -29,7 +30,8 @@ from granwaves.engine.run import simulate
 
 pytestmark = pytest.mark.slow
 
-CELL = {"n_grains": 2000, "gap_height": 40.0, "phi": 0.78, "kn": 1.0e5, "restitution": 0.5,
+CELL = {**EARLIER_NUMERICS, "n_grains": 2000, "gap_height": 40.0, "phi": 0.78, "kn": 1.0e5,
+        "restitution": 0.5,
         "growth_strain": 2.0, "transient_strain": 60.0, "record_strain": 300.0,
         "samples_per_strain": 40.0, "checkpoint_every_strain": 0.0, "seed": 1}
 # The reference run: the L feedback on the bulk phi during the transient, a record for P and

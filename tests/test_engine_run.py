@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 import yaml
+from engine_states import EARLIER_NUMERICS
 
 from granwaves.cli import main as cli_main
 from granwaves.config import MAX_DT_FRACTION, RunConfig
@@ -14,7 +15,8 @@ from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
 from granwaves.runfile import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 
-SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
+SMALL = {**EARLIER_NUMERICS, "n_grains": 300, "gap_height": 16.0, "kn": 1.0e5,
+         "growth_strain": 1.0,
          "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 25.0,
          "checkpoint_every_strain": 0.0, "seed": 3,
          "forcing": [{"direction": "z", "amplitude": 0.5, "angular_frequency": 2.0}]}
@@ -153,7 +155,8 @@ def test_bulk_phi_hits_its_target(phi, kn):
     the bulk phi of one 1-strain window scatters by ~0.0015 here, ~0.004 in a 20 d gap. The
     default transient; a record long enough to see the bulk keep compacting after a
     feedback made on a young flow (docs/engine.md: 0.7626 recorded for 0.76 that way)."""
-    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "kn": kn, "phi": phi,
+    cfg = RunConfig.from_dict({**EARLIER_NUMERICS, "n_grains": 2000, "gap_height": 40.0,
+                               "kn": kn, "phi": phi,
                                "record_strain": 80.0,
                                "checkpoint_every_strain": 0.0, "seed": 11})
     ds = simulate(cfg, progress=None)
@@ -164,8 +167,9 @@ def test_bulk_phi_hits_its_target(phi, kn):
 
 @pytest.mark.slow
 def test_missed_target_is_reported(caplog):
-    cfg = RunConfig.from_dict({"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5,
-                               "phi": 0.78, "transient_strain": 0.0, "record_strain": 2.0,
+    cfg = RunConfig.from_dict({**EARLIER_NUMERICS, "n_grains": 300, "gap_height": 16.0,
+                               "kn": 1.0e5, "phi": 0.78, "transient_strain": 0.0,
+                               "record_strain": 2.0,
                                "phi_tolerance": 1e-4, "checkpoint_every_strain": 0.0})
     ds = simulate(cfg, progress=None)  # no transient, so no feedback on L: a miss
     assert ds.attrs["phi_target_missed"] == 1
@@ -177,8 +181,9 @@ def test_paper_cell_reaches_a_steady_state():
     """About 2000 grains, H = 40 d, phi = 0.78, e = 0.5, kn = 1e6 (kappa_n ~ 1e4), mu_p =
     0.4: after the transient P and tau are stationary, the bulk profile is linear, the
     overlaps small and I ~ 0.1 (a shorter run than docs/engine.md's reference)."""
-    cfg = RunConfig.from_dict({"n_grains": 2000, "gap_height": 40.0, "phi": 0.78,
-                               "restitution": 0.5, "kn": 1.0e6, "record_strain": 25.0,
+    cfg = RunConfig.from_dict({**EARLIER_NUMERICS, "n_grains": 2000, "gap_height": 40.0,
+                               "phi": 0.78, "restitution": 0.5, "kn": 1.0e6,
+                               "record_strain": 25.0,
                                "checkpoint_every_strain": 0.0})
     ds = simulate(cfg, progress=None)
     a = ds.attrs

@@ -107,17 +107,19 @@ class RunConfig:
     friction: float = _param(0.4, "Coulomb friction coefficient mu_p (grain-grain and "
                              "grain-wall)", minimum=0.0, maximum=10.0)
     # --- integration
-    dt_fraction: float = _param(0.02, "time step as a fraction of the contact duration t_c of "
+    # 0.08 and a 0.3 d skin: the published study's converged numerics (docs/engine.md,
+    # "Convergence of the numerical parameters"; BENCHMARKS.md, "Skin at the study's time
+    # step"), so that a run config written by hand costs and means what a study run does.
+    dt_fraction: float = _param(0.08, "time step as a fraction of the contact duration t_c of "
                                 "the lightest pair (0.25 at most: ~4 steps per lightest "
                                 "collision; docs/engine.md gives the measured convergence)",
                                 minimum=MIN_DT_FRACTION, maximum=MAX_DT_FRACTION)
     dt: float | None = _param(None, "explicit time step (overrides dt_fraction); refused "
                               "outside [1e-4, 0.25] t_c of the lightest pair", "1/gamma_dot",
                               exclusive_minimum=0.0)
-    # 0.1: ~1.9 listed pairs per grain (2.8 at 0.4) for a rebuild every ~470 steps on the
-    # paper cell (the rebuild test discounts the walls' shear flow); -11 % per particle-step
-    # against 0.4 (BENCHMARKS.md). Exact at any value.
-    neighbour_skin: float = _param(0.1, "Verlet-list skin", "d", exclusive_minimum=0.0,
+    # 0.3: at dt_fraction 0.08 a 0.1 d list is rebuilt every ~30 steps; 0.3 d is ~6 % faster
+    # per particle-step at 2000 and 8000 grains (BENCHMARKS.md). Exact at any value.
+    neighbour_skin: float = _param(0.3, "Verlet-list skin", "d", exclusive_minimum=0.0,
                                    maximum=2.0)
     threads: int = _param(1, "CPU threads of one run; the kernels are serial (so that -j2 "
                           "runs two jobs), parallel kernels are not written yet", minimum=1,
