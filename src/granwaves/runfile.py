@@ -334,8 +334,7 @@ _RUN_DIAGNOSTICS = Section("Engine diagnostics", (
 _PROVENANCE = (
     _attr("granwaves_version", "", "package version", "granwaves.__version__"),
     _attr("git_commit", "", "commit of the source tree",
-          "git rev-parse HEAD of granwaves' own checkout, '-dirty' if its code (src, "
-          "workflow, config) is modified, 'unknown' outside one (an installed copy)"),
+          "git rev-parse HEAD, '-dirty' if modified, 'unknown' outside a checkout"),
     _attr("created", "", "creation time (UTC, ISO 8601)",
           "the only attribute that differs between two identical runs"),
     _attr("Conventions", "", "CF-1.10", "netCDF conventions"),
