@@ -137,8 +137,9 @@ ESTIMATORS = (
 )
 ESTIMATOR_BY_NAME = {e.name: e for e in ESTIMATORS}
 ESTIMATOR_NAMES = tuple(ESTIMATOR_BY_NAME)
-#: The omega* the datasets call omega_star unless the workflow config chooses another.
-DEFAULT_ESTIMATOR = "gaussian_peak"
+#: The omega* the datasets call omega_star unless the workflow config chooses another: the
+#: published study's (config/config.yaml), so that a run analysed by hand gives its numbers.
+DEFAULT_ESTIMATOR = "damped_oscillator"
 
 _OMEGA_UNITS = "rad per code time"
 SPECTRUM_ESTIMATES = (
@@ -334,7 +335,8 @@ _RUN_DIAGNOSTICS = Section("Engine diagnostics", (
 _PROVENANCE = (
     _attr("granwaves_version", "", "package version", "granwaves.__version__"),
     _attr("git_commit", "", "commit of the source tree",
-          "git rev-parse HEAD, '-dirty' if modified, 'unknown' outside a checkout"),
+          "git rev-parse HEAD of granwaves' own checkout, '-dirty' if its code (src, "
+          "workflow, config) is modified, 'unknown' outside one (an installed copy)"),
     _attr("created", "", "creation time (UTC, ISO 8601)",
           "the only attribute that differs between two identical runs"),
     _attr("Conventions", "", "CF-1.10", "netCDF conventions"),

@@ -110,7 +110,7 @@ properties:
       omega_star_estimator:
         description: the omega* that datasets, fits, figures and forced windows use
         enum: [gaussian_peak, autocorrelation, damped_oscillator]
-        default: gaussian_peak
+        default: damped_oscillator
       spectrum_blocks:
         description: consecutive blocks of a spontaneous record for the error bars
         type: integer
