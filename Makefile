@@ -6,7 +6,8 @@
 #   make study       install, then run (or resume) the study of config/config.yaml into
 #                    results/: the published reference itself
 #   make test        install, then lint, validate CITATION.cff and run the default test suite
-# and `make plan`: what `make reproduce` would run (job counts) and what it costs.
+# and `make plan`: what `make study` would run (Snakemake's job counts) and what the runs
+# left to run cost.
 # JOBS=N runs N simulations at a time (one core each); CONFIG=file picks the study.
 PYTHON ?= python3
 VENV ?= .venv
@@ -34,9 +35,11 @@ $(BIN)/granwaves: pyproject.toml
 
 install: $(BIN)/granwaves
 
+# The dry run's jobs, and the cost of the runs it schedules (what is left; a dry run that
+# fails is shown by workflow-estimate, which then fails too)
 plan: install
-	$(ESTIMATE)
-	$(SNAKEMAKE) $(CONFIGFILE) --dry-run --quiet rules
+	$(SNAKEMAKE) $(CONFIGFILE) --dry-run --printshellcmds 2>&1 \
+	  | $(BIN)/granwaves workflow-estimate --summary -j$(JOBS) --dry-run-log - $(CONFIG)
 
 figures: install
 	$(SNAKEMAKE) figures $(CONFIGFILE) --config from_datasets=True --forcerun figure compare

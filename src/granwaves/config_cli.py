@@ -10,7 +10,8 @@ import sys
 def register(sub) -> None:
     p = sub.add_parser("schema", help="print the JSON schema of a run configuration")
     p.set_defaults(func=_schema)
-    p = sub.add_parser("check", help="validate a run config and print it fully resolved")
+    p = sub.add_parser("check", help="validate a run config and print it fully resolved, "
+                       "with its time step and expected cost")
     p.add_argument("config", help="YAML run configuration")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter (value parsed as YAML); repeatable")
@@ -32,10 +33,16 @@ def _schema(args) -> int:
 
 def _check(args) -> int:
     from granwaves.config import load_yaml
+    from granwaves.pipeline.resolve import cpu_seconds, ns_per_particle_step, particle_steps
 
     cfg = load_yaml(args.config, args.set)
     print(json.dumps(cfg.to_dict(), indent=2, sort_keys=True))
     print(f"# time step {cfg.time_step:.6g} (t_c of the lightest pair {cfg.contact_duration:.6g})")
+    seconds = cpu_seconds(cfg)
+    print(f"# expected cost {seconds / 3600:.3g} CPU-hours ({seconds / 60:.3g} min): "
+          f"{particle_steps(cfg):.3g} particle-steps at {ns_per_particle_step(cfg):.1f} ns "
+          "each, the rate measured for two runs side by side on a 2-core machine "
+          "(granwaves workflow-estimate prices a whole study)")
     return 0
 
 

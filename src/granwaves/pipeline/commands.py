@@ -9,6 +9,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
     workflow-estimate  CPU time of a workflow config, per run and per study, and wall time
+                       (--dry-run-log: of the runs a dry run schedules, i.e. left to run)
     reproduction-check a reproduction's headline numbers beside the published ones
 """
 
@@ -130,6 +131,10 @@ def register(sub) -> None:
                    help="runs at a time, one core each, as snakemake -j (default 2)")
     p.add_argument("--summary", action="store_true",
                    help="only the lines per study and in all (no line per run)")
+    p.add_argument("--dry-run-log", metavar="FILE",
+                   help="price only the runs a Snakemake dry run of CONFIG schedules (its "
+                   "output, `snakemake --dry-run --printshellcmds`; - for stdin): what is "
+                   "left to run; its job table is printed first (make plan)")
     p.set_defaults(func=_estimate)
 
 
@@ -228,13 +233,36 @@ def _estimate(args) -> int:
     from granwaves.pipeline.workflow_config import naming_file, read_workflow_config
 
     with naming_file(args.config):
-        runs = plan(read_workflow_config(args.config))
+        config = read_workflow_config(args.config)
+        runs = plan(config)
+    if args.dry_run_log:
+        runs = _left_to_run(args.dry_run_log, config, runs)
     if not args.summary:
         print(f"{'run':<64} {'CPU-hours':>9}")
         for run in runs:
             print(f"{run.study + '/' + run.path:<64} {cpu_seconds(run.config) / 3600:9.3f}")
     print("\n".join(cost_lines(runs, args.jobs)))
     return 0
+
+
+def _left_to_run(log: str, config, runs):
+    """The planned runs that the dry run in the file `log` (- : stdin) schedules, after its
+    job table and a line saying how many of the plan they are."""
+    from granwaves.errors import PlanError
+    from granwaves.pipeline.dry_run import read_dry_run
+    from granwaves.pipeline.resolve import results_root
+
+    text = sys.stdin.read() if log == "-" else open(log, encoding="utf-8").read()
+    dry = read_dry_run(text, results_root(config))
+    left = [r for r in runs if f"{r.study}/{r.path}" in dry.keys]
+    unplanned = sorted(dry.keys - {f"{r.study}/{r.path}" for r in left})
+    if unplanned:
+        raise PlanError([f"the dry run simulates {unplanned[0]}, which the config does not "
+                         "plan; allowed: a dry run of the same config"])
+    print("\n".join([*dry.notes, dry.job_table or "Snakemake: nothing to be done"]))
+    print(f"left to run: {len(left)} of the {len(runs)} planned runs (Snakemake needs none "
+          "of the others)")
+    return left
 
 
 def _reproduction_check(args) -> int:
