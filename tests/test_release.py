@@ -28,7 +28,8 @@ def test_one_version_everywhere():
 
 
 def test_a_tagged_head_is_tagged_with_its_version():
-    """Where HEAD carries a release tag (v*), it is v<version of pyproject.toml>."""
+    """Where HEAD carries a release tag (v*), it is v<version of pyproject.toml>, and the
+    published datasets were made by that version."""
     if shutil.which("git") is None or not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")
     tags = subprocess.run(["git", "tag", "--points-at", "HEAD", "--list", "v*"], cwd=ROOT,
@@ -36,6 +37,11 @@ def test_a_tagged_head_is_tagged_with_its_version():
     if not tags:
         pytest.skip("HEAD carries no release tag")
     assert f"v{VERSION}" in tags
+    import xarray as xr
+
+    for path in sorted((ROOT / "results" / "datasets").glob("*.nc")):
+        with xr.open_dataset(path) as ds:
+            assert ds.attrs["granwaves_version"] == VERSION, path.name
 
 
 def _cffconvert() -> str:

@@ -4,6 +4,7 @@
     resolve.py   the plan: one validated Run per job (forced runs' tones from their
                  reference, job resources)
     recorded.py  a run on disk is reused only if its recorded config is the planned one
+    dry_run.py   the runs a Snakemake dry run schedules, read from its output (make plan)
     commands.py  the `granwaves workflow-*` subcommands the rules call, each wiring files to a
                  function of granwaves.datasets (or of this package)
 
