@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from engine_states import EARLIER_NUMERICS
 
 from granwaves.config import RunConfig
 from granwaves.engine.checkpoint import load_checkpoint
@@ -165,7 +166,10 @@ def test_summary_names_resumed_missed_interrupted_and_warned_runs():
 
 
 TINY = {
-    "run_defaults": {"seed": 1, "n_grains": 150, "gap_height": 12.0, "kn": 1.0e5,
+    # the earlier numerics: at the study's 4x longer step the resumed run ends before the
+    # watcher's first look sees it running
+    "run_defaults": {**EARLIER_NUMERICS, "seed": 1, "n_grains": 150, "gap_height": 12.0,
+                     "kn": 1.0e5,
                      "growth_strain": 0.5, "transient_strain": 4.0, "samples_per_strain": 20.0,
                      "checkpoint_every_strain": 1.5,
                      "phi_tolerance": 1.0e-6},  # every run misses its phi: a warning
