@@ -137,8 +137,9 @@ ESTIMATORS = (
 )
 ESTIMATOR_BY_NAME = {e.name: e for e in ESTIMATORS}
 ESTIMATOR_NAMES = tuple(ESTIMATOR_BY_NAME)
-#: The omega* the datasets call omega_star unless the workflow config chooses another.
-DEFAULT_ESTIMATOR = "gaussian_peak"
+#: The omega* the datasets call omega_star unless the workflow config chooses another: the
+#: published study's (config/config.yaml), so that a run analysed by hand gives its numbers.
+DEFAULT_ESTIMATOR = "damped_oscillator"
 
 _OMEGA_UNITS = "rad per code time"
 SPECTRUM_ESTIMATES = (
@@ -334,7 +335,8 @@ _RUN_DIAGNOSTICS = Section("Engine diagnostics", (
 _PROVENANCE = (
     _attr("granwaves_version", "", "package version", "granwaves.__version__"),
     _attr("git_commit", "", "commit of the source tree",
-          "git rev-parse HEAD, '-dirty' if modified, 'unknown' outside a checkout"),
+          "git rev-parse HEAD of granwaves' own checkout, '-dirty' if its code (src, "
+          "workflow, config) is modified, 'unknown' outside one (an installed copy)"),
     _attr("created", "", "creation time (UTC, ISO 8601)",
           "the only attribute that differs between two identical runs"),
     _attr("Conventions", "", "CF-1.10", "netCDF conventions"),
@@ -1010,14 +1012,24 @@ _DISPERSION = FileSpec(
             "present when the run files are given", optional=True),
          _e("fitted_g", "run", "1", "the fitted g the model uses for the run",
             "its condition's (fitted_g_mapping); present with a fitted g", optional=True),
+         _e("stationarity_passed", "run", "1", "1 if the record's halves agree in P and "
+            "phi_bulk (and the engine's P and tau test passed)",
+            "runs with 0 are left out of the pooled values (granwaves.contract.replicas)"),
+         _e("stationarity_failures", "run", "1", "series whose halves disagree",
+            "pressure, phi_bulk, or the engine's P/tau test (engine), or none"),
      )),
      Section("Per condition (replicas pooled)", (
          _e("condition_phi_bulk", "condition", "1", "mean measured bulk phi of the replicas",
-            "phi_bulk averaged"),
+            "phi_bulk averaged over the pooled replicas"),
          _e("condition_gap_height", "condition", PARAMETER_UNITS["gap_height"],
             "H between the wall lines", "the condition's parameter"),
          _e("condition_n_replicas", "condition", "1", "replicas of the condition",
             "runs that differ only by their seed"),
+         _e("condition_n_pooled", "condition", "1", "replicas pooled (stationary records)",
+            "condition_n_replicas less the non-stationary runs"),
+         _e("condition_stationary", "condition", "1", "1 if at least one replica is "
+            "stationary", "0: every replica pooled (granwaves.contract.replicas)"),
+         _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"),
          _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
             "replicas in which the mode is measured", "those pooled"),
          *_pooled("omega0", ("condition", "mode", "component"), "1",
@@ -1026,7 +1038,7 @@ _DISPERSION = FileSpec(
          *_pooled("polarisation_amplitude", ("condition", "mode"), "1", "|u_x / u_z|"),
          *_pooled("polarisation_phase", ("condition", "mode"), "rad",
                   "phase of u_x relative to u_z"),
-         *_dispersion_model("condition", "mean over the replicas of the per-run model"),
+         *_dispersion_model("condition", "mean over the pooled replicas of the per-run model"),
          _e("condition_fitted_g", "condition", "1", "the fitted g at the condition's phi_bulk",
             "fitted_g_mapping; NaN outside the fitted range; present with a fitted g",
             optional=True),
