@@ -99,3 +99,19 @@ def test_fig4_marks_a_condition_whose_replica_is_not_stationary(monkeypatch):
              for t in ax.get_legend().get_texts()]
     n = list(conditions).count(replicated)
     assert any(f"({n - 1} of {n} stationary)" in t for t in texts), texts
+
+
+def test_redrawing_gives_the_same_bytes(tmp_path):
+    """The same datasets redraw byte-identical files (no drawing time or commit inside), so
+    that `make figures` leaves the published figures unmodified in git."""
+    import time
+
+    from granwaves.figures import fig3
+
+    data = syn.cached_datasets()[0]
+    for name in ("a", "b"):
+        fig3.draw(data, pdf=str(tmp_path / f"{name}.pdf"), png=str(tmp_path / f"{name}.png"),
+                  dpi=40, phi=0.78)
+        time.sleep(1.1)  # a creation date in seconds would differ
+    for ext in ("pdf", "png"):
+        assert (tmp_path / f"a.{ext}").read_bytes() == (tmp_path / f"b.{ext}").read_bytes()
