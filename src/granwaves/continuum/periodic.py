@@ -287,7 +287,8 @@ def periodic_mode_model(rheology: Rheology, phi: float, k: float,
         zero = phase_zero_crossing(phase, omega_sound, PHASE_ZERO_SEARCH,
                                    "phase_z: no zero crossing within")
         chi_z = periodic_chi(rheology, phi, k, spectrum_frequencies(zero), "z", shear_rate)[1]
-        fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
+        with np.errstate(over="ignore", invalid="ignore"):  # a line without a peak
+            fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
         # an overdamped line has no peak: the fit then runs off the window it was given
         require("omega0_oscillator", fit.omega0, f"inside the fitted window (0, "
                 f"{SPECTRUM_SPAN:g} x phase zero = {SPECTRUM_SPAN * zero:.4g}]",
