@@ -11,5 +11,7 @@ d gamma_dot and force densities in rho d gamma_dot^2.
 - forced:       the forced response between no-slip walls, resonance curves;
 - base_state:   the forced response and the free modes on a measured base state (profiles of
                 phi and shear rate, wall slip), per run;
+- periodic:     the uniform model in a periodic (Lees-Edwards) cell: the modes k_n = 2 pi n /
+                L_z, their Q and polarisation, and the forced response, exact for this state;
 - fit:          the fit of the bulk viscosity g to measured resonance amplitudes.
 """

@@ -32,13 +32,13 @@ this wave travels towards -z, its partner -conj(omega_p) (towards +z) has (conj 
 Forced response: a force density F sin(omega t) p(z) e_a along a = x or z, p = sin(k z) or
 cos(k z). The exp(+-i k z) parts have operators A(k), A(-k) = J A(k) J, J = diag(1, 1, -1),
 so the velocity keeps the forcing's profile and the density takes the profile shifted by a
-quarter wavelength, p(z + L/4) (cos for sin, -sin for cos):
+quarter wavelength, p(z + pi / (2 k)) (cos for sin, -sin for cos):
 
     u(z, t) = Re[chi_u F exp(i omega t)] p(z),
-    phi1(z, t) = Re[chi_phi F exp(i omega t)] p(z + L/4),
+    phi1(z, t) = Re[chi_phi F exp(i omega t)] p(z + pi / (2 k)),
     (chi_u, i chi_phi) = -i (i omega B - A(k))^-1 e_a,
 
-and the projections of u on p(z + L/4) and of phi1 on p(z) vanish exactly. chi_u is the
+and the projections of u on p(z + pi / (2 k)) and of phi1 on p(z) vanish exactly. chi_u is the
 projection (2/L_z) int u p dz per unit F, the DEM's normalisation (docs/model.md,
 "Mode projections"); the (2 x 2) velocity block equals -i M(k, omega)^-1 e_a
 (linearised.sagittal_matrix).
@@ -202,7 +202,7 @@ def periodic_chi(rheology: Rheology, phi: float, k: float, omega, direction: str
                  shear_rate: float = 1.0) -> np.ndarray:
     """(chi_ux, chi_uz, chi_phi), shape [3, n_omega] complex: the response to the force
     density F sin(omega t) p(z) along `direction` (module docstring): velocities on p(z)
-    [1/(rho s)], the density on p(z + L/4) [1/(rho d s^2)], the same for p = sin(k z) and
+    [1/(rho s)], the density on p(z + pi / (2 k)) [1/(rho d s^2)], the same for p = sin(k z) and
     cos(k z). With u_hat(t) = Re[chi F exp(i omega t)]; |chi| and the phase of
     granwaves.response.response_from_complex_amplitude follow. omega > 0 [rad per time unit
     of shear_rate], shape [n_omega]."""
@@ -219,7 +219,7 @@ def periodic_chi(rheology: Rheology, phi: float, k: float, omega, direction: str
     force = np.zeros(3, complex)
     force[row] = -1j  # F sin(omega t) = Re[-i F exp(i omega t)]
     out = np.stack([np.linalg.solve(1j * w * b - a, force) for w in omegas], axis=1)
-    out[2] *= -1j  # the density on p(z + L/4) is -i times the amplitude of exp(i k z)
+    out[2] *= -1j  # the density on p(z + pi/(2k)) is -i times the amplitude of exp(i k z)
     return out
 
 
