@@ -81,7 +81,7 @@ def test_short_wave_limit(phi):
     ks = 10.0 * 2.0 ** np.arange(4)
     modes = periodic.periodic_modes(RHEOLOGY, phi, ks)
     assert np.all(np.isnan(modes.omega))  # overdamped: three imaginary roots
-    rates = np.sort(modes.eigenvalues.imag, axis=-1)
+    rates = modes.eigenvalues.imag  # ordered by damping
     expected = np.stack([np.full(ks.shape, limit["friction"]), limit["shear"] * ks**2,
                          limit["compression"] * ks**2], axis=-1)
     assert np.abs(modes.eigenvalues.real).max() < 1e-9 * np.abs(modes.eigenvalues).max()

@@ -107,9 +107,9 @@ class PeriodicModes:
     like k; the last axis of `eigenvalues`, `polarisation` has 3 entries).
 
     eigenvalues: the three complex omega [rad per time unit of shear_rate], by increasing
-    Re omega (a propagating pair: -conj(omega_p), (diffusive), omega_p; Im omega > 0 when
-    damped); omega: omega_p (Re omega > 0), nan where the pair is overdamped (three
-    imaginary roots); omega0, quality: the damped oscillator with that pole, |omega_p| and
+    Re omega, imaginary roots by increasing Im omega (-conj(omega_p), diffusive, omega_p, or
+    three imaginary roots; Im omega > 0: damped); omega: omega_p (Re omega > 0), nan where
+    the pair is overdamped; omega0, quality: the damped oscillator with that pole, |omega_p| and
     |omega_p| / (2 Im omega_p) (as modes.free_mode); omega_diffusive: the least damped
     imaginary root; polarisation: (u_x, u_z, phi1) of omega_p with u_z = 1 (u_x / u_z
     dimensionless, phi1 / u_z [1/(d shear_rate)]), nan where overdamped.
@@ -128,10 +128,10 @@ def _modes_at(local: LocalRheology, k: float, shear_rate: float):
     a, b = fourier_operator(local, k, shear_rate)
     lam, vectors = np.linalg.eig(np.linalg.solve(b, a))
     omega = -1j * lam
-    order = np.argsort(omega.real)
-    omega, vectors = omega[order], vectors[:, order]
-    scale = np.abs(omega).max()
-    oscillating = np.abs(omega.real) > 1e-9 * scale
+    oscillating = np.abs(omega.real) > 1e-9 * np.abs(omega).max()
+    # by Re omega, the imaginary roots (Re omega: rounding) between the pair, by damping
+    order = np.lexsort((omega.imag, np.where(oscillating, omega.real, 0.0)))
+    omega, vectors, oscillating = omega[order], vectors[:, order], oscillating[order]
     imaginary = 1j * omega[~oscillating].imag
     diffusive = imaginary[np.argmin(imaginary.imag)] if imaginary.size else NAN
     if not oscillating[-1]:
