@@ -14,6 +14,7 @@ from granwaves.config import RunConfig, json_schema
 from granwaves.errors import ConfigError, PlanError, SweepError
 from granwaves.pipeline.resolve import (
     DEFAULT_RESULTS_ROOT,
+    RUNTIME_FLOOR_MINUTES,
     forced_run_config,
     plan,
     runtime_minutes,
@@ -202,8 +203,11 @@ def test_expand_group_says_every_problem_at_once():
 
 
 def test_runtime_grows_with_stiffness():
-    soft, stiff = (next(iter(plan({"run_defaults": {"kn": kn}, "studies": {"spontaneous": {
+    # records long enough that neither request sits at the runtime floor
+    soft, stiff = (next(iter(plan({"run_defaults": {"kn": kn, "record_strain": 20000.0},
+                                   "studies": {"spontaneous": {
         "sweeps": [{"axes": {"phi": [0.78]}}]}}}))).config for kn in (1e4, 1e6))
+    assert runtime_minutes(soft) > RUNTIME_FLOOR_MINUTES
     assert runtime_minutes(stiff) > runtime_minutes(soft)
 
 

@@ -174,7 +174,9 @@ TINY = {
                      "checkpoint_every_strain": 1.5,
                      "phi_tolerance": 1.0e-6},  # every run misses its phi: a warning
     "studies": {
-        "spontaneous": {"base": {"record_strain": 20.0},
+        # records long enough (~5 s of stepping) that a signal sent once the first
+        # checkpoint exists reaches a run still stepping, on a loaded machine too
+        "spontaneous": {"base": {"record_strain": 100.0},
                         "sweeps": [{"name": "phi_scan", "axes": {"phi": [0.78, 0.8]}}]},
         "forced": {"base": {"record_strain": 4.0, "forcing_amplitude": 0.025,
                             "forcing_direction": "z"},
@@ -249,7 +251,7 @@ def test_progress_command_prints_line_and_summary(tmp_path, monkeypatch, capsys)
 
 # --- granwaves simulate stopped by a signal, then resumed ---------------------------------
 
-RUN = {**TINY["run_defaults"], "phi": 0.78, "record_strain": 20.0}
+RUN = {**TINY["run_defaults"], "phi": 0.78, "record_strain": 100.0}
 
 
 def _start(config: Path, out: Path, log: Path, **popen) -> subprocess.Popen:
@@ -341,7 +343,10 @@ def test_tiny_study_prints_progress_resume_and_warnings_in_snakemakes_output(tmp
                      r"invocation's targets; 0 of [0-9.e-]+ CPU-hours", out), out[-3000:]
     blocks = re.findall(r"rule simulate:\n(?:    .*\n)+", out)
     assert len(blocks) == 2 and "wildcards: study=spontaneous, path=phi~0.8\n" in blocks[0]
-    assert "priority: 1" in blocks[0] and "priority" not in blocks[1]
+    # the checkpointed run carries the resume bonus (resolve.simulate_priority), the other not
+    priorities = [int(m.group(1)) if (m := re.search(r"priority: (\d+)", b)) else 0
+                  for b in blocks]
+    assert priorities[0] >= 10**6 > priorities[1], priorities
     assert out.index(f"started {first}") < out.index(f"started {second}")
     assert re.search(rf"granwaves progress: {first}: INFO granwaves.engine: resuming from "
                      r".*checkpoint.npz at step \d+", out)
