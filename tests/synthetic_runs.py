@@ -1,5 +1,5 @@
 """Run files (docs/run-file.md) built from known signals, for the workflow and figure tests,
-through granwaves.runfile.run_dataset: every name of the contract, no other.
+through granwaves.contract.build: every name of the run file's spec, no other.
 
 A spontaneous run's u_hat_z is a noise-driven damped oscillator of known omega0 and Q; a
 forced run's u_hat is a known |chi| F sin(omega (t + t0) + alpha) per tone plus weak noise.
@@ -19,7 +19,8 @@ import xarray as xr
 import yaml
 from scipy import optimize
 
-from granwaves import runfile
+from granwaves.contract.build import build
+from granwaves.contract.run_file import RUN_FILE, config_attrs
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.io import provenance_attrs, write_netcdf
 from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
@@ -136,12 +137,12 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
         "u_x_rms": np.full(n_bins, 0.1), "u_z_rms": np.full(n_bins, 0.1),
         "forcing_direction": np.array([TONE_DIRECTIONS.index(t.direction) for t in cfg.forcing],
                                       dtype=int),
-        "forcing_amplitude": np.array([t.amplitude for t in cfg.forcing]),
+        "forcing_force_per_grain": np.array([t.amplitude for t in cfg.forcing]),
         "forcing_angular_frequency": np.array([t.angular_frequency for t in cfg.forcing]),
         "grain_x": gx, "grain_z": gz, "grain_diameter": diameters,
         "wall_x": wx, "wall_z": wz, "wall_diameter": np.ones(wx.size),
     }
-    attrs = {**runfile.config_attrs(cfg), "pressure": p, "shear_stress": mu_of(cfg.phi) * p,
+    attrs = {**config_attrs(cfg), "pressure": p, "shear_stress": mu_of(cfg.phi) * p,
              "mu": mu_of(cfg.phi), "phi_bulk": cfg.phi, "phi_global": cfg.phi - 0.03,
              "shear_rate_bulk": cfg.shear_rate, "shear_rate_nominal": cfg.shear_rate,
              "inertial_number": 1 / np.sqrt(p), "kappa_n": cfg.kn / p,
@@ -159,7 +160,7 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
              "shear_stress_drift": 0.0, "shear_stress_drift_error": 0.0,
              "mean_overlap_record": p / cfg.kn, "n_free_grains": cfg.n_grains,
              **provenance_attrs(), PHYSICS_ATTR: PHYSICS_VERSION}
-    return runfile.run_dataset(values, attrs)
+    return build(RUN_FILE, values, attrs)
 
 
 def write_run(cfg: RunConfig, path, seed: int = 0) -> None:

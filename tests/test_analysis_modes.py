@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import synthetic_runs as syn
 
-from granwaves import runfile
+from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.check import check
 from granwaves.analysis.modes import polarisation
 from granwaves.analysis.per_run import analyse_run
 from granwaves.analysis.synthetic import damped_oscillator_noise
@@ -119,8 +120,8 @@ def test_polarisation_refuses_blocks_shorter_than_a_segment():
 
 
 def test_the_mode_variables_follow_the_contract(analysis):
-    spec = runfile.MODE_ANALYSIS
+    spec = MODE_ANALYSIS
     names = list(spec.variable_entries())
     part = analysis[[n for n in names if n not in analysis.coords]]
     part.attrs = {k: analysis.attrs[k] for k in spec.attribute_entries()}
-    assert runfile.check(part, spec) == []
+    assert check(part, spec) == []

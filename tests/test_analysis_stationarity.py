@@ -62,7 +62,7 @@ def test_a_non_stationary_replica_leaves_its_condition_pooled_value():
     pooled value is the other two's; a condition whose only replica failed is pooled over
     it and flagged."""
     from granwaves.datasets.conditions import pool_conditions
-    from granwaves.runfile import POOLED_QUANTITIES
+    from granwaves.contract.spontaneous import POOLED_QUANTITIES
 
     points = [{"phi": 0.78, "seed": s} for s in (1, 2, 3)] + [{"phi": 0.8, "seed": 1}]
     values = np.array([4.0, 4.02, 5.0, 6.0])

@@ -9,7 +9,8 @@ import pytest
 import synthetic_runs as syn
 import xarray as xr
 
-from granwaves import runfile
+from granwaves.contract.catalogue import DATASETS
+from granwaves.contract.check import check
 from granwaves.analysis.per_run import analyse_run
 from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import RunConfig
@@ -98,7 +99,7 @@ def test_the_model_is_each_runs_own(built):
 
 
 def test_dispersion_holds_exactly_the_contract(built):
-    assert runfile.check(built[0], runfile.DATASETS["dispersion"]) == []
+    assert check(built[0], DATASETS["dispersion"]) == []
 
 
 def test_a_run_beyond_phi_c_has_no_model_but_a_reason(built):
@@ -153,7 +154,7 @@ def test_a_g_fitted_per_phi_is_read_at_each_condition(built, tmp_path):
     assert float(ds["model_omega0"].values[4, 0, 1]) == pytest.approx(
         values["omega0_oscillator"], rel=1e-6)
     assert "interpolated linearly in phi_bulk" in ds.attrs["fitted_g_mapping"]
-    assert runfile.check(ds, runfile.DATASETS["dispersion"]) == []
+    assert check(ds, DATASETS["dispersion"]) == []
 
 
 def test_analysis_files_without_modes_are_refused(built, tmp_path):
@@ -176,7 +177,7 @@ def test_the_base_state_model_of_flat_profiles_is_the_uniform_free_mode(built):
     its free modes are the sagittal roots at k_n (collocation against the closed form)."""
     _, files, manifest, runs = built
     ds = reduce_dispersion(files, manifest, _rheology(), [2.0], fitted_g="0.5", runs=runs)
-    assert runfile.check(ds, runfile.DATASETS["dispersion"]) == []
+    assert check(ds, DATASETS["dispersion"]) == []
     # an overdamped uniform mode (no propagating root at k_n) has no base-state root either
     overdamped = ~np.isfinite(ds["model_omega0_free"].values)
     assert overdamped.any() and (~overdamped).any()

@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "granwaves"
 LAYERS = (
     ("errors",),
     ("config", "binary_collision", "response", "io", "yamlfile", "versions"),
-    ("runfile", "points"),
+    ("contract", "points"),
     ("measure",),
     ("engine",),
     ("analysis", "continuum"),

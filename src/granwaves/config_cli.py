@@ -1,5 +1,5 @@
 """`granwaves schema` (JSON schema of a run), `granwaves check CONFIG` (validate one) and
-`granwaves contract --markdown` (docs/run-file.md, rendered from granwaves.runfile)."""
+`granwaves contract --markdown` (docs/run-file.md, rendered from granwaves.contract)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def register(sub) -> None:
                    help="override one parameter (value parsed as YAML); repeatable")
     p.set_defaults(func=_check)
     p = sub.add_parser("contract", help="print the run file's and the datasets' contract "
-                       "(granwaves.runfile) as docs/run-file.md")
+                       "(granwaves.contract) as docs/run-file.md")
     p.add_argument("--markdown", action="store_true",
                    help="as Markdown (the default): granwaves contract --markdown > "
                         "docs/run-file.md")
@@ -40,7 +40,7 @@ def _check(args) -> int:
 
 
 def _contract(args) -> int:
-    from granwaves.runfile import render_markdown
+    from granwaves.contract.render import render_markdown
 
     sys.stdout.write(render_markdown())
     return 0

@@ -3,7 +3,7 @@
     GranwavesError          base: the `granwaves` command line catches it, prints one line
     ├── ConfigError         run parameters (granwaves.config.RunConfig)
     ├── ModelInputError     input of the continuum model (granwaves.continuum)
-    ├── ContractError       a file, or values to build one, not as granwaves.runfile declares
+    ├── ContractError       a file, or values to build one, not as granwaves.contract declares
     ├── AnalysisError       run files and signals the analysis refuses (granwaves.analysis)
     ├── SweepError          sweep axes and their values (granwaves.pipeline.sweep)
     ├── PlanError           a workflow config that cannot become runs (granwaves.pipeline)
@@ -68,7 +68,7 @@ class ModelInputError(GranwavesError):
 
 class ContractError(GranwavesError):
     """A file, or the values given to build one, that do not match the contract
-    (granwaves.runfile)."""
+    (granwaves.contract)."""
 
 
 class AnalysisError(GranwavesError):

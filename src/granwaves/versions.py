@@ -26,7 +26,7 @@ from pathlib import Path
 PHYSICS_VERSION = 1
 
 #: Sources (relative to the granwaves package) that make an analysis file.
-ANALYSIS_SOURCES = ("analysis", "response.py", "runfile.py")
+ANALYSIS_SOURCES = ("analysis", "response.py", "contract")
 #: Sources that make a dataset: the analysis (the reductions call it) and the reductions.
 REDUCTION_SOURCES = (*ANALYSIS_SOURCES, "datasets", "continuum")
 

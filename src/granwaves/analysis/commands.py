@@ -12,8 +12,8 @@ import json
 import math
 import shlex
 
+from granwaves.contract.estimators import SPECTRUM_ESTIMATES
 from granwaves.errors import InputFileError
-from granwaves.runfile import SPECTRUM_ESTIMATES
 
 # argparse destination -> the name of its default in analysis/defaults.py (None: analyse_run's
 # own); a config's analysis section may set each of them (defaults.CONFIG_OPTIONS).

@@ -1,12 +1,12 @@
 """The per-run analysis' defaults and the omega* estimators' names, without numpy (this
-module imports only the pure-Python contract, granwaves.runfile), so that the command line
+module imports only the pure-Python contract, granwaves.contract), so that the command line
 and the workflow's DAG read them cheaply.
 
 `granwaves analyse`, the workflow's analyse job (config `analysis`) and per_run.analyse_run
 all default to these.
 """
 
-from granwaves.runfile import DEFAULT_ESTIMATOR, ESTIMATORS
+from granwaves.contract.estimators import DEFAULT_ESTIMATOR, ESTIMATORS
 
 # The omega* estimators by name (config analysis.omega_star_estimator) -> the attribute of
 # the analysis file that holds each one's value (all three are always kept).

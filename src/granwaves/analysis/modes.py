@@ -39,7 +39,9 @@ from scipy import signal as sps
 from granwaves.analysis.blocks import from_blocks
 from granwaves.analysis.series import AnalysisError, block_slices
 from granwaves.analysis.summary import COMPONENTS, spontaneous_spectrum
-from granwaves.runfile import MODE_ANALYSIS
+from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.build import build
+from granwaves.contract.estimators import OSCILLATOR_METHOD
 
 # Below this Q the oscillator has no oscillation in time (real poles): not a mode.
 MIN_QUALITY = 0.5
@@ -146,7 +148,7 @@ def _spectrum_or_reason(ds, component, mode, n_blocks):
 
 
 def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Dataset:
-    """The per-mode variables of a spontaneous run's analysis file (runfile.MODE_ANALYSIS).
+    """The per-mode variables of a spontaneous run's analysis file (contract.analysis_file).
 
     ds: the run file; mode1_z: its mode-1 u_hat_z spectrum (summary.spontaneous_spectrum, as
     the analysis made it); n_blocks: blocks of the error estimates. Returns a Dataset with
@@ -207,14 +209,6 @@ def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Data
         "mode_coherence": pol["coherence"], "mode_coherence_stderr": pol["coherence_stderr"],
         "mode_polarisation_status": pol_status.astype(str),
     }
-    spec = MODE_ANALYSIS.variable_entries()
-    coords = {"mode": modes, "component": list(COMPONENTS), "mode_omega": grid}
-    return xr.Dataset(
-        {name: (spec[name].dims, arrays[name], {"units": spec[name].units,
-                                                "long_name": spec[name].long_name})
-         for name in arrays},
-        coords={name: (spec[name].dims, values, {"units": spec[name].units,
-                                                 "long_name": spec[name].long_name})
-                for name, values in coords.items()},
-        attrs={"mode_n_blocks": int(n_blocks),
-               "mode_estimator": "damped_oscillator_fit"})
+    arrays.update({"mode": modes, "component": list(COMPONENTS), "mode_omega": grid})
+    return build(MODE_ANALYSIS, arrays, {"mode_n_blocks": int(n_blocks),
+                                         "mode_estimator": OSCILLATOR_METHOD})

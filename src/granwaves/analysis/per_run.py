@@ -38,7 +38,7 @@ from granwaves.analysis.summary import (
     spontaneous_spectrum,
     steady_state,
 )
-from granwaves.runfile import RUN_SCALARS
+from granwaves.contract.run_file import RUN_SCALARS
 
 STEADY_KEYS = ("pressure", "shear_stress", "mu")
 # Attributes of the run file the analysis file keeps, beside RUN_SCALARS.

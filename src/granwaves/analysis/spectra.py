@@ -25,9 +25,9 @@ from scipy import signal as sps
 
 from granwaves.analysis.blocks import Estimate, from_blocks, from_stderr
 from granwaves.analysis.series import AnalysisError, block_slices, check_series
-from granwaves.runfile import ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
+from granwaves.contract.estimators import ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
 
-# The estimators' labels (the `estimator` of their Estimates), declared in granwaves.runfile.
+# The estimators' labels (the `estimator` of their Estimates), declared in granwaves.contract.
 ACF, GAUSSIAN, DHO = ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
 LINE_SHAPES = ("velocity", "position")
 # The top of the autocorrelation lobe fitted by the refining cubic: C >= this fraction of max.

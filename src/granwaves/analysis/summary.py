@@ -20,7 +20,8 @@ from granwaves.analysis.defaults import DEFAULT_LOCKIN_BLOCKS, DEFAULT_SPECTRUM_
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
-from granwaves.runfile import DIRECTION_FLAGS, RUN_SCALARS, SPECTRUM_ESTIMATES
+from granwaves.contract.estimators import SPECTRUM_ESTIMATES
+from granwaves.contract.run_file import DIRECTION_FLAGS, RUN_SCALARS
 
 COMPONENTS = ("x", "z")
 
@@ -138,17 +139,21 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
 
 
 def _tones(ds: xr.Dataset):
-    for name in ("forcing_angular_frequency", "forcing_amplitude", "forcing_direction"):
+    # run files written before the force per grain had its own name called it
+    # forcing_amplitude (the workflow's name for the force density in P/d)
+    per_grain = "forcing_force_per_grain" if "forcing_force_per_grain" in ds else \
+        "forcing_amplitude"
+    for name in ("forcing_angular_frequency", per_grain, "forcing_direction"):
         if name not in ds:
             raise AnalysisError(f"run file: variable {name!r} is missing; allowed: a run file "
                                 "as described in docs/run-file.md")
     omegas = check_finite("forcing_angular_frequency", ds["forcing_angular_frequency"].values)
-    amps = check_finite("forcing_amplitude", ds["forcing_amplitude"].values)
+    amps = check_finite(per_grain, ds[per_grain].values)
     if omegas.size == 0:
         raise AnalysisError("forcing: the run has no tones (a spontaneous run); allowed: a "
                             "forced run, or use spontaneous_spectrum")
     if np.any(amps <= 0):
-        raise AnalysisError(f"forcing_amplitude: {amps!r}; allowed: > 0 for every tone (a "
+        raise AnalysisError(f"{per_grain}: {amps!r}; allowed: > 0 for every tone (a "
                             "response per unit force needs a force)")
     directions = [DIRECTION_FLAGS.get(int(v), "?") for v in ds["forcing_direction"].values]
     return omegas, amps, directions

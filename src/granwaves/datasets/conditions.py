@@ -2,7 +2,8 @@
 "Replicas and conditions").
 
 A condition is a run's point without its seed (granwaves.points.condition_path); its
-replicas are the runs that share it. Each quantity of runfile.POOLED_QUANTITIES is pooled
+replicas are the runs that share it. Each quantity of contract.spontaneous.POOLED_QUANTITIES
+is pooled
 over the condition's stationary replicas by analysis.pooling: pool_replicas where every
 replica has a within-run error (random effects where they scatter beyond those errors),
 mean_of_replicas where a run has none (the bulk shear rate; an ACF omega* without a
@@ -21,9 +22,8 @@ import xarray as xr
 
 from granwaves.analysis.estimator_bias import acf_max_over_omega0
 from granwaves.analysis.pooling import PooledEstimate, mean_of_replicas, pool_replicas
-from granwaves.datasets.cf import var
+from granwaves.contract.spontaneous import POOLED_FIELDS, POOLED_QUANTITIES
 from granwaves.points import condition_point, group_replicas
-from granwaves.runfile import POOLED_FIELDS, POOLED_QUANTITIES
 
 NO_VALUE = "no replica with a value"
 
@@ -53,8 +53,9 @@ def _expected_acf_ratio(quality: float, quality_stderr: float) -> tuple[float, f
 
 
 def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequence[str],
-                    quantities: Mapping[str, tuple], stationary: np.ndarray) -> xr.Dataset:
-    """The conditions of the runs [run] and their pooled quantities (dim `condition`).
+                    quantities: Mapping[str, tuple], stationary: np.ndarray) -> dict:
+    """The conditions of the runs [run] and their pooled quantities (dim `condition`):
+    {name: values} of spontaneous.nc.
 
     runs: paths; points: each run's point; groups: each run's comma-joined sweep groups;
     quantities: {name of POOLED_QUANTITIES: (values [run], stderrs [run] or None, dof [run]
@@ -89,13 +90,8 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
                                   ("_dof", est.interval_dof)):
                 out[f"pooled_{q}{suffix}"][c] = value
             methods[q].append(est.method)
-    data = {}
-    for q, units, long in POOLED_QUANTITIES:
-        for suffix, (u, template, _) in POOLED_FIELDS.items():
-            values = np.asarray(methods[q]) if suffix == "_method" else out[f"pooled_{q}{suffix}"]
-            data[f"pooled_{q}{suffix}"] = var("condition", values,
-                                              units if u == "same" else u,
-                                              template.format(q=long))
+    data = {f"pooled_{q}_method": np.asarray(methods[q]) for q, *_ in POOLED_QUANTITIES}
+    data.update(out)
     quality, quality_err = out["pooled_quality_oscillator"], out["pooled_quality_oscillator_stderr"]
     expected = np.array([_expected_acf_ratio(q, e) for q, e in zip(quality, quality_err,
                                                                     strict=True)])
@@ -104,37 +100,23 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
     acf, acf_err = out["pooled_omega_acf_over_shear_rate"], \
         out["pooled_omega_acf_over_shear_rate_stderr"]
     measured = acf / omega0
-    data.update({
-        "n_replicas": var("condition", np.array([len(conditions[n]) for n in names]), "1",
-                          "runs of the condition"),
-        "n_pooled": var("condition", np.asarray(n_pooled), "1",
-                        "replicas pooled (stationary records)"),
-        "condition_stationary": var("condition", np.asarray(cond_stationary), "1",
-                                    "1 if at least one replica is stationary"),
-        "condition_runs": var("condition", np.asarray(used_runs), "1", "runs pooled"),
-        "acf_over_omega0_expected": var("condition", expected[:, 0], "1",
-                                        "ACF omega* / omega_0 expected for a damped "
-                                        "oscillator of the pooled Q"),
-        "acf_over_omega0_expected_stderr": var("condition", expected[:, 1], "1",
-                                               "its error from that of Q"),
-        "acf_over_omega0_measured": var("condition", measured, "1",
-                                        "pooled ACF omega* / pooled omega_0"),
-        "acf_over_omega0_measured_stderr": var("condition", np.abs(measured) * np.hypot(
-            acf_err / acf, omega0_err / omega0), "1", "its standard error"),
-    })
     first = [conditions[n][0] for n in names]
-    coords = {
-        "condition": ("condition", np.asarray(names),
-                      {"units": "1", "long_name": "condition: swept values without the seed "
-                                                   "and the record keys"}),
-        "condition_group": ("condition", np.asarray(cond_groups),
-                            {"units": "1",
-                             "long_name": "sweep groups holding the condition's runs"}),
-        "condition_swept_values": ("condition", np.asarray(
+    data.update({
+        "n_replicas": np.array([len(conditions[n]) for n in names]),
+        "n_pooled": np.asarray(n_pooled),
+        "condition_stationary": np.asarray(cond_stationary),
+        "condition_runs": np.asarray(used_runs),
+        "acf_over_omega0_expected": expected[:, 0],
+        "acf_over_omega0_expected_stderr": expected[:, 1],
+        "acf_over_omega0_measured": measured,
+        "acf_over_omega0_measured_stderr": np.abs(measured) * np.hypot(acf_err / acf,
+                                                                       omega0_err / omega0),
+        "condition": np.asarray(names),
+        "condition_group": np.asarray(cond_groups),
+        "condition_swept_values": np.asarray(
             [json.dumps(condition_point(points[i]), sort_keys=True) for i in first]),
-            {"units": "1", "long_name": "the condition's swept values, JSON {key: value}"}),
-    }
-    return xr.Dataset(data, coords=coords)
+    })
+    return data
 
 
 def condition_values(ds: xr.Dataset) -> list[dict]:

@@ -1,6 +1,6 @@
 """dispersion.nc: the measured dispersion relation over modes sin(n pi z / H) beside the
 continuum model's prediction per mode (docs/workflow.md, "Datasets"; contract:
-granwaves.runfile, docs/run-file.md).
+granwaves.contract, docs/run-file.md).
 
 Per spontaneous run (dim `run`), from its analysis file (analysis/modes.py): each mode's
 omega_0 and Q of the damped-oscillator fit (the study's estimator) for u_hat_z and u_hat_x,
@@ -44,14 +44,13 @@ from granwaves.analysis.pooling import pool_replicas
 from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
-from granwaves.datasets.cf import finish, open_dataset, swept_coord, var
+from granwaves.contract.build import build_dataset
+from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import _manifest, _parameter_coords
+from granwaves.datasets.runs import manifest_entries, run_coordinates
 from granwaves.errors import DatasetError, GranwavesError
 from granwaves.points import condition_point, group_replicas
-from granwaves.runfile import DATASETS
 
-SPEC = DATASETS["dispersion"]
 # The model's names in the dataset: {continuum.modes key: variable suffix}.
 MODEL_G = {"omega0_oscillator": "model_omega0", "quality_oscillator": "model_quality",
            "omega0_free": "model_omega0_free", "quality_free": "model_quality_free"}
@@ -62,12 +61,6 @@ BASE_STATE_MODEL = ("continuum.base_state.free_modes_of_run: free modes on each 
                     "measured phi(z), shear rate(z) and Navier wall slip, walls at the wall "
                     "lines, 2 Chebyshev degrees per profile bin (converged below "
                     f"{CONVERGENCE_TOLERANCE:g})")
-
-
-def _entry(name: str, values) -> tuple:
-    """(dims, values, attrs) of a contract variable of dispersion.nc."""
-    e = SPEC.variable_entries()[name]
-    return var(e.dims, values, e.units, e.long_name)
 
 
 @dataclass(frozen=True)
@@ -259,7 +252,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     figure). runs: the run files (same order), whose measured base states give the
     base_state_* variables (module docstring); without them, none. workers: processes
     that solve the base states (the numbers do not depend on it)."""
-    entries = _manifest(files, manifest)
+    entries = manifest_entries(files, manifest)
     if runs is not None and len(runs) != len(files):
         raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
                            "allowed: one run file per analysis file, in the same order")
@@ -270,136 +263,155 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     if not g_labels:
         raise DatasetError("g_values: empty and no fitted g; allowed: at least one g")
     law0 = rheology_of(rheology)
-
-    def law_of_g(g):
-        return law0.replace(g=float(g))
-
-    n_run, n_mode, n_c = len(files), len(modes), len(COMPONENTS)
-    rate = np.array([float(a.attrs["shear_rate_bulk"]) for a in analyses])
-    phi = np.array([float(a.attrs["phi_bulk"]) for a in analyses])
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
-    gap = np.array([float(c["gap_height"]) for c in configs])
-    sel = [a.sel(mode=modes, component=list(COMPONENTS)) for a in analyses]
-    per_run = {}
-    for name, source in (("omega0", "mode_omega0"), ("omega0_stderr", "mode_omega0_stderr")):
-        per_run[name] = np.stack([s[source].values / r for s, r in zip(sel, rate, strict=True)])
-    for name in ("quality", "quality_stderr", "status"):
-        per_run[name] = np.stack([s[f"mode_{name}"].values for s in sel])
-    for name in ("polarisation_amplitude", "polarisation_amplitude_stderr",
-                 "polarisation_phase", "polarisation_phase_stderr"):
-        per_run[name] = np.stack([s[f"mode_{name}"].values for s in sel])
-    per_run["coherence"] = np.stack([s["mode_coherence"].values for s in sel])
-    dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
-
+    measured = _measured_modes(analyses, modes)
     groups = group_replicas([e["point"] for e in entries])
-    conditions = list(groups)
-    n_cond = len(conditions)
-    condition_phi = np.array([phi[m].mean() for m in groups.values()])
-    # g per run [run, g]: the given values, then the fitted g at the run's condition
-    g_run = np.tile(np.array([float(g) for g in g_values] + [math.nan] * (g_fit is not None)),
-                    (n_run, 1))
-    condition_fitted_g = np.array([g_fit.at(p) for p in condition_phi]) if g_fit else None
-    if g_fit is not None:
-        for c, members in enumerate(groups.values()):
-            g_run[members, -1] = condition_fitted_g[c]
-
-    n_g = len(g_labels)
-    model = {k: np.full((n_run, n_mode, n_g), np.nan) for k in (*MODEL_G, *FREE)}
-    model.update({k: np.full((n_run, n_mode), np.nan) for k in G_FREE})
-    model_status = np.empty((n_run, n_g), dtype=object)
-    for r in range(n_run):
-        values, model_status[r] = _model(law_of_g, g_run[r], phi[r], gap[r], modes)
-        for k, v in values.items():
-            model[k][r] = v
-    base = {k: np.full((n_run, n_mode, n_g), np.nan) for k in ("omega0", "quality")}
-    base_status = np.empty((n_run, n_g), dtype=object)
-    # ~0.5 s per run and g at H = 40, ~2.6 s at H = 80: the study's last job, so spread over
-    # the cores it has (one solve per process: each is serial)
-    args = [(str(f), law0, list(g_run[r]), modes) for r, f in enumerate(runs or [])]
-    with _solver_pool(workers) if workers > 1 and len(args) > 1 else \
-            contextlib.nullcontext() as pool:
-        results = (pool.map(_base_state, *zip(*args, strict=True)) if pool else
-                   (_base_state(*a) for a in args))
-        for r, (omega0, quality, status) in enumerate(results):
-            base["omega0"][r], base["quality"][r], base_status[r] = omega0, quality, status
-    pooled = {k: np.full((n_cond, n_mode, n_c), np.nan) for k in
-              ("omega0", "omega0_stderr", "quality", "quality_stderr")}
-    pooled["n"] = np.zeros((n_cond, n_mode, n_c), dtype=int)
-    pooled_pol = {k: np.full((n_cond, n_mode), np.nan) for k in
-                  ("polarisation_amplitude", "polarisation_amplitude_stderr",
-                   "polarisation_phase", "polarisation_phase_stderr")}
-    for c, members in enumerate(groups.values()):
-        for i in range(n_mode):
-            for j in range(n_c):
-                for q in ("omega0", "quality"):
-                    value, err, n = _pool(per_run[q][members, i, j],
-                                          per_run[f"{q}_stderr"][members, i, j], dof[members])
-                    pooled[q][c, i, j], pooled[f"{q}_stderr"][c, i, j] = value, err
-                    pooled["n"][c, i, j] = n
-            for q in ("polarisation_amplitude", "polarisation_phase"):
-                value, err, _ = _pool(per_run[q][members, i], per_run[f"{q}_stderr"][members, i],
-                                      dof[members])
-                pooled_pol[q][c, i], pooled_pol[f"{q}_stderr"][c, i] = value, err
+    condition_phi = np.array([measured["phi_bulk"][m].mean() for m in groups.values()])
+    g_run, condition_fitted_g = _g_of_runs(g_values, g_fit, groups, condition_phi)
+    model, model_status = _uniform_model(law0, g_run, measured, modes)
+    data = {**run_coordinates(entries, configs), **measured,
+            "wavenumber": np.outer(1.0 / measured["gap_height"], np.pi * np.array(modes)),
+            **{v: model[k] for k, v in {**MODEL_G, **MODEL_G_FREE}.items()},
+            "model_polarisation_amplitude": model["polarisation_amplitude"],
+            "model_polarisation_phase": model["polarisation_phase"],
+            "model_status": model_status.astype(str),
+            **_pooled_modes(measured, groups, analyses)}
 
     def condition_mean(values):
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
             warnings.simplefilter("ignore", RuntimeWarning)
             return np.stack([np.nanmean(values[m], axis=0) for m in groups.values()])
 
-    data = {
-        "phi_bulk": _entry("phi_bulk", phi), "shear_rate_bulk": _entry("shear_rate_bulk", rate),
-        "gap_height": _entry("gap_height", gap),
-        "wavenumber": _entry("wavenumber", np.outer(1.0 / gap, np.pi * np.array(modes))),
-        **{k: _entry(k, v) for k, v in per_run.items()},
-        **{v: _entry(v, model[k]) for k, v in MODEL_G.items()},
-        **{v: _entry(v, model[k]) for k, v in MODEL_G_FREE.items()},
-        "model_polarisation_amplitude": _entry("model_polarisation_amplitude",
-                                               model["polarisation_amplitude"]),
-        "model_polarisation_phase": _entry("model_polarisation_phase",
-                                           model["polarisation_phase"]),
-        "model_status": _entry("model_status", model_status.astype(str)),
-        "condition_phi_bulk": _entry("condition_phi_bulk", condition_mean(phi)),
-        "condition_gap_height": _entry("condition_gap_height", condition_mean(gap)),
-        "condition_n_replicas": _entry("condition_n_replicas",
-                                       np.array([len(m) for m in groups.values()])),
-        "pooled_n_replicas": _entry("pooled_n_replicas", pooled.pop("n")),
-        **{f"pooled_{k}": _entry(f"pooled_{k}", v) for k, v in pooled.items()},
-        **{f"pooled_{k}": _entry(f"pooled_{k}", v) for k, v in pooled_pol.items()},
-        **{f"condition_{v}": _entry(f"condition_{v}", condition_mean(model[k]))
-           for k, v in {**MODEL_G, **MODEL_G_FREE}.items()},
-    }
+    data.update({"condition_phi_bulk": condition_mean(measured["phi_bulk"]),
+                 "condition_gap_height": condition_mean(measured["gap_height"]),
+                 "condition_n_replicas": np.array([len(m) for m in groups.values()]),
+                 **{f"condition_{v}": condition_mean(model[k])
+                    for k, v in {**MODEL_G, **MODEL_G_FREE}.items()}})
     if g_fit is not None:
-        data["fitted_g"] = _entry("fitted_g", g_run[:, -1])
-        data["condition_fitted_g"] = _entry("condition_fitted_g", condition_fitted_g)
+        data["fitted_g"] = g_run[:, -1]
+        data["condition_fitted_g"] = condition_fitted_g
     if runs is not None:
+        base, base_status = _base_states(runs, law0, g_run, modes, workers)
         for k, v in base.items():
-            data[f"base_state_{k}"] = _entry(f"base_state_{k}", v)
-            data[f"condition_base_state_{k}"] = _entry(f"condition_base_state_{k}",
-                                                       condition_mean(v))
-        data["base_state_status"] = _entry("base_state_status", base_status.astype(str))
+            data[f"base_state_{k}"] = v
+            data[f"condition_base_state_{k}"] = condition_mean(v)
+        data["base_state_status"] = base_status.astype(str)
     points = [e["point"] for e in entries]
-    condition_groups = [",".join(dict.fromkeys(g for m in members for g in entries[m]["groups"]))
-                        for members in groups.values()]
-    coords = {
-        "run": ("run", np.asarray([e["path"] for e in entries]),
-                {"units": "1", "long_name": SPEC.variable_entries()["run"].long_name}),
-        "group": ("run", np.asarray([",".join(e["groups"]) for e in entries]),
-                  {"units": "1", "long_name": "sweep groups holding the run"}),
-        "swept_values": swept_coord("run", points),
-        **_parameter_coords(points, "run", configs),
-        "mode": _entry("mode", np.array(modes)),
-        "component": _entry("component", list(COMPONENTS)),
-        "g": _entry("g", g_labels), "g_value": _entry("g_value", np.array(
-            [float(g) for g in g_values] + ([g_fit.at(math.nan)] if g_fit else []))),
-        "condition": _entry("condition", conditions),
-        "condition_group": _entry("condition_group", condition_groups),
-        "condition_swept_values": _entry("condition_swept_values", [
-            json.dumps(condition_point(points[m[0]]), sort_keys=True)
-            for m in groups.values()]),
-    }
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce dispersion",
-                  scan_group=scan_group,
-                  fitted_g_source=g_fit.source if g_fit else "none",
-                  fitted_g_mapping=g_fit.describe() if g_fit else "none",
-                  base_state_model=BASE_STATE_MODEL if runs is not None else "none",
-                  **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"})
+    data.update({
+        "mode": np.array(modes), "component": list(COMPONENTS), "g": g_labels,
+        "g_value": np.array([float(g) for g in g_values]
+                            + ([g_fit.at(math.nan)] if g_fit else [])),
+        "condition": list(groups),
+        "condition_group": [",".join(dict.fromkeys(g for m in members
+                                                   for g in entries[m]["groups"]))
+                            for members in groups.values()],
+        "condition_swept_values": [json.dumps(condition_point(points[m[0]]), sort_keys=True)
+                                   for m in groups.values()]})
+    attrs = {"scan_group": scan_group,
+             "fitted_g_source": g_fit.source if g_fit else "none",
+             "fitted_g_mapping": g_fit.describe() if g_fit else "none",
+             "base_state_model": BASE_STATE_MODEL if runs is not None else "none",
+             **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"}}
+    return build_dataset("dispersion", data, "granwaves workflow-reduce dispersion", attrs)
+
+
+#: The per-mode measurements of dispersion.nc: {name: analysis-file variable}.
+_MEASURED = {name: f"mode_{name}" for name in (
+    "quality", "quality_stderr", "status", "polarisation_amplitude",
+    "polarisation_amplitude_stderr", "polarisation_phase", "polarisation_phase_stderr",
+    "coherence")}
+
+
+def _measured_modes(analyses: Sequence[xr.Dataset], modes: Sequence[int]) -> dict:
+    """Each run's state (phi_bulk, bulk shear rate, H) and its modes' measurements [run,
+    mode(, component)], frequencies over the bulk shear rate."""
+    rate = np.array([float(a.attrs["shear_rate_bulk"]) for a in analyses])
+    sel = [a.sel(mode=modes, component=list(COMPONENTS)) for a in analyses]
+    out = {"phi_bulk": np.array([float(a.attrs["phi_bulk"]) for a in analyses]),
+           "shear_rate_bulk": rate,
+           "gap_height": np.array([float(json.loads(a.attrs["config_json"])["gap_height"])
+                                   for a in analyses])}
+    for name in ("omega0", "omega0_stderr"):
+        out[name] = np.stack([s[f"mode_{name}"].values / r for s, r in zip(sel, rate,
+                                                                            strict=True)])
+    out.update({name: np.stack([s[source].values for s in sel])
+                for name, source in _MEASURED.items()})
+    return out
+
+
+def _g_of_runs(g_values: Sequence[float], g_fit: FittedG | None, groups: Mapping,
+               condition_phi: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """g per run [run, g]: the given values, then the fitted g at the run's condition's mean
+    phi_bulk (shared by its replicas); and that fitted g per condition (None without)."""
+    n_run = sum(len(m) for m in groups.values())
+    g_run = np.tile(np.array([float(g) for g in g_values] + [math.nan] * (g_fit is not None)),
+                    (n_run, 1))
+    if g_fit is None:
+        return g_run, None
+    condition_fitted_g = np.array([g_fit.at(p) for p in condition_phi])
+    for c, members in enumerate(groups.values()):
+        g_run[members, -1] = condition_fitted_g[c]
+    return g_run, condition_fitted_g
+
+
+def _uniform_model(law0, g_run: np.ndarray, measured: Mapping, modes: Sequence[int]):
+    """The uniform model at each run's phi_bulk and H, for each of its g: {name: [run, mode,
+    g] or [run, mode]} and its status [run, g]."""
+    n_run, n_g = g_run.shape
+    model = {k: np.full((n_run, len(modes), n_g), np.nan) for k in (*MODEL_G, *FREE)}
+    model.update({k: np.full((n_run, len(modes)), np.nan) for k in G_FREE})
+    status = np.empty((n_run, n_g), dtype=object)
+
+    def law_of_g(g):
+        return law0.replace(g=float(g))
+
+    for r in range(n_run):
+        values, status[r] = _model(law_of_g, g_run[r], measured["phi_bulk"][r],
+                                   measured["gap_height"][r], modes)
+        for k, v in values.items():
+            model[k][r] = v
+    return model, status
+
+
+def _base_states(runs, law0, g_run: np.ndarray, modes: Sequence[int], workers: int):
+    """The free modes on each run's measured base state: {omega0, quality} [run, mode, g]
+    and the status [run, g]."""
+    n_run, n_g = g_run.shape
+    base = {k: np.full((n_run, len(modes), n_g), np.nan) for k in ("omega0", "quality")}
+    status = np.empty((n_run, n_g), dtype=object)
+    # ~0.5 s per run and g at H = 40, ~2.6 s at H = 80: the study's last job, so spread over
+    # the cores it has (one solve per process: each is serial)
+    args = [(str(f), law0, list(g_run[r]), modes) for r, f in enumerate(runs)]
+    with _solver_pool(workers) if workers > 1 and len(args) > 1 else \
+            contextlib.nullcontext() as pool:
+        results = (pool.map(_base_state, *zip(*args, strict=True)) if pool else
+                   (_base_state(*a) for a in args))
+        for r, (omega0, quality, run_status) in enumerate(results):
+            base["omega0"][r], base["quality"][r], status[r] = omega0, quality, run_status
+    return base, status
+
+
+def _pooled_modes(measured: Mapping, groups: Mapping, analyses: Sequence[xr.Dataset]) -> dict:
+    """Per condition, each mode's omega_0, Q and polarisation pooled over the replicas in
+    which it is measured (with their errors' dof: the blocks - 1), and how many."""
+    dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
+    n_cond, (n_mode, n_c) = len(groups), measured["omega0"].shape[1:]
+    out = {f"pooled_{k}": np.full((n_cond, n_mode, n_c), np.nan) for k in
+           ("omega0", "omega0_stderr", "quality", "quality_stderr")}
+    out["pooled_n_replicas"] = np.zeros((n_cond, n_mode, n_c), dtype=int)
+    out.update({f"pooled_{k}": np.full((n_cond, n_mode), np.nan) for k in
+                ("polarisation_amplitude", "polarisation_amplitude_stderr",
+                 "polarisation_phase", "polarisation_phase_stderr")})
+    for c, members in enumerate(groups.values()):
+        for i in range(n_mode):
+            for j in range(n_c):
+                for q in ("omega0", "quality"):
+                    value, err, n = _pool(measured[q][members, i, j],
+                                          measured[f"{q}_stderr"][members, i, j], dof[members])
+                    out[f"pooled_{q}"][c, i, j], out[f"pooled_{q}_stderr"][c, i, j] = value, err
+                    out["pooled_n_replicas"][c, i, j] = n
+            for q in ("polarisation_amplitude", "polarisation_phase"):
+                value, err, _ = _pool(measured[q][members, i],
+                                      measured[f"{q}_stderr"][members, i], dof[members])
+                out[f"pooled_{q}"][c, i], out[f"pooled_{q}_stderr"][c, i] = value, err
+    return out

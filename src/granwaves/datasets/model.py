@@ -28,7 +28,9 @@ from granwaves.continuum.forced import (
 from granwaves.continuum.g_fit import fit_g_at_state
 from granwaves.continuum.per_run import predict_run
 from granwaves.continuum.rheology_law import ModelInputError
-from granwaves.datasets.cf import finish, swept_values, var
+from granwaves.contract.build import build_dataset
+from granwaves.contract.continuum import G_FIT_LONG_NAMES
+from granwaves.datasets.cf import swept_values
 from granwaves.datasets.conditions import pool
 from granwaves.datasets.defaults import (
     DEFAULT_G_VALUES,
@@ -37,7 +39,6 @@ from granwaves.datasets.defaults import (
 )
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.points import REPLICA_KEY, condition_path
-from granwaves.runfile import G_FIT_LONG_NAMES
 
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
@@ -143,9 +144,7 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     amp = np.full((phis.size, len(labels), n_omega, 2), np.nan)
     phase = np.full_like(amp, np.nan)
     omega_paper = np.full((phis.size, n_omega), np.nan)
-    g_out = {k: np.full(phis.size, np.nan) for k in (
-        "g_fitted", "g_one_sigma_low", "g_one_sigma_high", "g_95_low", "g_95_high",
-        "g_fit_chi2_per_dof", "g_frequency_scale", "g_reactive_scale")}
+    g_out = {k: np.full(phis.size, np.nan) for k in G_FIT_LONG_NAMES}
     g_messages, fitted_conditions, references = [], [], []
     phis_mean = np.empty(phis.size)
     for i, phi_r in enumerate(phis):
@@ -190,64 +189,22 @@ def reduce_continuum(rheology: xr.Dataset, spontaneous: xr.Dataset, forced: xr.D
     resonance = frequency_prediction(law, phis_mean, gap)
     model_g = float(g_values[0])
     per_run, pooled = _per_run(law, spontaneous, model_g)
-    dims = ("phi", "g", "omega_index", "component")
-    g_long = G_FIT_LONG_NAMES
     data = {
-        "amplitude": var(dims, amp, "sqrt(P/rho) per (P/d)",
-                         "model |u_hat| / F, projection on sin(pi z/H)"),
-        "phase": var(dims, phase, "rad", "model phase alpha (u = |chi| F sin(omega t + "
-                     "alpha))"),
-        "omega_paper": var(("phi", "omega_index"), omega_paper, "sqrt(P/rho)/d",
-                           "omega d sqrt(rho/P) of the model curves"),
-        **{k: var("phi", v, "1", g_long[k]) for k, v in g_out.items()},
-        "g_fit_message": var("phi", np.asarray(g_messages), "1", "the g fit's flags"),
-        "omega_1": var("phi_grid", prediction["standing_wave_frequency"].values, "1",
-                       "pi c / H / gamma_dot, c = gamma_dot d sqrt(f'): undamped "
-                       "fundamental standing wave, no free parameter"),
-        "omega_resonance": var("phi_grid", prediction["zero_phase_frequency"].values, "1",
-                               "omega / gamma_dot where the forced model's u_hat_z is in "
-                               "phase with the force (independent of g: no free parameter)"),
-        "omega_resonance_forced": var("phi", resonance["zero_phase_frequency"].values, "1",
-                                      "model phase-zero resonance / gamma_dot at the fitted "
-                                      "condition's phi"),
+        "amplitude": amp, "phase": phase, "omega_paper": omega_paper, **g_out,
+        "g_fit_message": np.asarray(g_messages),
+        "omega_1": prediction["standing_wave_frequency"].values,
+        "omega_resonance": prediction["zero_phase_frequency"].values,
+        "omega_resonance_forced": resonance["zero_phase_frequency"].values,
+        **per_run,
+        **{f"{name}_pooled{s}": pooled[f"{name}{s}"] for name in RUN_PREDICTIONS.values()
+           for s in ("", "_stderr")},
+        "phi": phis, "phi_bulk": phis_mean, "g_condition": np.asarray(fitted_conditions),
+        "g_reference_condition": np.asarray(references), "g": labels,
+        "omega_index": np.arange(n_omega), "component": ["x", "z"], "phi_grid": grid,
+        "phi_c_minus_phi": law.phi_c - grid, "run": spontaneous["run"].values,
+        "condition": spontaneous["condition"].values,
     }
-    run_long = {"model_omega_standing_wave": "model pi c / H / gamma_dot at the run's state",
-                "model_omega_phase_zero": "model phase-zero frequency / gamma_dot at the "
-                                          "run's state",
-                "model_omega0": "model omega_0 / gamma_dot (damped-oscillator fit of the "
-                                "model spectrum) at the run's state",
-                "model_quality": "model Q (damped-oscillator fit of the model spectrum) at "
-                                 "the run's state"}
-    for name, long in run_long.items():
-        data[name] = var("run", per_run[name], "1", long)
-        data[f"{name}_stderr"] = var("run", per_run[f"{name}_stderr"], "1",
-                                     f"its error from the run's phi_bulk error: {name}")
-        data[f"{name}_pooled"] = var("condition", pooled[name], "1",
-                                     f"{long}, pooled over the condition's replicas")
-        data[f"{name}_pooled_stderr"] = var("condition", pooled[f"{name}_stderr"], "1",
-                                            f"standard error of the pooled {name}")
-    coords = {
-        "phi": ("phi", phis, {"units": "1", "long_name": "target phi of the forced runs"}),
-        "phi_bulk": ("phi", phis_mean, {"units": "1", "long_name": "mean measured bulk phi "
-                                                                   "of the fitted condition "
-                                                                   "(the model's)"}),
-        "g_condition": ("phi", np.asarray(fitted_conditions),
-                        {"units": "1", "long_name": "forced condition of the g fit"}),
-        "g_reference_condition": ("phi", np.asarray(references),
-                                  {"units": "1", "long_name": "its spontaneous reference "
-                                                              "condition"}),
-        "g": ("g", labels, {"units": "1", "long_name": "bulk viscosity g of the curve"}),
-        "omega_index": ("omega_index", np.arange(n_omega),
-                        {"units": "1", "long_name": "index along the model frequency axis"}),
-        "component": ("component", ["x", "z"], {"units": "1",
-                                                "long_name": "velocity component"}),
-        "phi_grid": ("phi_grid", grid, {"units": "1", "long_name": "phi"}),
-        "phi_c_minus_phi": ("phi_grid", law.phi_c - grid,
-                            {"units": "1", "long_name": "phi_c - phi (fitted phi_c)"}),
-        "run": ("run", spontaneous["run"].values, dict(spontaneous["run"].attrs)),
-        "condition": ("condition", spontaneous["condition"].values,
-                      dict(spontaneous["condition"].attrs)),
-    }
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce continuum",
-                  gap_height=gap, model_g=model_g,
-                  **{f"rheology_{k}": float(v) for k, v in vars(law).items() if k != "g"})
+    return build_dataset("continuum", data, "granwaves workflow-reduce continuum",
+                         {"gap_height": gap, "model_g": model_g,
+                          **{f"rheology_{k}": float(v) for k, v in vars(law).items()
+                             if k != "g"}})

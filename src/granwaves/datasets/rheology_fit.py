@@ -25,7 +25,7 @@ from granwaves.analysis.rheology import (
 )
 from granwaves.analysis.series import AnalysisError
 from granwaves.continuum.rheology_law import Rheology
-from granwaves.datasets.cf import finish, var
+from granwaves.contract.build import build_dataset
 from granwaves.datasets.conditions import in_condition_group
 from granwaves.errors import DatasetError
 
@@ -34,26 +34,23 @@ N_PHI_GRID = 200
 FITS = ("pressure_fit", "friction_fit", "omega_fit", "omega_fit_without_lowest_phi")
 
 
-def _fit_vars(fit, units: dict, prefix: str = "") -> dict:
-    out = {}
+def _fit_vars(fit, prefix: str = "") -> tuple[dict, dict]:
+    """A fit's parameters and their errors {name: value} (NaN where not identified), and
+    each parameter's fit_message {name: {fit_message}}."""
+    out, messages = {}, {}
     for name in fit.names:
         value, err = fit.values[name], fit.stderr[name]
-        out[prefix + name] = var((), np.nan if value is None else value, units[name],
-                                 f"fitted {name}", fit_message=fit.message)
-        out[prefix + name + "_stderr"] = var((), np.nan if err is None else err, units[name],
-                                             f"standard error of {name}")
-    return out
+        out[prefix + name] = np.nan if value is None else value
+        out[prefix + name + "_stderr"] = np.nan if err is None else err
+        messages[prefix + name] = {"fit_message": fit.message}
+    return out, messages
 
 
 def _goodness_vars(name: str, goodness) -> dict:
     nan = goodness is None
-    return {f"{name}_chi2_per_dof": var((), np.nan if nan else goodness.chi2_per_dof, "1",
-                                        f"chi^2 per degree of freedom of the {name}"),
-            f"{name}_dof": var((), np.nan if nan else float(goodness.dof), "1",
-                               f"degrees of freedom of the {name}"),
-            f"{name}_error_scale": var((), np.nan if nan else goodness.error_scale, "1",
-                                       f"factor applied to the {name}'s errors "
-                                       "(sqrt(chi^2/dof) where > 1)")}
+    return {f"{name}_chi2_per_dof": np.nan if nan else goodness.chi2_per_dof,
+            f"{name}_dof": np.nan if nan else float(goodness.dof),
+            f"{name}_error_scale": np.nan if nan else goodness.error_scale}
 
 
 def _omega_fit(phi, phi_err, omega, omega_err, pressure_fit):
@@ -116,40 +113,35 @@ def reduce_rheology(spontaneous: xr.Dataset, group: str) -> xr.Dataset:
         ol, l_good = _omega_fit(phi[rest], phi_err[rest], omega[rest], omega_err[rest], pf)
     except AnalysisError as err:
         ol, l_good = _unfitted(("prefactor", "exponent"), str(err)), None
-    data = {**_fit_vars(pf, {"phi_c": "1", "b": "1"}),
-            **_fit_vars(mf, {"mu_c": "1", "delta_mu": "1", "a": "1"}),
-            **_fit_vars(of, {"prefactor": "1", "exponent": "1"}, "omega_star_"),
-            **_fit_vars(ol, {"prefactor": "1", "exponent": "1"},
-                        "omega_star_without_lowest_phi_")}
+    data, messages = {}, {}
+    for fit, prefix in ((pf, ""), (mf, ""), (of, "omega_star_"),
+                        (ol, "omega_star_without_lowest_phi_")):
+        values, message = _fit_vars(fit, prefix)
+        data.update(values)
+        messages.update(message)
     for name, goodness in zip(FITS, (p_good, m_good, o_good, l_good), strict=True):
         data.update(_goodness_vars(name, goodness))
     ratio = pooled("fwhm_over_shear_rate")[0] / pooled("omega0_over_shear_rate")[0]
     ratio = ratio[np.isfinite(ratio)]
-    data["fwhm_over_omega0_mean"] = var((), float(np.mean(ratio)) if ratio.size else np.nan,
-                                        "1", "mean FWHM / omega_0 (damped-oscillator fit) "
-                                        "over the fitted conditions")
-    data["fwhm_over_omega0_stderr"] = var((), float(np.std(ratio, ddof=1) / np.sqrt(ratio.size))
-                                          if ratio.size > 1 else np.nan, "1",
-                                          "standard error of that mean (spread over the "
-                                          "conditions)")
-    data["phi_fitted"] = var("fitted_condition", phi, "1",
-                             "pooled bulk phi of the fitted conditions")
-    coords = {"fitted_condition": ("fitted_condition", sel["condition"].values,
-                                   {"units": "1", "long_name": "spontaneous condition"})}
+    data["fwhm_over_omega0_mean"] = float(np.mean(ratio)) if ratio.size else np.nan
+    data["fwhm_over_omega0_stderr"] = (float(np.std(ratio, ddof=1) / np.sqrt(ratio.size))
+                                       if ratio.size > 1 else np.nan)
+    data["phi_fitted"] = phi
+    data["fitted_condition"] = sel["condition"].values
     if pf.all_identifiable:
         phi_c, b = pf.values["phi_c"], pf.values["b"]
         grid = np.linspace(phi.min() - 0.01, min(phi.max() + 0.01, phi_c - 1e-3), N_PHI_GRID)
-        coords["phi_grid"] = ("phi_grid", grid, {"units": "1", "long_name": "phi"})
-        data["f_fit"] = var("phi_grid", b**2 / (phi_c - grid) ** 2, "1",
-                            "fitted f(phi) = b^2 / (phi_c - phi)^2")
+        data["phi_grid"] = grid
+        data["f_fit"] = b**2 / (phi_c - grid) ** 2
     chosen = spontaneous.attrs["omega_star_estimator"]
     left_out = [f"{c} (no replica by {chosen})" for c in sel["condition"].values[~ok]]
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce rheology",
-                  fitted_group=group, pressure_fit=pf.message, friction_fit=mf.message,
-                  omega_fit=of.message, omega_fit_without_lowest_phi=ol.message,
-                  omega_fit_estimator=chosen, omega_fit_lowest_phi=str(lowest),
-                  omega_fit_left_out=", ".join(left_out) or "none",
-                  non_stationary_left_out=", ".join(non_stationary) or "none")
+    attrs = {"fitted_group": group, "pressure_fit": pf.message, "friction_fit": mf.message,
+             "omega_fit": of.message, "omega_fit_without_lowest_phi": ol.message,
+             "omega_fit_estimator": chosen, "omega_fit_lowest_phi": str(lowest),
+             "omega_fit_left_out": ", ".join(left_out) or "none",
+             "non_stationary_left_out": ", ".join(non_stationary) or "none"}
+    return build_dataset("rheology", data, "granwaves workflow-reduce rheology", attrs,
+                         extra_attrs=messages)
 
 
 def rheology_of(rheology: xr.Dataset, g: float = 0.0) -> Rheology:

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from granwaves.datasets.cf import finish, in_group, var
-from granwaves.runfile import SIGNAL_LABEL_KEYS as LABEL_KEYS
+from granwaves.contract.build import build_dataset
+from granwaves.contract.run_file import SIGNAL_LABEL_KEYS as LABEL_KEYS
+from granwaves.datasets.cf import in_group
 
 # Strain shown by Fig. 1b.
 TRACE_STRAIN = 60.0
@@ -26,36 +27,23 @@ def reduce_signals(reference: xr.Dataset, reference_path: str, spontaneous: xr.D
     chosen = in_group(spontaneous, group) | (spontaneous["run"].values == reference_path)
     sub = spontaneous.isel(run=chosen)
     data = {
-        "grain_x": var("grain", reference["grain_x"].values, "d", "free grain centre x"),
-        "grain_z": var("grain", reference["grain_z"].values, "d", "free grain centre z"),
-        "grain_diameter": var("grain", reference["grain_diameter"].values, "d",
-                              "free grain diameter"),
-        "wall_x": var("wall_grain", reference["wall_x"].values, "d", "wall grain centre x"),
-        "wall_z": var("wall_grain", reference["wall_z"].values, "d", "wall grain centre z"),
-        "wall_diameter": var("wall_grain", reference["wall_diameter"].values, "d",
-                             "wall grain diameter"),
-        "u_hat_z": var("trace_strain", u, "sqrt(P/rho)",
-                       "u_hat_z(t): projection of u_z on sin(pi z/H)"),
-        "autocorrelation": var(("c_run", "strain_lag"), sub["autocorrelation"].values, "1",
-                               "normalised autocorrelation C of u_hat_z"),
-        "psd": var(("run", "frequency"), spontaneous["psd"].values,
-                   spontaneous["psd"].attrs["units"], "PSD D(omega) of u_hat_z"),
-        "psd_gaussian_fit": var(("run", "frequency"), spontaneous["psd_gaussian_fit"].values,
-                                spontaneous["psd"].attrs["units"], "Gaussian fit of D"),
-    }
-    coords = {
-        "trace_strain": ("trace_strain", strain[keep] - strain[0],
-                         {"units": "1", "long_name": "gamma_dot t (nominal)"}),
-        "strain_lag": spontaneous["strain_lag"],
-        "frequency": spontaneous["frequency"],
-        "run": spontaneous["run"].drop_vars("run_condition"),
-        "c_run": ("c_run", sub["run"].values, {"units": "1", "long_name": "run path"}),
-        **{f"c_{k}": ("c_run", sub[k].values, dict(sub[k].attrs)) for k in LABEL_KEYS},
+        **{k: reference[k].values for k in ("grain_x", "grain_z", "grain_diameter", "wall_x",
+                                            "wall_z", "wall_diameter")},
+        "u_hat_z": u,
+        "autocorrelation": sub["autocorrelation"].values,
+        "psd": spontaneous["psd"].values,
+        "psd_gaussian_fit": spontaneous["psd_gaussian_fit"].values,
+        "trace_strain": strain[keep] - strain[0],
+        "strain_lag": spontaneous["strain_lag"].values,
+        "frequency": spontaneous["frequency"].values,
+        **{k: spontaneous[k].values for k in spontaneous.coords if spontaneous[k].dims == ("run",)
+           and k != "run_condition"},
+        "c_run": sub["run"].values,
+        **{f"c_{k}": sub[k].values for k in LABEL_KEYS},
     }
     attrs = {"reference_run": reference_path,
              "cell_length": float(reference.attrs["cell_length"]),
              "gap_height": float(reference.attrs["gap_height"]), "pressure": pressure,
              "shear_rate_nominal": rate, "phi_bulk": float(reference.attrs["phi_bulk"]),
              "inertial_number": float(reference.attrs["inertial_number"])}
-    return finish(xr.Dataset(data, coords=coords), "granwaves workflow-reduce signals",
-                  **attrs)
+    return build_dataset("signals", data, "granwaves workflow-reduce signals", attrs)

@@ -15,6 +15,8 @@ import numpy as np
 import xarray as xr
 
 from granwaves.config import TONE_DIRECTIONS, RunConfig
+from granwaves.contract.build import build
+from granwaves.contract.run_file import RUN_FILE, config_attrs
 from granwaves.engine.integrate import (
     SR_KE,
     SR_MAX_OV,
@@ -34,7 +36,6 @@ from granwaves.engine.schedule import Schedule
 from granwaves.engine.state import State
 from granwaves.io import provenance_attrs
 from granwaves.measure.sample import PR_AREA, PR_MASS, PR_MUX, PR_MUX2, PR_MUZ, PR_MUZ2
-from granwaves.runfile import config_attrs, run_dataset
 from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 
 log = logging.getLogger("granwaves.engine")
@@ -45,7 +46,7 @@ STATIONARITY_BLOCKS = 5
 #: combined standard errors (block averages).
 STATIONARITY_SIGMAS = 3.0
 
-#: Run-file time series (units and long names: granwaves.runfile) -> row of `series`.
+#: Run-file time series (units and long names: granwaves.contract.run_file) -> row of `series`.
 _SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
            "shear_stress_bottom": SR_TAU_BOTTOM, "shear_stress_top": SR_TAU_TOP,
            "bulk_stress_xx": SR_SXX, "bulk_stress_zz": SR_SZZ, "bulk_stress_xz": SR_SXZ,
@@ -55,7 +56,7 @@ _SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
 
 def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     """The run file's Dataset (docs/run-file.md) from the state at the end of the record;
-    names, dims, units and long names from granwaves.runfile."""
+    names, dims, units and long names from granwaves.contract.run_file."""
     g, rec = state.grains, state.record
     n = state.n_free
     dt = cfg.time_step
@@ -80,7 +81,7 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
     attrs = config_attrs(cfg)
     attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
     attrs.update({**provenance_attrs(), PHYSICS_ATTR: PHYSICS_VERSION})
-    return run_dataset(values, attrs)
+    return build(RUN_FILE, values, attrs)
 
 
 def _profiles(cfg, prof, n_samples, length) -> dict:
@@ -100,7 +101,7 @@ def _forcing(cfg) -> dict:
     tones = cfg.forcing
     return {"forcing_direction": np.array([TONE_DIRECTIONS.index(t.direction) for t in tones],
                                           np.int32),
-            "forcing_amplitude": np.array([t.amplitude for t in tones], float),
+            "forcing_force_per_grain": np.array([t.amplitude for t in tones], float),
             "forcing_angular_frequency": np.array([t.angular_frequency for t in tones],
                                                   float)}
 

@@ -1,4 +1,4 @@
-"""The contract between the stages (granwaves.runfile): docs/run-file.md is its rendering, a
+"""The contract between the stages (granwaves.contract): docs/run-file.md is its rendering, a
 real engine run file and the synthetic ones hold exactly its names and units, the datasets
 built from them too, and the estimators keep one record each."""
 
@@ -13,7 +13,11 @@ import synthetic_runs as syn
 import xarray as xr
 import yaml
 
-from granwaves import runfile
+from granwaves.contract import catalogue, estimators, run_file
+from granwaves.contract.build import build
+from granwaves.contract.check import check
+from granwaves.contract.render import render_markdown
+from granwaves.errors import ContractError
 from granwaves.analysis.spectra import SpontaneousSpectrum
 from granwaves.analysis.summary import spontaneous_spectrum
 from granwaves.cli import main
@@ -37,17 +41,17 @@ SYNTHETIC = {"n_grains": 200, "gap_height": 12.0, "kn": 1.0e4, "phi": 0.78,
 
 def test_docs_run_file_is_the_rendered_contract():
     page = (ROOT / "docs" / "run-file.md").read_text()
-    assert page == runfile.render_markdown(), (
-        f"docs/run-file.md differs from granwaves.runfile; regenerate it: {REGENERATE}")
+    assert page == render_markdown(), (
+        f"docs/run-file.md differs from granwaves.contract; regenerate it: {REGENERATE}")
 
 
 def test_cli_prints_the_rendering(capsys):
     assert main(["contract", "--markdown"]) == 0
-    assert capsys.readouterr().out == runfile.render_markdown()
+    assert capsys.readouterr().out == render_markdown()
 
 
 def test_import_pulls_in_neither_numba_nor_xarray():
-    code = ("import sys, granwaves.runfile; "
+    code = ("import sys, granwaves.contract.catalogue, granwaves.contract.render; "
             "print(sorted(m for m in ('numba', 'xarray') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
@@ -63,9 +67,9 @@ def engine_run_file(tmp_path_factory):
 
 
 def test_engine_run_file_holds_exactly_the_contract(engine_run_file):
-    assert runfile.check(engine_run_file, runfile.RUN_FILE) == []
+    assert check(engine_run_file, run_file.RUN_FILE) == []
     directions = engine_run_file["forcing_direction"]
-    assert [runfile.DIRECTION_FLAGS[int(v)] for v in directions.values] == ["x", "z"]
+    assert [run_file.DIRECTION_FLAGS[int(v)] for v in directions.values] == ["x", "z"]
     assert directions.attrs["flag_meanings"].split() == ["x", "z"]
 
 
@@ -75,49 +79,48 @@ def test_synthetic_run_files_hold_exactly_the_contract(forcing, tmp_path):
     write_netcdf(syn.run_dataset(RunConfig.from_dict({**SYNTHETIC, "forcing": forcing})),
                  tmp_path / "run.nc")
     with xr.open_dataset(tmp_path / "run.nc") as ds:
-        assert runfile.check(ds, runfile.RUN_FILE) == []
+        assert check(ds, run_file.RUN_FILE) == []
 
 
-@pytest.mark.parametrize("name", list(runfile.DATASETS))
+@pytest.mark.parametrize("name", list(catalogue.DATASETS))
 def test_datasets_hold_exactly_the_contract(name):
     datasets, _ = syn.cached_datasets()
-    assert runfile.check(datasets[name], runfile.DATASETS[name]) == []
+    assert check(datasets[name], catalogue.DATASETS[name]) == []
 
 
 def test_check_names_a_renamed_variable_wrong_units_and_a_stray_attribute():
     ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC)).rename({"pressure_top": "p_top"})
     ds["u_hat_z"].attrs["units"] = "m/s"
     ds.attrs["stray"] = 1
-    problems = runfile.check(ds, runfile.RUN_FILE)
+    problems = check(ds, run_file.RUN_FILE)
     assert "pressure_top: missing" in problems
     assert "p_top: not in the contract" in problems
-    assert any(p.startswith("u_hat_z: units 'm/s'") for p in problems)
+    assert any(p.startswith("u_hat_z.units: 'm/s'") for p in problems)
     assert "attribute stray: not in the contract" in problems
 
 
 def test_run_dataset_refuses_a_missing_or_an_undeclared_name():
     ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC))
     values = {n: ds[n].values for n in ds.variables}
-    with pytest.raises(runfile.ContractError, match=r"missing \['pressure_top'\]"):
-        runfile.run_dataset({k: v for k, v in values.items() if k != "pressure_top"},
-                            ds.attrs)
-    with pytest.raises(runfile.ContractError, match=r"not in the contract \['phi_bulk_2'\]"):
-        runfile.run_dataset(values, {**ds.attrs, "phi_bulk_2": 0.7})
+    with pytest.raises(ContractError, match=r"missing \['pressure_top'\]"):
+        build(run_file.RUN_FILE, {k: v for k, v in values.items() if k != "pressure_top"},
+              ds.attrs)
+    with pytest.raises(ContractError, match=r"not in the contract \['phi_bulk_2'\]"):
+        build(run_file.RUN_FILE, values, {**ds.attrs, "phi_bulk_2": 0.7})
 
 
 def test_each_estimator_is_one_record_across_its_vocabularies():
     schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
     enum = schema["properties"]["analysis"]["properties"]["omega_star_estimator"]["enum"]
-    assert sorted(enum) == sorted(runfile.ESTIMATOR_NAMES)
-    assert runfile.DEFAULT_ESTIMATOR in runfile.ESTIMATOR_NAMES
+    assert sorted(enum) == sorted(estimators.ESTIMATOR_NAMES)
+    assert estimators.DEFAULT_ESTIMATOR in estimators.ESTIMATOR_NAMES
     fields = {f.name for f in dataclasses.fields(SpontaneousSpectrum)}
-    assert {q.result_field for q in runfile.SPECTRUM_ESTIMATES} <= fields
+    assert {q.result_field for q in estimators.SPECTRUM_ESTIMATES} <= fields
     # what the analysis writes under each estimator's variable is its method's estimate
     spectrum = spontaneous_spectrum(syn.run_dataset(RunConfig.from_dict(
         {**SYNTHETIC, "record_strain": 600.0}), seed=1))
-    for e in runfile.ESTIMATORS:
+    for e in estimators.ESTIMATORS:
         assert spectrum.attrs[f"{e.variable}_estimator"] == e.method
         assert np.isfinite(spectrum.attrs[e.variable])
-    for q in runfile.SPECTRUM_ESTIMATES:
-        assert spectrum.attrs[f"{q.name}_unit"] == ("1" if q.units == "1"
-                                                    else "rad per code time")
+    for q in estimators.SPECTRUM_ESTIMATES:
+        assert spectrum.attrs[f"{q.name}_unit"] == q.units

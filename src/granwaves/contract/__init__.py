@@ -1,0 +1,16 @@
+"""The contract between the stages, declared once: one spec per file the stages exchange
+(the run file, the analysis file, the six datasets), with each variable's name, dimensions,
+units and long name and each global attribute; the one builder every writer goes through,
+the checker and the renderer of docs/run-file.md, apart from the specs.
+
+- records.py: Entry, Section, FileSpec, the estimator records;
+- units.py: one unit expression per quantity, and how a file writes it (UDUNITS);
+- estimators.py: the omega* estimators and the spectrum estimates;
+- run_file.py, analysis_file.py, spontaneous.py, forced.py, rheology.py, continuum.py,
+  signals.py, dispersion.py: the specs (common.py: what the datasets share; discovery.py:
+  their ACDD metadata); catalogue.py: every spec by file;
+- build.py: the builder; check.py: the checker; render.py: docs/run-file.md.
+
+Pure Python: importing a spec imports neither numba nor xarray (the builder imports xarray
+when called).
+"""

@@ -1,0 +1,48 @@
+"""Every file the stages exchange, by name: the run file, the analysis file and the six
+datasets, each with its spec."""
+
+from __future__ import annotations
+
+from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.continuum import CONTINUUM
+from granwaves.contract.dispersion import DISPERSION
+from granwaves.contract.estimators import (
+    ESTIMATORS,
+    SPECTRUM_ESTIMATE_BY_NAME,
+    SPONTANEOUS_ESTIMATES,
+)
+from granwaves.contract.forced import FORCED
+from granwaves.contract.rheology import RHEOLOGY
+from granwaves.contract.run_file import (
+    CONFIG_KEYS,
+    PARAMETER_UNITS,
+    RUN_ATTRIBUTES,
+    RUN_FILE,
+    RUN_SCALARS,
+    SIGNAL_LABEL_KEYS,
+)
+from granwaves.contract.signals import SIGNALS
+from granwaves.contract.spontaneous import SPONTANEOUS
+
+#: The datasets under results/datasets/, by kind (`granwaves workflow-reduce KIND`).
+DATASETS = {"spontaneous": SPONTANEOUS, "forced": FORCED, "rheology": RHEOLOGY,
+            "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION}
+#: Every spec, by the file it declares.
+FILES = {"run.nc": RUN_FILE, "analysis.nc": MODE_ANALYSIS,
+         **{f"{kind}.nc": spec for kind, spec in DATASETS.items()}}
+
+
+def _check_selections() -> None:
+    """Every selection of names above names something the contract declares."""
+    known = {"RUN_SCALARS": (RUN_SCALARS, RUN_ATTRIBUTES),
+             "SIGNAL_LABEL_KEYS": (SIGNAL_LABEL_KEYS, SPONTANEOUS.variable_entries()),
+             "CONFIG_KEYS": (CONFIG_KEYS, PARAMETER_UNITS),
+             "SPONTANEOUS_ESTIMATES": (SPONTANEOUS_ESTIMATES, SPECTRUM_ESTIMATE_BY_NAME),
+             "ESTIMATORS": ([e.variable for e in ESTIMATORS], SPECTRUM_ESTIMATE_BY_NAME)}
+    for what, (names, declared) in known.items():
+        unknown = [n for n in names if n not in declared]
+        if unknown:
+            raise RuntimeError(f"contract.{what}: {unknown} not declared by the contract")
+
+
+_check_selections()

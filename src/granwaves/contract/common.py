@@ -1,0 +1,55 @@
+"""What every dataset's spec shares: the provenance and discovery attributes, the
+coordinates that name its runs, and the run scalars it carries."""
+
+from __future__ import annotations
+
+from granwaves.contract.discovery import CONVENTIONS, DISCOVERY
+from granwaves.contract.records import Entry
+from granwaves.contract.records import attribute as _attr
+from granwaves.contract.records import entry as _e
+from granwaves.contract.run_file import PARAMETER_UNITS, PROVENANCE, RUN_ATTRIBUTES
+from granwaves.versions import REDUCTION_ATTR
+
+DATASET_ATTRS = (*(e for e in PROVENANCE if e.name != "Conventions"),
+                 _attr("Conventions", "", CONVENTIONS, "netCDF conventions: CF and ACDD"),
+                 _attr("history", "", "the command that wrote the file",
+                       "granwaves workflow-reduce <kind>"),
+                 _attr(REDUCTION_ATTR, "", "hash of the analysis and reduction code",
+                       "granwaves.versions.reduction_code(): the workflow recomputes a "
+                       "dataset whose hash is not the current one (docs/workflow.md)"),
+                 _attr("source", "", "what made the file", "the project, its version and "
+                       "commit (CF)"),
+                 _attr("references", "", "where the project and its method are described",
+                       "the project's repository and docs/results.md (CF)"),
+                 *DISCOVERY)
+
+
+def _params(dim: str) -> tuple[Entry, ...]:
+    """param_<key>: one coordinate per swept key (RunConfig field or forcing axis)."""
+    return tuple(_e(f"param_{k}", dim, u, f"run parameter {k} (target, as configured)",
+                    "the value of a swept key, one coordinate per key swept in the study "
+                    "(units: RunConfig's, or P/d for forcing_amplitude)",
+                    optional=True, family="param_<key>")
+                 for k, u in PARAMETER_UNITS.items() if k != "omega_ratio")
+
+
+#: The long name of the datasets' `swept_values` coordinate (granwaves.datasets.cf).
+SWEPT_VALUES_LONG_NAME = ("the run's swept values (its point), JSON {key: value}; its run "
+                          "path names the same")
+
+
+def run_coords(study: str, dim: str) -> tuple[Entry, ...]:
+    return (_e("run", dim, "1", f"run path (key~value under results/runs/{study})",
+               "the run's folder under results/runs/" + study),
+            _e("group", dim, "1", "sweep groups holding the run", "comma-separated"),
+            _e("swept_values", dim, "1", SWEPT_VALUES_LONG_NAME,
+               "the swept values that name the run, from the workflow's plan (datasets "
+               "read them, never the path)"),
+            *_params(dim))
+
+
+def from_run(name: str, dim: str) -> Entry:
+    e = RUN_ATTRIBUTES[name]
+    return _e(name, dim, e.units, e.long_name, e.meaning)
+
+
