@@ -61,8 +61,8 @@ def test_a_non_stationary_replica_leaves_its_condition_pooled_value():
     """Three replicas of one condition, the third an outlier that failed the check: the
     pooled value is the other two's; a condition whose only replica failed is pooled over
     it and flagged."""
-    from granwaves.datasets.conditions import pool_conditions
     from granwaves.contract.spontaneous import POOLED_QUANTITIES
+    from granwaves.datasets.conditions import pool_conditions
 
     points = [{"phi": 0.78, "seed": s} for s in (1, 2, 3)] + [{"phi": 0.8, "seed": 1}]
     values = np.array([4.0, 4.02, 5.0, 6.0])
@@ -71,9 +71,9 @@ def test_a_non_stationary_replica_leaves_its_condition_pooled_value():
     stationary = np.array([True, True, False, False])
     ds = pool_conditions([f"r{i}" for i in range(4)], points, ["g"] * 4, quantities,
                          stationary)
-    assert ds["condition"].values.tolist() == ["phi~0.78", "phi~0.8"]
-    assert ds["n_replicas"].values.tolist() == [3, 1]
-    assert ds["n_pooled"].values.tolist() == [2, 1]
-    assert ds["condition_stationary"].values.tolist() == [1, 0]
-    assert ds["pooled_omega0_over_shear_rate"].values[0] == pytest.approx(4.01)
-    assert ds["condition_runs"].values[0] == "r0, r1"
+    assert ds["condition"].tolist() == ["phi~0.78", "phi~0.8"]
+    assert ds["n_replicas"].tolist() == [3, 1]
+    assert ds["n_pooled"].tolist() == [2, 1]
+    assert ds["condition_stationary"].tolist() == [1, 0]
+    assert ds["pooled_omega0_over_shear_rate"][0] == pytest.approx(4.01)
+    assert ds["condition_runs"][0] == "r0, r1"

@@ -7,7 +7,7 @@ import pytest
 import synthetic_runs as syn
 import xarray as xr
 
-from granwaves.datasets.cf import swept_coord
+from granwaves.datasets.cf import swept_json
 from granwaves.datasets.compare import (
     PAPER,
     budget_rows,
@@ -75,7 +75,7 @@ def test_resonance_per_replica_pooled_and_against_the_spontaneous_omega0():
          "lockin_blocks": ("point", np.full(12, 16))},
         coords={"run": ("point", [f"run-{i // 3}" for i in range(12)]),  # opaque names
                 "param_phi": ("point", np.full(12, 0.78)),
-                "swept_values": swept_coord("point", points)})
+                "swept_values": ("point", swept_json(points))})
     spontaneous = _spontaneous_condition("phi~0.78", w0, 0.05)
     rows = resonance_rows(forced, spontaneous, _datasets()[1])
     replicas = [r for r in rows if "seed~" in r[0]]

@@ -90,7 +90,7 @@ def test_linearity_pairs_runs_of_different_record_lengths():
            "chi_real_z": np.array([1.0, 1.0, 1.0]), "chi_imag_z": np.array([0.5, 0.5, 0.5]),
            "chi_real_z_stderr": np.full(3, 0.05), "chi_imag_z_stderr": np.full(3, 0.05)}
     out = _linearity(points, col)
-    assert out.sizes["linearity_test"] == 1
+    assert out["linearity_run"].size == 1
     assert out["linearity_run"].item() == "phi~0.78"
     assert out["linearity_p_value"].item() > LINEAR_P_MIN
     col["chi_real_z"] = np.array([1.0, 0.5, 1.0])

@@ -20,6 +20,9 @@ from granwaves.analysis.defaults import DEFAULT_LOCKIN_BLOCKS, DEFAULT_SPECTRUM_
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
+from granwaves.contract import units
+from granwaves.contract.analysis_file import FORCED_ANALYSIS, SPECTRUM_ANALYSIS
+from granwaves.contract.build import build
 from granwaves.contract.estimators import SPECTRUM_ESTIMATES
 from granwaves.contract.run_file import DIRECTION_FLAGS, RUN_SCALARS
 
@@ -59,9 +62,9 @@ def steady_state(ds: xr.Dataset, n_blocks: int = 4) -> dict:
     p_b = np.array([pressure[b].mean() for b in blocks])
     t_b = np.array([tau[b].mean() for b in blocks])
     out: dict = {
-        "pressure": from_blocks(p_b, "record_mean", "rho d^2 gamma_dot^2 (code)",
+        "pressure": from_blocks(p_b, "record_mean", units.STRESS,
                                 value=pressure.mean()),
-        "shear_stress": from_blocks(t_b, "record_mean", "rho d^2 gamma_dot^2 (code)",
+        "shear_stress": from_blocks(t_b, "record_mean", units.STRESS,
                                     value=tau.mean()),
         "mu": from_blocks(t_b / p_b, "ratio_of_record_means", "1",
                           value=tau.mean() / pressure.mean()),
@@ -96,7 +99,7 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
         raise AnalysisError(f"component: {component!r}; allowed: one of {list(COMPONENTS)}")
     name = f"u_hat_{component}"
     res = analyse_spontaneous(_var(ds, "time"), _var(ds, name, mode), n_blocks=n_blocks,
-                              unit="rad per code time", **options)
+                              unit=units.ANGULAR_FREQUENCY, **options)
     g, o = res.gaussian, res.oscillator
     gauss_line = g.amplitude * np.exp(-0.5 * ((res.omega - g.centre)
                                               / (g.fwhm / (2 * np.sqrt(2 * np.log(2))))) ** 2)
@@ -115,27 +118,11 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
              **settings,
              **_estimate_attrs({q.name: getattr(res, q.result_field)
                                 for q in SPECTRUM_ESTIMATES})}
-    return xr.Dataset(
-        data_vars={
-            "autocorrelation": ("lag", res.autocorrelation,
-                                {"long_name": f"normalised autocorrelation C of {name}",
-                                 "units": "1"}),
-            "psd": ("omega", res.psd, {"long_name": f"Welch PSD D(omega) of {name}",
-                                       "units": "(d/time)^2 per (rad/time)"}),
-            "psd_gaussian_fit": ("omega", gauss_line, {"long_name": "Gaussian fit of the peak",
-                                                       "units": "(d/time)^2 per (rad/time)"}),
-            "psd_oscillator_fit": ("omega", osc_line,
-                                   {"long_name": "damped-oscillator fit of the peak",
-                                    "units": "(d/time)^2 per (rad/time)"}),
-        },
-        coords={
-            "lag": ("lag", res.lag, {"long_name": "time lag tau", "units": "code time"}),
-            "strain_lag": ("lag", shear_rate * res.lag,
-                           {"long_name": "gamma_dot tau (nominal shear rate)", "units": "1"}),
-            "omega": ("omega", res.omega, {"long_name": "angular frequency",
-                                           "units": "rad per code time"}),
-        },
-        attrs=attrs)
+    return build(SPECTRUM_ANALYSIS,
+                 {"autocorrelation": res.autocorrelation, "psd": res.psd,
+                  "psd_gaussian_fit": gauss_line, "psd_oscillator_fit": osc_line,
+                  "lag": res.lag, "strain_lag": shear_rate * res.lag, "omega": res.omega},
+                 attrs, fields={"signal": name})
 
 
 def _tones(ds: xr.Dataset):
@@ -178,37 +165,25 @@ def forced_response(ds: xr.Dataset, mode: int = 1, n_blocks: int = DEFAULT_LOCKI
     time = _var(ds, "time")
     series = np.stack([_var(ds, f"u_hat_{c}", mode) for c in COMPONENTS])
     res = lockin(time, series, omegas, n_blocks=n_blocks, forcing_density=forcing,
-                 time_offset=offset, unit="d per code time per force density")
-    dims = ("component", "tone")
+                 time_offset=offset, unit=units.SUSCEPTIBILITY)
     data = {}
     for prefix, est in (("chi_amplitude", res.chi_amplitude), ("phase", res.phase)):
-        data[prefix] = (dims, est.value)
-        data[f"{prefix}_stderr"] = (dims, est.stderr)
-        data[f"{prefix}_ci_low"] = (dims, est.ci_low)
-        data[f"{prefix}_ci_high"] = (dims, est.ci_high)
-    data["amplitude_real"] = (dims, res.amplitude.real)
-    data["amplitude_imag"] = (dims, res.amplitude.imag)
-    data["amplitude_stderr_real"] = (dims, res.amplitude_stderr_real)
-    data["amplitude_stderr_imag"] = (dims, res.amplitude_stderr_imag)
-    out = xr.Dataset(
-        data_vars=data,
-        coords={"component": ("component", list(COMPONENTS)),
-                "angular_frequency": ("tone", omegas, {"units": "rad per code time"}),
-                "forcing_density": ("tone", forcing, {"long_name": "F = n f",
-                                                      "units": "force per area (code)"}),
-                "forcing_direction": ("tone", directions),
-                "periods_per_block": ("tone", res.periods_per_block)},
-        attrs={"estimator": res.chi_amplitude.estimator, "n_blocks": n_blocks,
-               "confidence": res.chi_amplitude.confidence, "mode": mode,
-               "record_start_time": offset, "number_density": density,
-               "phase_convention": "u_hat(t) = |chi| F sin(omega (time + record_start_time) "
-                                   "+ alpha)",
-               "shear_rate_nominal": float(ds.attrs.get("shear_rate_nominal", np.nan))})
-    units = (("chi_amplitude", "d per code time per force density"), ("phase", "rad"),
-             ("amplitude", "d per code time"))
-    for name in out.data_vars:
-        out[name].attrs["units"] = next(u for prefix, u in units if name.startswith(prefix))
-    return out
+        data[prefix] = est.value
+        data[f"{prefix}_stderr"] = est.stderr
+        data[f"{prefix}_ci_low"] = est.ci_low
+        data[f"{prefix}_ci_high"] = est.ci_high
+    data.update({"amplitude_real": res.amplitude.real, "amplitude_imag": res.amplitude.imag,
+                 "amplitude_stderr_real": res.amplitude_stderr_real,
+                 "amplitude_stderr_imag": res.amplitude_stderr_imag,
+                 "component": list(COMPONENTS), "angular_frequency": omegas,
+                 "forcing_density": forcing, "forcing_direction": directions,
+                 "periods_per_block": res.periods_per_block})
+    return build(FORCED_ANALYSIS, data, {
+        "estimator": res.chi_amplitude.estimator, "n_blocks": n_blocks,
+        "confidence": res.chi_amplitude.confidence, "mode": mode,
+        "record_start_time": offset, "number_density": density,
+        "phase_convention": "u_hat(t) = |chi| F sin(omega (time + record_start_time) + alpha)",
+        "shear_rate_nominal": float(ds.attrs.get("shear_rate_nominal", np.nan))})
 
 
 def forced_linearity(responses, component: str = "z", tone: int = 0,

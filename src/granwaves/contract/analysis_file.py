@@ -1,4 +1,7 @@
-"""The analysis file's spec: what `granwaves analyse` writes per mode of a spontaneous run."""
+"""The analysis file's specs: what `granwaves analyse` writes, the spectrum and the modes
+of a spontaneous run (SPONTANEOUS_ANALYSIS) or the lock-in of a forced run
+(FORCED_ANALYSIS). Their global attributes (the estimates, the settings, the run's scalars)
+are described in docs/analysis.md."""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from granwaves.contract.estimators import OSCILLATOR_METHOD
 from granwaves.contract.records import FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
+from granwaves.contract.run_file import DIRECTION_FLAGS
 
 #: The per-mode variables of a spontaneous run's analysis file (analysis/modes.py).
 MODE_ANALYSIS = FileSpec(
@@ -66,3 +70,80 @@ MODE_ANALYSIS = FileSpec(
     )),),
 )
 
+
+
+_ATTRIBUTES_ELSEWHERE = "docs/analysis.md"
+
+#: The mode-1 spectrum of a spontaneous run (analysis.summary.spontaneous_spectrum); <signal>:
+#: the series analysed (u_hat_z).
+SPECTRUM_ANALYSIS = FileSpec(
+    "The analysis file: the spectrum of a spontaneous run",
+    "The autocorrelation and the one-sided Welch PSD (per unit angular frequency: its "
+    "integral is the variance) of u_hat_z, mode 1, with the fitted lines whose parameters are "
+    "the analysis file's estimates (attributes: docs/analysis.md).",
+    (Section("Coordinates", (
+        _e("lag", "lag", U.TIME, "time lag tau", "of the autocorrelation"),
+        _e("strain_lag", "lag", "1", "gamma_dot tau (nominal shear rate)", "the same lag"),
+        _e("omega", "omega", U.ANGULAR_FREQUENCY, "angular frequency", "of the PSD"),
+    )),
+     Section("Spectrum", (
+         _e("autocorrelation", "lag", "1", "normalised autocorrelation C of <signal>",
+            "C(0) = 1"),
+         _e("psd", "omega", U.VELOCITY_PSD, "Welch PSD D(omega) of <signal>",
+            "one-sided, integral = variance"),
+         _e("psd_gaussian_fit", "omega", U.VELOCITY_PSD, "Gaussian fit of the peak",
+            "the line of omega_peak_gaussian and fwhm_gaussian"),
+         _e("psd_oscillator_fit", "omega", U.VELOCITY_PSD, "damped-oscillator fit of the peak",
+            "the line of omega0_oscillator and quality_oscillator"),
+     ))),
+    (), _ATTRIBUTES_ELSEWHERE,
+)
+
+#: A spontaneous run's analysis file: its spectrum and its modes.
+SPONTANEOUS_ANALYSIS = FileSpec(
+    "analysis.nc of a spontaneous run", "The spectrum and the modes.",
+    SPECTRUM_ANALYSIS.variables + MODE_ANALYSIS.variables, (), _ATTRIBUTES_ELSEWHERE)
+
+_LOCKIN = ("component", "tone")
+
+
+def _lockin_estimate(name: str, units: str, long_name: str) -> tuple:
+    return (_e(name, _LOCKIN, units, long_name, "block mean of the lock-in"),
+            _e(f"{name}_stderr", _LOCKIN, units, f"standard error of {name}", "block spread"),
+            _e(f"{name}_ci_low", _LOCKIN, units, f"low end of the 95 % interval of {name}",
+               "Student-t, n_blocks - 1 dof"),
+            _e(f"{name}_ci_high", _LOCKIN, units, f"high end of the 95 % interval of {name}",
+               "Student-t, n_blocks - 1 dof"))
+
+
+#: A forced run's analysis file (analysis.summary.forced_response).
+FORCED_ANALYSIS = FileSpec(
+    "The analysis file: the lock-in of a forced run",
+    "The response of u_hat_x and u_hat_z (mode 1) at each forcing tone: u_hat(t) = |chi| F "
+    "sin(omega (time + record_start_time) + alpha), F = n f the tone's force density "
+    "(attributes: docs/analysis.md).",
+    (Section("Coordinates", (
+        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        _e("angular_frequency", "tone", U.ANGULAR_FREQUENCY, "forcing angular frequency",
+           "of the tone"),
+        _e("forcing_density", "tone", U.FORCE_DENSITY, "force density F = n f of the tone",
+           "n: the bulk number density"),
+        _e("forcing_direction", "tone", "1", "forcing direction",
+           " or ".join(DIRECTION_FLAGS.values())),
+        _e("periods_per_block", "tone", "1", "forcing periods per lock-in block",
+           "the record split into n_blocks blocks"),
+    )),
+     Section("Per component and tone", (
+         *_lockin_estimate("chi_amplitude", U.SUSCEPTIBILITY, "|chi| = |A| / F"),
+         *_lockin_estimate("phase", "rad", "phase alpha of u_hat"),
+         _e("amplitude_real", _LOCKIN, U.VELOCITY, "Re A: in-phase amplitude of u_hat",
+            "A = |chi| F exp(i alpha)"),
+         _e("amplitude_imag", _LOCKIN, U.VELOCITY, "Im A: quadrature amplitude of u_hat",
+            "A = |chi| F exp(i alpha)"),
+         _e("amplitude_stderr_real", _LOCKIN, U.VELOCITY, "standard error of Re A",
+            "block spread"),
+         _e("amplitude_stderr_imag", _LOCKIN, U.VELOCITY, "standard error of Im A",
+            "block spread"),
+     ))),
+    (), _ATTRIBUTES_ELSEWHERE,
+)

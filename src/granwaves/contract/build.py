@@ -59,8 +59,9 @@ def build(spec: FileSpec, variables: Mapping[str, Any], attrs: Mapping[str, Any]
     declared = spec.variable_entries()
     _same_names(f"{spec.title} variables", variables,
                 {n for n, e in declared.items() if not e.optional}, set(declared))
-    _same_names(f"{spec.title} attributes", attrs, set(spec.attribute_entries()),
-                set(spec.attribute_entries()))
+    if not spec.attributes_elsewhere:
+        _same_names(f"{spec.title} attributes", attrs, set(spec.attribute_entries()),
+                    set(spec.attribute_entries()))
     extra_attrs, fields = extra_attrs or {}, fields or {}
     coords = set(spec.coordinate_names())
     for name in variables:

@@ -3,7 +3,7 @@ datasets, each with its spec."""
 
 from __future__ import annotations
 
-from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.analysis_file import FORCED_ANALYSIS, SPONTANEOUS_ANALYSIS
 from granwaves.contract.continuum import CONTINUUM
 from granwaves.contract.dispersion import DISPERSION
 from granwaves.contract.estimators import (
@@ -28,7 +28,8 @@ from granwaves.contract.spontaneous import SPONTANEOUS
 DATASETS = {"spontaneous": SPONTANEOUS, "forced": FORCED, "rheology": RHEOLOGY,
             "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION}
 #: Every spec, by the file it declares.
-FILES = {"run.nc": RUN_FILE, "analysis.nc": MODE_ANALYSIS,
+FILES = {"run.nc": RUN_FILE, "analysis.nc (spontaneous)": SPONTANEOUS_ANALYSIS,
+         "analysis.nc (forced)": FORCED_ANALYSIS,
          **{f"{kind}.nc": spec for kind, spec in DATASETS.items()}}
 
 

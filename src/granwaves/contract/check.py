@@ -36,6 +36,8 @@ def check(ds, spec: FileSpec) -> list[str]:
             problems.append(f"{name}: attributes {sorted(v.attrs)}; contract "
                             f"{sorted({*want, *e.extra_attrs})}")
     problems += [f"{n}: not in the contract" for n in sorted(names - set(declared))]
+    if spec.attributes_elsewhere:
+        return problems
     attrs = spec.attribute_entries()
     problems += [f"attribute {n}: missing" for n in attrs if n not in ds.attrs]
     problems += [f"attribute {n}: not in the contract" for n in ds.attrs if n not in attrs]

@@ -62,6 +62,8 @@ class FileSpec:
     intro: str
     variables: tuple[Section, ...]
     attributes: tuple[Section, ...]
+    #: Where the global attributes are declared when not here (then not checked).
+    attributes_elsewhere: str = ""
 
     def variable_entries(self) -> dict[str, Entry]:
         return {e.name: e for s in self.variables for e in s.entries}
