@@ -19,9 +19,9 @@ import xarray as xr
 import yaml
 from scipy import optimize
 
+from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.contract.build import build
 from granwaves.contract.run_file import RUN_FILE, config_attrs
-from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.io import provenance_attrs, write_netcdf
 from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 

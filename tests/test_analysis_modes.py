@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import synthetic_runs as syn
 
-from granwaves.contract.analysis_file import MODE_ANALYSIS
-from granwaves.contract.check import check
 from granwaves.analysis.modes import polarisation
 from granwaves.analysis.per_run import analyse_run
 from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import RunConfig
+from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.check import check
 from granwaves.measure.sample import mode_projections
 
 GAP = 40.0

@@ -2,6 +2,7 @@
 real engine run file and the synthetic ones hold exactly its names and units, the datasets
 built from them too, and the estimators keep one record each."""
 
+import ast
 import dataclasses
 import subprocess
 import sys
@@ -13,16 +14,16 @@ import synthetic_runs as syn
 import xarray as xr
 import yaml
 
-from granwaves.contract import catalogue, estimators, run_file
-from granwaves.contract.build import build
-from granwaves.contract.check import check
-from granwaves.contract.render import render_markdown
-from granwaves.errors import ContractError
 from granwaves.analysis.spectra import SpontaneousSpectrum
 from granwaves.analysis.summary import spontaneous_spectrum
 from granwaves.cli import main
 from granwaves.config import RunConfig
+from granwaves.contract import catalogue, estimators, run_file, units
+from granwaves.contract.build import build
+from granwaves.contract.check import check
+from granwaves.contract.render import render_markdown
 from granwaves.engine.run import simulate
+from granwaves.errors import ContractError
 from granwaves.io import write_netcdf
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,8 +85,27 @@ def test_synthetic_run_files_hold_exactly_the_contract(forcing, tmp_path):
 
 @pytest.mark.parametrize("name", list(catalogue.DATASETS))
 def test_datasets_hold_exactly_the_contract(name):
-    datasets, _ = syn.cached_datasets()
+    datasets, root = syn.cached_datasets()
     assert check(datasets[name], catalogue.DATASETS[name]) == []
+    with xr.open_dataset(Path(root) / "datasets" / f"{name}.nc") as written:
+        assert check(written, catalogue.DATASETS[name]) == []
+
+
+def test_every_file_of_the_synthetic_study_equals_its_spec():
+    """Every run file, analysis file and dataset the synthetic study wrote (the workflow's
+    files, made by the same functions) holds exactly its spec's names, dims, units and long
+    names."""
+    _, root = syn.cached_datasets()
+    files = sorted(Path(root).rglob("*.nc"))
+    seen = set()
+    for path in files:
+        study = path.relative_to(root).parts[0]  # spontaneous, forced or datasets
+        name = f"analysis.nc ({study})" if path.name == "analysis.nc" else path.name
+        spec = catalogue.FILES[name]
+        with xr.open_dataset(path) as ds:
+            assert check(ds, spec) == [], path
+        seen.add(spec.title)
+    assert seen == {s.title for s in catalogue.FILES.values()}
 
 
 def test_check_names_a_renamed_variable_wrong_units_and_a_stray_attribute():
@@ -124,3 +144,73 @@ def test_each_estimator_is_one_record_across_its_vocabularies():
         assert np.isfinite(spectrum.attrs[e.variable])
     for q in estimators.SPECTRUM_ESTIMATES:
         assert spectrum.attrs[f"{q.name}_unit"] == q.units
+
+
+#: Source files allowed to write units or long names of their own: the continuum commands'
+#: model curves (`granwaves continuum ...`, files for a user, not exchanged by the stages).
+OWN_UNITS = {"continuum/forced.py", "continuum/base_state.py"}
+#: The one place a unit expression may be spelled outside the specs: RunConfig's field
+#: metadata, the run parameters' units (contract.run_file reads them).
+RUN_PARAMETER_UNITS = "config.py"
+_PLAIN = {units.DIMENSIONLESS, units.ANGLE, units.TEXT, units.PATH, units.LENGTH}
+
+
+def unit_writers(src: Path) -> list[str]:
+    """Where a source under `src` (but contract/ and OWN_UNITS) writes a literal `units` or
+    `long_name` attribute (a dict entry, a long_name keyword, an attrs[...] assignment) or
+    spells a unit expression of the vocabulary."""
+    offenders = []
+    for file in sorted(src.rglob("*.py")):
+        rel = file.relative_to(src).as_posix()
+        if rel.startswith("contract/") or rel in OWN_UNITS:
+            continue
+        for node in ast.walk(ast.parse(file.read_text())):
+            names = []
+            if isinstance(node, ast.Dict):
+                names = [k.value for k, v in zip(node.keys, node.values, strict=True)
+                         if isinstance(k, ast.Constant) and _literal(v)]
+            elif isinstance(node, ast.keyword) and node.arg == "long_name":
+                names = [node.arg]  # (units= is also matplotlib's)
+            elif isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Store) \
+                    and isinstance(node.slice, ast.Constant):
+                names = [node.slice.value]
+            elif isinstance(node, ast.Constant) and rel != RUN_PARAMETER_UNITS \
+                    and node.value in set(units.VOCABULARY) - _PLAIN:
+                offenders.append(f"{rel}:{node.lineno}: unit {node.value!r}")
+            offenders += [f"{rel}:{node.lineno}: writes {n!r}" for n in names
+                          if n in ("units", "long_name")]
+    return offenders
+
+
+def _literal(node) -> bool:
+    return isinstance(node, ast.Constant | ast.JoinedStr | ast.BinOp)
+
+
+def test_no_long_name_or_unit_is_written_outside_the_specs():
+    assert unit_writers(ROOT / "src" / "granwaves") == []
+
+
+def test_the_scan_finds_a_long_name_a_unit_and_an_attrs_assignment(tmp_path):
+    (tmp_path / "writer.py").write_text(
+        'a = {"units": "1", "long_name": f"phi {1}"}\n'
+        'b = dict(long_name="P")\n'
+        'ds.attrs["units"] = unit\n'
+        'c = "rho d^2 gamma_dot^2"\n'
+        'd = {"units": UNITS}\n')
+    assert sorted(p.split(": ", 1)[1] for p in unit_writers(tmp_path)) == [
+        "unit 'rho d^2 gamma_dot^2'", "writes 'long_name'", "writes 'long_name'",
+        "writes 'units'", "writes 'units'"]
+
+
+def test_every_unit_is_one_of_the_vocabulary():
+    """One unit expression per quantity: every entry of every spec, every run parameter and
+    every spectrum estimate carries one of contract.units.VOCABULARY."""
+    used = {e.units for spec in catalogue.FILES.values()
+            for e in (*spec.variable_entries().values(), *spec.attribute_entries().values())}
+    used |= set(run_file.PARAMETER_UNITS.values())
+    used |= {q.units for q in estimators.SPECTRUM_ESTIMATES}
+    assert used - set(units.VOCABULARY) == set()
+    assert all(set(units.cf_attrs(u)) <= {"units", units.SCALE_ATTR} for u in used)
+    # a 2D stress is a force per length: rho (mass per area) d^2 / time^2
+    assert run_file.RUN_VARIABLES["pressure"].units == units.STRESS == "rho d^2 gamma_dot^2"
+    assert catalogue.DATASETS["spontaneous"].variable_entries()["pressure"].units == units.STRESS

@@ -9,13 +9,13 @@ import pytest
 import synthetic_runs as syn
 import xarray as xr
 
-from granwaves.contract.catalogue import DATASETS
-from granwaves.contract.check import check
 from granwaves.analysis.per_run import analyse_run
 from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import RunConfig
 from granwaves.continuum.modes import mode_model
 from granwaves.continuum.rheology_law import TRULSSON_2012_2D
+from granwaves.contract.catalogue import DATASETS
+from granwaves.contract.check import check
 from granwaves.datasets.dispersion import fitted_g_value, reduce_dispersion
 from granwaves.errors import DatasetError
 from granwaves.io import write_netcdf

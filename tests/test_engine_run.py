@@ -10,9 +10,9 @@ import yaml
 
 from granwaves.cli import main as cli_main
 from granwaves.config import MAX_DT_FRACTION, RunConfig
+from granwaves.contract.run_file import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
-from granwaves.contract.run_file import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 
 SMALL = {"n_grains": 300, "gap_height": 16.0, "kn": 1.0e5, "growth_strain": 1.0,
          "transient_strain": 4.0, "record_strain": 4.0, "samples_per_strain": 25.0,

@@ -124,7 +124,7 @@ class RunConfig:
                           maximum=1)
     # --- protocol
     shear_rate: float = _param(1.0, "nominal shear rate V/H (walls at +-V/2)",
-                               "1/time (code)", exclusive_minimum=0.0)
+                               "gamma_dot", exclusive_minimum=0.0)
     growth_strain: float = _param(2.0, "preparation: strain sheared while the grains grow "
                                   "from their lattice size to their diameters", "1",
                                   minimum=0.05, maximum=100.0)

@@ -37,6 +37,7 @@ from granwaves.continuum.forced import (
     zero_phase_frequency,
 )
 from granwaves.continuum.rheology_law import Rheology, require
+from granwaves.contract import units as U
 
 FREQUENCIES = ("omega_standing_wave", "omega_phase_zero", "omega0_oscillator")
 PREDICTED = (*FREQUENCIES, "quality_oscillator")
@@ -136,7 +137,8 @@ def predict_run(rheology: Rheology, gap: float, phi_bulk: float, phi_bulk_stderr
         from_rate = (centre[name] * shear_rate_bulk_stderr / shear_rate_bulk
                      if name in FREQUENCIES else 0.0)
         stderr[name] = math.hypot(from_phi, from_rate)
-    units = {name: "rad per code time" if name in FREQUENCIES else "1" for name in PREDICTED}
+    units = {name: U.ANGULAR_FREQUENCY if name in FREQUENCIES else U.DIMENSIONLESS
+             for name in PREDICTED}
     return RunPrediction(phi_bulk=float(phi_bulk), phi_bulk_stderr=float(phi_bulk_stderr),
                          shear_rate_bulk=float(shear_rate_bulk),
                          shear_rate_bulk_stderr=float(shear_rate_bulk_stderr), value=centre,

@@ -2,7 +2,9 @@
 to find the dataset, say what it holds, who made it and under which licence.
 
 The values are the project's (the package's name, version and licence); each dataset adds its
-own title and summary, from its spec (contract.build.build_dataset writes them).
+own title and summary, from its spec (contract.build.build_dataset writes them). No variable
+has a CF standard_name: the table has none for the quantities of a non-dimensionalised
+granular flow (the compliance test of the published datasets allows only that absence).
 """
 
 from __future__ import annotations
@@ -39,9 +41,8 @@ DISCOVERY = (
     _attr("processing_level", "", "how far the data is processed",
           "derived from simulations: DEM runs reduced over runs and conditions, or the "
           "continuum model at the fitted rheology"),
-    _attr("standard_name_vocabulary", "", "vocabulary of standard names",
-          "CF Standard Name Table (no variable has a standard name: none fits a "
-          "non-dimensionalised granular flow)"),
+    _attr("id", "", "identifier of the dataset", "granwaves/<file name>"),
+    _attr("naming_authority", "", "who names the datasets", "granwaves"),
 )
 
 
@@ -61,4 +62,4 @@ def discovery_attrs(spec: FileSpec, created: str) -> dict[str, str]:
             "creator_type": "group", "project": PROJECT, "product_version": product_version(),
             "date_created": created,
             "processing_level": "derived from simulations (runs reduced to datasets)",
-            "standard_name_vocabulary": "CF Standard Name Table v85"}
+            "id": f"granwaves/{spec.title}", "naming_authority": "granwaves"}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from granwaves.contract import units as U
 from granwaves.contract.common import DATASET_ATTRS, from_run, run_coords
 from granwaves.contract.records import Entry, FileSpec, Section
 from granwaves.contract.records import attribute as _attr
@@ -71,7 +72,7 @@ DISPERSION = FileSpec(
          from_run("phi_bulk", "run"), from_run("shear_rate_bulk", "run"),
          _e("gap_height", "run", PARAMETER_UNITS["gap_height"], "H between the wall lines",
             "the run's parameter"),
-         _e("wavenumber", ("run", "mode"), "1/d", "k_n = n pi / H", "of each mode"),
+         _e("wavenumber", ("run", "mode"), U.WAVENUMBER, "k_n = n pi / H", "of each mode"),
          _e("omega0", ("run", "mode", "component"), "1",
             "omega_0 / gamma_dot (bulk) of the damped-oscillator fit of u_hat's PSD",
             "NaN where the mode is not measured (status)"),

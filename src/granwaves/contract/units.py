@@ -31,6 +31,7 @@ FORCE = "rho d^3 gamma_dot^2"
 FORCE_DENSITY = "rho d gamma_dot^2"
 ENERGY = "rho d^4 gamma_dot^2"
 NUMBER_DENSITY = "1/d^2"
+WAVENUMBER = "1/d"
 #: A velocity per force density (the forced response chi).
 SUSCEPTIBILITY = "1/(rho gamma_dot)"
 PAPER_FREQUENCY = "sqrt(P/rho)/d"
@@ -46,7 +47,7 @@ UDUNITS = (DIMENSIONLESS, ANGLE)
 #: Every expression a file may carry.
 VOCABULARY = (DIMENSIONLESS, ANGLE, LENGTH, TIME, RATE, ANGULAR_FREQUENCY, VELOCITY,
               VELOCITY_SQUARED, VELOCITY_PSD, STRESS, FORCE, FORCE_DENSITY, ENERGY,
-              NUMBER_DENSITY, SUSCEPTIBILITY, PAPER_FREQUENCY, PAPER_VELOCITY,
+              NUMBER_DENSITY, WAVENUMBER, SUSCEPTIBILITY, PAPER_FREQUENCY, PAPER_VELOCITY,
               PAPER_SUSCEPTIBILITY, PAPER_FORCE_DENSITY, TEXT, PATH)
 #: The attribute that holds an expression UDUNITS cannot parse.
 SCALE_ATTR = "unit_scale"
