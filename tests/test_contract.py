@@ -147,7 +147,8 @@ def test_each_estimator_is_one_record_across_its_vocabularies():
 
 
 #: Source files allowed to write units or long names of their own: the continuum commands'
-#: model curves (`granwaves continuum ...`, files for a user, not exchanged by the stages).
+#: model curves (`granwaves continuum ...`: files for a user in the model's units, rho = d =
+#: gamma_dot = 1, not exchanged by the stages; their unit strings are contract.units').
 OWN_UNITS = {"continuum/forced.py", "continuum/base_state.py"}
 #: The one place a unit expression may be spelled outside the specs: RunConfig's field
 #: metadata, the run parameters' units (contract.run_file reads them).

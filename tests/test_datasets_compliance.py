@@ -4,11 +4,13 @@ CF standard_name fits a quantity of a non-dimensionalised granular flow:
 granwaves.contract.discovery)."""
 
 import warnings
+from importlib.metadata import version
 from pathlib import Path
 
 import pytest
 
 from granwaves.contract.catalogue import DATASETS
+from granwaves.contract.check import check
 from granwaves.contract.discovery import CONVENTIONS
 
 checker = pytest.importorskip("compliance_checker.runner")
@@ -44,8 +46,13 @@ def high_priority_failures(path: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("kind", list(DATASETS))
-def test_published_dataset_passes_cf_and_acdd(kind):
+def test_published_dataset_equals_its_spec_and_passes_cf_and_acdd(kind):
+    import xarray as xr
+
     path = PUBLISHED / f"{kind}.nc"
+    with xr.open_dataset(path) as ds:
+        assert check(ds, DATASETS[kind]) == []
+        assert ds.attrs["product_version"] == version("granwaves")
     assert high_priority_failures(path) == []
 
 

@@ -74,6 +74,7 @@ from granwaves.continuum import chebyshev
 from granwaves.continuum.forced import DIRECTIONS, phase_zero_crossing
 from granwaves.continuum.per_run import fit_spectrum, spectrum_frequencies
 from granwaves.continuum.rheology_law import ModelInputError, Rheology, require, require_positive
+from granwaves.contract import units as U
 from granwaves.io import provenance_attrs
 from granwaves.response import response_from_complex_amplitude
 
@@ -644,7 +645,7 @@ def predict_run_on_base_state(run: xr.Dataset, rheology: Rheology, n_modes: int 
             variables[name + suffix] = ("mode", values[name], {
                 "units": "1", "long_name": f"{long_names[name]} ({state})"})
     variables["shear_rate_bulk"] = ((), float(run.attrs["shear_rate_bulk"]), {
-        "units": "1/time (code)", "long_name": "bulk shear rate: the frequencies' unit"})
+        "units": U.RATE, "long_name": "bulk shear rate: the frequencies' unit"})
     coords = {"mode": ("mode", np.arange(1, n_modes + 1), {
                   "units": "1", "long_name": "n of the mode sin(n pi z / H)"}),
               "g": ((), float(rheology.g), {"units": "1", "long_name": "bulk viscosity g"})}

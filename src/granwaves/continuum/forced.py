@@ -27,13 +27,14 @@ from scipy.optimize import brentq, minimize_scalar
 from granwaves.continuum import chebyshev
 from granwaves.continuum.linearised import inertia_matrix, stress_matrix
 from granwaves.continuum.rheology_law import ModelInputError, Rheology, require, require_positive
+from granwaves.contract import units as U
 from granwaves.io import provenance_attrs
 from granwaves.response import response_from_complex_amplitude
 
 DIRECTIONS = ("x", "z")
 DEFAULT_RESOLUTION = 32          # Chebyshev polynomial degree of the finest solution
 CONVERGENCE_TOLERANCE = 1e-6     # largest relative change allowed between the two finest
-CHI_UNITS = "1/(rho gamma_dot)"  # velocity [d gamma_dot] per force density [rho d gamma_dot^2]
+CHI_UNITS = U.SUSCEPTIBILITY  # velocity [d gamma_dot] per force density [rho d gamma_dot^2]
 
 
 def forced_profile(rheology: Rheology, phi: float, gap: float, omega: float,
@@ -161,7 +162,7 @@ def resonance_curves(rheology: Rheology, phi: float, gap: float, omega,
         # g is the scalar coordinate, so that curves for several g concatenate along it.
         **{f"rheology_{k}": float(v) for k, v in vars(rheology).items() if k != "g"},
     }
-    coords = {"omega": ("omega", omegas, {"units": "gamma_dot",
+    coords = {"omega": ("omega", omegas, {"units": U.RATE,
                                           "long_name": "forcing angular frequency / gamma_dot"}),
               "g": ((), float(rheology.g), {"units": "1", "long_name": "bulk viscosity g"})}
     return xr.Dataset(variables, coords=coords, attrs=attrs)
@@ -240,7 +241,7 @@ def frequency_prediction(rheology: Rheology, phi, gap: float,
     require("phi", phi, "a non-empty 1-D array", phis.ndim == 1 and phis.size > 0)
     standing = [standing_wave_frequency(rheology, p, gap) for p in phis]
     zero = [zero_phase_frequency(rheology, p, gap, resolution=resolution) for p in phis]
-    attrs = {"units": "gamma_dot"}
+    attrs = {"units": U.RATE}
     return xr.Dataset(
         {"standing_wave_frequency": ("phi", standing, {
             **attrs, "long_name": "pi c / H, c = gamma_dot d sqrt(f'(phi)) (k = pi / H)"}),

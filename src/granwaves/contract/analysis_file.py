@@ -10,8 +10,10 @@ from granwaves.contract.estimators import OSCILLATOR_METHOD
 from granwaves.contract.records import FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
-from granwaves.contract.run_file import DIRECTION_FLAGS
+from granwaves.contract.run_file import DIRECTION_FLAGS, MODE
 
+#: The component coordinate of the files that hold both components of u_hat.
+COMPONENT = _e("component", "component", "1", "velocity component of u_hat", "x, z")
 #: The per-mode variables of a spontaneous run's analysis file (analysis/modes.py).
 MODE_ANALYSIS = FileSpec(
     "The analysis file: the spectrum of every mode (spontaneous runs)",
@@ -21,8 +23,7 @@ MODE_ANALYSIS = FileSpec(
     "from the cross-spectrum of u_hat_x and u_hat_z over the half-power band of the u_hat_z "
     "peak. A mode the fit cannot measure is NaN with the reason in `mode_status`.",
     (Section("Coordinates", (
-        _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes"),
-        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        MODE, COMPONENT,
         _e("mode_omega", "mode_omega", U.ANGULAR_FREQUENCY, "angular frequency of mode_psd",
            "uniform, 0 to the Nyquist frequency"),
     )),
@@ -123,7 +124,7 @@ FORCED_ANALYSIS = FileSpec(
     "sin(omega (time + record_start_time) + alpha), F = n f the tone's force density "
     "(attributes: docs/analysis.md).",
     (Section("Coordinates", (
-        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        COMPONENT,
         _e("angular_frequency", "tone", U.ANGULAR_FREQUENCY, "forcing angular frequency",
            "of the tone"),
         _e("forcing_density", "tone", U.FORCE_DENSITY, "force density F = n f of the tone",

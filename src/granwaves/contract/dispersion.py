@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from granwaves.contract import units as U
+from granwaves.contract.analysis_file import COMPONENT
 from granwaves.contract.common import DATASET_ATTRS, from_run, run_coords
 from granwaves.contract.records import Entry, FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
-from granwaves.contract.run_file import PARAMETER_UNITS
+from granwaves.contract.run_file import MODE, PARAMETER_UNITS
 
 
 def _dispersion_model(dim: str, what: str) -> tuple[Entry, ...]:
@@ -56,8 +57,7 @@ DISPERSION = FileSpec(
     "for each g, from the free mode and from the forced resonance between the walls.",
     (Section("Coordinates", (
         *run_coords("spontaneous", "run"),
-        _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes"),
-        _e("component", "component", "1", "velocity component of u_hat", "x, z"),
+        MODE, COMPONENT,
         _e("g", "g", "1", "bulk viscosity g of the model", "continuum.g_values, then "
            "'fitted' where a fitted g is given"),
         _e("g_value", "g", "1", "value of g", "the model's g"),

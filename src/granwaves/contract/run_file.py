@@ -31,11 +31,13 @@ FORCING_AXIS_UNITS = {"omega_ratio": U.DIMENSIONLESS,
 PARAMETER_UNITS = {**{f.name: f.metadata["unit"] for f in dataclasses.fields(RunConfig)},
                    **FORCING_AXIS_UNITS}
 
+#: The mode coordinate of every file that holds the projections on sin(n pi z / H).
+MODE = _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes")
 _RUN_COORDS = Section("Coordinates", (
     _e("time", "time", U.TIME, "time since the start of the record",
        "engine time minus record_start_time (the transient is not recorded)"),
     _e("strain", "time", "1", "nominal strain since the record start", "shear_rate * time"),
-    _e("mode", "mode", "1", "n of the projection on sin(n pi z / H)", "1..n_modes"),
+    MODE,
     _e("z", "z", U.LENGTH, "bin centre above the bottom wall",
        "centre of a profile bin, from the bottom wall line"),
 ), "Dimensions without a coordinate: `grain` (free grains), `wall_grain`, `tone`.")
@@ -103,13 +105,15 @@ _RUN_FORCING = Section("Forcing (one entry per tone; empty for a spontaneous run
        "angular frequency of the tone"),
 ), _FORCING_NOTE)
 
+#: The final state's variables (signals.nc carries the reference run's).
+SNAPSHOT = ("grain_x", "grain_z", "grain_diameter", "wall_x", "wall_z", "wall_diameter")
 _RUN_SNAPSHOT = Section("Snapshot (the final state; figure 1a draws it)", (
-    _e("grain_x", "grain", U.LENGTH, "final x", "free grain centre"),
-    _e("grain_z", "grain", U.LENGTH, "final z", "free grain centre"),
-    _e("grain_diameter", "grain", U.LENGTH, "grain diameter", "free grain diameter"),
-    _e("wall_x", "wall_grain", U.LENGTH, "final wall-grain x", "wall grain centre"),
-    _e("wall_z", "wall_grain", U.LENGTH, "wall-grain z", "wall grain centre"),
-    _e("wall_diameter", "wall_grain", U.LENGTH, "wall-grain diameter", "wall grain diameter"),
+    _e("grain_x", "grain", U.LENGTH, "free grain centre x", "final state"),
+    _e("grain_z", "grain", U.LENGTH, "free grain centre z", "final state"),
+    _e("grain_diameter", "grain", U.LENGTH, "free grain diameter", "free grains"),
+    _e("wall_x", "wall_grain", U.LENGTH, "wall grain centre x", "final state"),
+    _e("wall_z", "wall_grain", U.LENGTH, "wall grain centre z", "fixed"),
+    _e("wall_diameter", "wall_grain", U.LENGTH, "wall grain diameter", "glued grains"),
 ))
 
 _RUN_MEASURED = Section("Measured scalars of the record", (

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from granwaves.contract import units as U
 from granwaves.contract.common import DATASET_ATTRS, from_run, run_coords
 from granwaves.contract.records import FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
-from granwaves.contract.run_file import SIGNAL_LABEL_KEYS
+from granwaves.contract.run_file import RUN_VARIABLES, SIGNAL_LABEL_KEYS, SNAPSHOT
 from granwaves.contract.spontaneous import SPONTANEOUS
 
 SIGNALS = FileSpec(
@@ -27,12 +29,8 @@ SIGNALS = FileSpec(
           for e in [SPONTANEOUS.variable_entries()[k]]),
     )),
      Section("Signals", (
-         _e("grain_x", "grain", U.LENGTH, "free grain centre x", "reference run, final state"),
-         _e("grain_z", "grain", U.LENGTH, "free grain centre z", "reference run, final state"),
-         _e("grain_diameter", "grain", U.LENGTH, "free grain diameter", "reference run"),
-         _e("wall_x", "wall_grain", U.LENGTH, "wall grain centre x", "reference run, final state"),
-         _e("wall_z", "wall_grain", U.LENGTH, "wall grain centre z", "reference run"),
-         _e("wall_diameter", "wall_grain", U.LENGTH, "wall grain diameter", "reference run"),
+         *(dataclasses.replace(RUN_VARIABLES[n], meaning="the reference run's")
+           for n in SNAPSHOT),
          _e("u_hat_z", "trace_strain", U.PAPER_VELOCITY,
             "u_hat_z(t): projection of u_z on sin(pi z/H)", "mode 1, first strains"),
          _e("autocorrelation", ("c_run", "strain_lag"), "1",

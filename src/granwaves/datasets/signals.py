@@ -8,6 +8,7 @@ import xarray as xr
 
 from granwaves.contract.build import build_dataset
 from granwaves.contract.run_file import SIGNAL_LABEL_KEYS as LABEL_KEYS
+from granwaves.contract.run_file import SNAPSHOT
 from granwaves.datasets.cf import in_group
 
 # Strain shown by Fig. 1b.
@@ -27,8 +28,7 @@ def reduce_signals(reference: xr.Dataset, reference_path: str, spontaneous: xr.D
     chosen = in_group(spontaneous, group) | (spontaneous["run"].values == reference_path)
     sub = spontaneous.isel(run=chosen)
     data = {
-        **{k: reference[k].values for k in ("grain_x", "grain_z", "grain_diameter", "wall_x",
-                                            "wall_z", "wall_diameter")},
+        **{k: reference[k].values for k in SNAPSHOT},
         "u_hat_z": u,
         "autocorrelation": sub["autocorrelation"].values,
         "psd": spontaneous["psd"].values,
