@@ -4,13 +4,15 @@ granwaves.contract, docs/run-file.md).
 
 Per spontaneous run (dim `run`), from its analysis file (analysis/modes.py): each mode's
 omega_0 and Q of the damped-oscillator fit (the study's estimator) for u_hat_z and u_hat_x,
-frequencies over the run's bulk shear rate, and the polarisation u_x / u_z. Per condition
-(its replicas: granwaves.points.group_replicas, dim `condition`): the same pooled with
-analysis.pooling.pool_replicas over the replicas in which the mode is measured.
+frequencies over the run's bulk shear rate, the polarisation u_x / u_z, and the run's
+stationarity. Per condition (its replicas: granwaves.points.group_replicas, dim
+`condition`): the same pooled with analysis.pooling.pool_replicas over the replicas the
+replica policy selects (granwaves.contract.replicas: the stationary ones, as spontaneous.nc)
+in which the mode is measured; every per-condition mean is over the same replicas.
 
 The model (continuum/modes.py) at each run's own phi_bulk, for each g (the given values and,
 where given, the fitted g): the free mode at k_n = n pi / H and the forced resonance of the
-force sin(n pi z / H) between the walls; per condition the mean over its replicas.
+force sin(n pi z / H) between the walls; per condition the mean over its pooled replicas.
 
 The fitted g (fitted_g_value): one number, or the g fitted per phi (continuum.nc's g_fitted
 at its fitted conditions' phi_bulk), read at each condition's mean phi_bulk by linear
@@ -21,7 +23,7 @@ Where the run files are given: the model on each run's measured base state (its
 time-averaged phi(z), shear rate(z) and wall slip: continuum.base_state.free_modes_of_run,
 Navier slip, walls at the wall lines), the free modes only, for each g: omega_0 = |omega| and
 Q = |omega| / (2 Im omega), as the uniform model's free mode (model_omega0_free), to which it
-reduces for flat profiles without slip; per condition the mean over its replicas.
+reduces for flat profiles without slip; per condition the mean over its pooled replicas.
 """
 
 from __future__ import annotations
@@ -45,9 +47,10 @@ from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
 from granwaves.contract.build import build_dataset
+from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import manifest_entries, run_coordinates
+from granwaves.datasets.runs import manifest_entries, run_coordinates, stationarity_of_runs
 from granwaves.errors import DatasetError, GranwavesError
 from granwaves.points import condition_point, group_replicas
 
@@ -266,7 +269,10 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     measured = _measured_modes(analyses, modes)
     groups = group_replicas([e["point"] for e in entries])
-    condition_phi = np.array([measured["phi_bulk"][m].mean() for m in groups.values()])
+    stationary, failures = stationarity_of_runs(files, analyses)
+    selected = select_conditions(groups, stationary)
+    pooled_runs = [list(r.pooled) for r in selected.values()]   # the replica policy's
+    condition_phi = np.array([measured["phi_bulk"][m].mean() for m in pooled_runs])
     g_run, condition_fitted_g = _g_of_runs(g_values, g_fit, groups, condition_phi)
     model, model_status = _uniform_model(law0, g_run, measured, modes)
     data = {**run_coordinates(entries, configs), **measured,
@@ -275,16 +281,23 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             "model_polarisation_amplitude": model["polarisation_amplitude"],
             "model_polarisation_phase": model["polarisation_phase"],
             "model_status": model_status.astype(str),
-            **_pooled_modes(measured, groups, analyses)}
+            "stationarity_passed": stationary.astype(int),
+            "stationarity_failures": np.asarray(failures),
+            **_pooled_modes(measured, pooled_runs, analyses)}
 
     def condition_mean(values):
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
             warnings.simplefilter("ignore", RuntimeWarning)
-            return np.stack([np.nanmean(values[m], axis=0) for m in groups.values()])
+            return np.stack([np.nanmean(values[m], axis=0) for m in pooled_runs])
 
     data.update({"condition_phi_bulk": condition_mean(measured["phi_bulk"]),
                  "condition_gap_height": condition_mean(measured["gap_height"]),
                  "condition_n_replicas": np.array([len(m) for m in groups.values()]),
+                 "condition_n_pooled": np.array([len(m) for m in pooled_runs]),
+                 "condition_stationary": np.array([int(r.stationary)
+                                                   for r in selected.values()]),
+                 "condition_runs": np.asarray([", ".join(entries[i]["path"] for i in m)
+                                               for m in pooled_runs]),
                  **{f"condition_{v}": condition_mean(model[k])
                     for k, v in {**MODEL_G, **MODEL_G_FREE}.items()}})
     if g_fit is not None:
@@ -391,18 +404,20 @@ def _base_states(runs, law0, g_run: np.ndarray, modes: Sequence[int], workers: i
     return base, status
 
 
-def _pooled_modes(measured: Mapping, groups: Mapping, analyses: Sequence[xr.Dataset]) -> dict:
-    """Per condition, each mode's omega_0, Q and polarisation pooled over the replicas in
-    which it is measured (with their errors' dof: the blocks - 1), and how many."""
+def _pooled_modes(measured: Mapping, pooled_runs: Sequence[Sequence[int]],
+                  analyses: Sequence[xr.Dataset]) -> dict:
+    """Per condition (the runs it pools), each mode's omega_0, Q and polarisation pooled over
+    those replicas in which it is measured (with their errors' dof: the blocks - 1), and how
+    many."""
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
-    n_cond, (n_mode, n_c) = len(groups), measured["omega0"].shape[1:]
+    n_cond, (n_mode, n_c) = len(pooled_runs), measured["omega0"].shape[1:]
     out = {f"pooled_{k}": np.full((n_cond, n_mode, n_c), np.nan) for k in
            ("omega0", "omega0_stderr", "quality", "quality_stderr")}
     out["pooled_n_replicas"] = np.zeros((n_cond, n_mode, n_c), dtype=int)
     out.update({f"pooled_{k}": np.full((n_cond, n_mode), np.nan) for k in
                 ("polarisation_amplitude", "polarisation_amplitude_stderr",
                  "polarisation_phase", "polarisation_phase_stderr")})
-    for c, members in enumerate(groups.values()):
+    for c, members in enumerate(pooled_runs):
         for i in range(n_mode):
             for j in range(n_c):
                 for q in ("omega0", "quality"):

@@ -23,6 +23,7 @@ from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
 from granwaves.contract.build import build_dataset
 from granwaves.contract.estimators import SPONTANEOUS_ESTIMATES
+from granwaves.contract.replicas import run_verdict
 from granwaves.contract.run_file import CONFIG_KEYS, RUN_ATTRS
 from granwaves.datasets.cf import open_dataset, swept_json
 from granwaves.datasets.conditions import pool_conditions
@@ -127,7 +128,7 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
     estimator = _study_estimator(files, analyses)
     scalar = _Scalars(analyses)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
-    stationary, failures = _stationarity(files, analyses)
+    stationary, failures = stationarity_of_runs(files, analyses)
     data = {**run_coordinates(entries, configs),
             "run_condition": np.asarray([condition_path(e["point"]) for e in entries]),
             **_spectrum_estimates(scalar),
@@ -230,22 +231,19 @@ def _pooled_quantities(data: Mapping, scalar: _Scalars, estimator: str) -> dict:
     }
 
 
-def _stationarity(files: Sequence, analyses: Sequence[xr.Dataset]
+def stationarity_of_runs(files: Sequence, analyses: Sequence[xr.Dataset]
                   ) -> tuple[np.ndarray, list[str]]:
-    """Each run's verdict [run] bool and what failed: the analysis' check of P and phi_bulk
-    (analysis.stationarity) and the engine's of P and tau (`stationary`)."""
+    """Each run's verdict [run] bool and what failed (the replica policy's run_verdict: the
+    analysis' check of P and phi_bulk and the engine's of P and tau)."""
     passed, failures = [], []
     for file, a in zip(files, analyses, strict=True):
         if "stationarity_passed" not in a.attrs:
             raise DatasetError(f"{file}: no stationarity check; allowed: an analysis file "
                                "written by this version of `granwaves analyse` (analyse the "
                                "run again, e.g. snakemake --forcerun analyse)")
-        failed = [] if a.attrs["stationarity_failures"] == "none" else \
-            [str(a.attrs["stationarity_failures"])]
-        if not int(a.attrs["stationary"]):
-            failed.append("engine (P, tau)")
-        passed.append(not failed)
-        failures.append(", ".join(failed) or "none")
+        ok, failed = run_verdict(a.attrs)
+        passed.append(ok)
+        failures.append(failed)
     return np.asarray(passed), failures
 
 
