@@ -309,8 +309,21 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             data[f"base_state_{k}"] = v
             data[f"condition_base_state_{k}"] = condition_mean(v)
         data["base_state_status"] = base_status.astype(str)
+    data.update(_axes(modes, g_labels, g_values, g_fit, groups, entries))
+    attrs = {"scan_group": scan_group,
+             "fitted_g_source": g_fit.source if g_fit else "none",
+             "fitted_g_mapping": g_fit.describe() if g_fit else "none",
+             "base_state_model": BASE_STATE_MODEL if runs is not None else "none",
+             **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"}}
+    return build_dataset("dispersion", data, "granwaves workflow-reduce dispersion", attrs)
+
+
+def _axes(modes, g_labels, g_values, g_fit: FittedG | None, groups: Mapping,
+          entries: Sequence[Mapping]) -> dict:
+    """The mode, component and g axes, and what names each condition (its groups and
+    swept values, from its first replica's point)."""
     points = [e["point"] for e in entries]
-    data.update({
+    return {
         "mode": np.array(modes), "component": list(COMPONENTS), "g": g_labels,
         "g_value": np.array([float(g) for g in g_values]
                             + ([g_fit.at(math.nan)] if g_fit else [])),
@@ -319,13 +332,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
                                                    for g in entries[m]["groups"]))
                             for members in groups.values()],
         "condition_swept_values": [json.dumps(condition_point(points[m[0]]), sort_keys=True)
-                                   for m in groups.values()]})
-    attrs = {"scan_group": scan_group,
-             "fitted_g_source": g_fit.source if g_fit else "none",
-             "fitted_g_mapping": g_fit.describe() if g_fit else "none",
-             "base_state_model": BASE_STATE_MODEL if runs is not None else "none",
-             **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"}}
-    return build_dataset("dispersion", data, "granwaves workflow-reduce dispersion", attrs)
+                                   for m in groups.values()]}
 
 
 #: The per-mode measurements of dispersion.nc: {name: analysis-file variable}.
