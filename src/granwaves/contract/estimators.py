@@ -29,8 +29,9 @@ ESTIMATORS = (
 )
 ESTIMATOR_BY_NAME = {e.name: e for e in ESTIMATORS}
 ESTIMATOR_NAMES = tuple(ESTIMATOR_BY_NAME)
-#: The omega* the datasets call omega_star unless the workflow config chooses another.
-DEFAULT_ESTIMATOR = "gaussian_peak"
+#: The omega* the datasets call omega_star unless the workflow config chooses another: the
+#: published study's (config/config.yaml), so that a run analysed by hand gives its numbers.
+DEFAULT_ESTIMATOR = "damped_oscillator"
 
 SPECTRUM_ESTIMATES = (
     SpectrumEstimate("omega_star_autocorrelation", "omega_star", ACF_METHOD, _OMEGA,
