@@ -53,3 +53,18 @@ def from_run(name: str, dim: str) -> Entry:
     return _e(name, dim, e.units, e.long_name, e.meaning)
 
 
+
+
+#: Each run's verdict and each condition's pooled replicas (granwaves.contract.replicas), in
+#: every dataset that pools replicas.
+STATIONARITY = (
+    _e("stationarity_passed", "run", "1", "1 if the record's halves agree in P and phi_bulk "
+       "(and the engine's P and tau test passed)",
+       "runs with 0 are left out of the pooled values and the fits "
+       "(granwaves.contract.replicas)"),
+    _e("stationarity_failures", "run", "1", "series whose halves disagree",
+       "pressure, phi_bulk, or the engine's P/tau test (engine), or none"))
+POOLED_RUNS = (
+    _e("condition_stationary", "condition", "1", "1 if at least one replica is stationary",
+       "0: every replica pooled, and the condition left out of the fits"),
+    _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"))

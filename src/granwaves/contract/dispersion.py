@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from granwaves.contract import units as U
 from granwaves.contract.analysis_file import COMPONENT
-from granwaves.contract.common import DATASET_ATTRS, from_run, run_coords
+from granwaves.contract.common import (
+    DATASET_ATTRS,
+    POOLED_RUNS,
+    STATIONARITY,
+    from_run,
+    run_coords,
+)
 from granwaves.contract.records import Entry, FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
@@ -107,11 +113,7 @@ DISPERSION = FileSpec(
             "present when the run files are given", optional=True),
          _e("fitted_g", "run", "1", "the fitted g the model uses for the run",
             "its condition's (fitted_g_mapping); present with a fitted g", optional=True),
-         _e("stationarity_passed", "run", "1", "1 if the record's halves agree in P and "
-            "phi_bulk (and the engine's P and tau test passed)",
-            "runs with 0 are left out of the pooled values (granwaves.contract.replicas)"),
-         _e("stationarity_failures", "run", "1", "series whose halves disagree",
-            "pressure, phi_bulk, or the engine's P/tau test (engine), or none"),
+         *STATIONARITY,
      )),
      Section("Per condition (replicas pooled)", (
          _e("condition_phi_bulk", "condition", "1", "mean measured bulk phi of the replicas",
@@ -122,9 +124,7 @@ DISPERSION = FileSpec(
             "runs that differ only by their seed"),
          _e("condition_n_pooled", "condition", "1", "replicas pooled (stationary records)",
             "condition_n_replicas less the non-stationary runs"),
-         _e("condition_stationary", "condition", "1", "1 if at least one replica is "
-            "stationary", "0: every replica pooled (granwaves.contract.replicas)"),
-         _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"),
+         *POOLED_RUNS,
          _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
             "replicas in which the mode is measured", "those pooled"),
          *_pooled("omega0", ("condition", "mode", "component"), "1",

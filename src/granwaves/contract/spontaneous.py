@@ -4,7 +4,13 @@ pooled."""
 from __future__ import annotations
 
 from granwaves.contract import units as U
-from granwaves.contract.common import DATASET_ATTRS, from_run, run_coords
+from granwaves.contract.common import (
+    DATASET_ATTRS,
+    POOLED_RUNS,
+    STATIONARITY,
+    from_run,
+    run_coords,
+)
 from granwaves.contract.estimators import (
     ESTIMATOR_NAMES,
     JACKKNIFE,
@@ -117,11 +123,7 @@ SPONTANEOUS = FileSpec(
             f"omega* / gamma_dot ({JACKKNIFE})", "NaN where undefined"),
          _e("phi_bulk_stderr", "run", "1", "standard error of the record's bulk phi (blocks)",
             "analysis.stationarity"),
-         _e("stationarity_passed", "run", "1", "1 if the record's halves agree in P and "
-            "phi_bulk (and the engine's P and tau test passed)",
-            "runs with 0 are left out of the pooled values and the fits"),
-         _e("stationarity_failures", "run", "1", "series whose halves disagree",
-            "pressure, phi_bulk, or the engine's P/tau test (engine), or none"),
+         *STATIONARITY,
          _e("pressure", "run", U.STRESS, "P: mean normal stress on the walls",
             "time average of the run's pressure"),
          _e("pressure_stderr", "run", U.STRESS, "standard error of P (blocks)",
@@ -150,10 +152,7 @@ SPONTANEOUS = FileSpec(
          _e("n_replicas", "condition", "1", "runs of the condition", "its replicas"),
          _e("n_pooled", "condition", "1", "replicas pooled (stationary records)",
             "n_replicas less the non-stationary runs"),
-         _e("condition_stationary", "condition", "1", "1 if at least one replica is "
-            "stationary", "conditions with 0 (pooled over all replicas) are left out of "
-            "the fits"),
-         _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"),
+         *POOLED_RUNS,
          *_pooled_entries(),
          _e("acf_over_omega0_expected", "condition", "1", "ACF omega* / omega_0 expected "
             "for a damped oscillator of the pooled Q", "analysis.estimator_bias."
