@@ -123,22 +123,3 @@ def _same_names(what: str, given: Mapping, required: set, declared: set) -> None
                             f"{sorted(extra)}; allowed: exactly the names of its spec "
                             "(granwaves.contract, docs/run-file.md)")
 
-
-def rebuild(ds, kind: str, note: str):
-    """Dataset `kind` made again from the values of `ds` (a dataset of that kind from an
-    earlier version of the package) with the current spec's names, units, long names and
-    dataset attributes: for a change of the metadata only, every number as it was. The
-    dataset's own attributes are kept; its history gains `note`."""
-    from granwaves.contract.catalogue import DATASETS
-
-    spec = DATASETS[kind]
-    declared = spec.variable_entries()
-    common = dataset_attrs(spec, "")
-    own = {n: ds.attrs[n] for n in spec.attribute_entries() if n not in common}
-    extra = {n: {k: ds[n].attrs[k] for k in declared[n].extra_attrs}
-             for n in ds.variables if declared[n].extra_attrs}
-    fields = {"estimator": str(ds.attrs["omega_star_estimator"])} \
-        if "omega_star_estimator" in ds.attrs else {}
-    return build_dataset(kind, {n: ds[n].values for n in ds.variables},
-                         f"{ds.attrs['history']}; {note}", own, extra_attrs=extra,
-                         fields=fields)
