@@ -147,9 +147,9 @@ def test_each_estimator_is_one_record_across_its_vocabularies():
 
 
 #: Source files allowed to write units or long names of their own: the continuum commands'
-#: model curves (`granwaves continuum ...`: files for a user in the model's units, rho = d =
-#: gamma_dot = 1, not exchanged by the stages; their unit strings are contract.units').
-OWN_UNITS = {"continuum/forced.py", "continuum/base_state.py"}
+#: model curves (`granwaves continuum ...`, continuum.periodic's response: datasets for a
+#: user in the model's units, rho = d = gamma_dot = 1, not exchanged by the stages).
+OWN_UNITS = {"continuum/forced.py", "continuum/base_state.py", "continuum/periodic.py"}
 #: The one place a unit expression may be spelled outside the specs: RunConfig's field
 #: metadata, the run parameters' units (contract.run_file reads them).
 RUN_PARAMETER_UNITS = "config.py"
