@@ -11,9 +11,9 @@ from engine_states import EARLIER_NUMERICS
 
 from granwaves.cli import main as cli_main
 from granwaves.config import MAX_DT_FRACTION, RunConfig
+from granwaves.contract.run_file import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
-from granwaves.runfile import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
 
 SMALL = {**EARLIER_NUMERICS, "n_grains": 300, "gap_height": 16.0, "kn": 1.0e5,
          "growth_strain": 1.0,
