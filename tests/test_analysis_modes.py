@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import synthetic_runs as syn
 
-from granwaves import runfile
 from granwaves.analysis.modes import polarisation
 from granwaves.analysis.per_run import analyse_run
 from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import RunConfig
+from granwaves.contract.analysis_file import MODE_ANALYSIS
+from granwaves.contract.check import check
 from granwaves.measure.sample import mode_projections
 
 GAP = 40.0
@@ -119,8 +120,8 @@ def test_polarisation_refuses_blocks_shorter_than_a_segment():
 
 
 def test_the_mode_variables_follow_the_contract(analysis):
-    spec = runfile.MODE_ANALYSIS
+    spec = MODE_ANALYSIS
     names = list(spec.variable_entries())
     part = analysis[[n for n in names if n not in analysis.coords]]
     part.attrs = {k: analysis.attrs[k] for k in spec.attribute_entries()}
-    assert runfile.check(part, spec) == []
+    assert check(part, spec) == []

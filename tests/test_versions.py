@@ -90,7 +90,7 @@ def test_a_stamp_changes_with_every_module_its_stage_imports_and_no_other(packag
         for name in others:
             files[name].write_text(texts[name])
     # anchors read off the imports by hand: what each stage must and must not see
-    must = {"analysis": {"analysis/per_run.py", "analysis/stationarity.py", "runfile.py",
+    must = {"analysis": {"analysis/per_run.py", "analysis/stationarity.py", "contract/run_file.py",
                          "config.py"},
             "reduction": {"datasets/runs.py", "datasets/conditions.py", "points.py",
                           "config.py", "analysis/pooling.py", "continuum/modes.py"}}[stage]
