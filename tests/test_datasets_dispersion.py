@@ -16,7 +16,7 @@ from granwaves.continuum.modes import mode_model
 from granwaves.continuum.rheology_law import TRULSSON_2012_2D
 from granwaves.contract.catalogue import DATASETS
 from granwaves.contract.check import check
-from granwaves.datasets.dispersion import fitted_g_value, reduce_dispersion
+from granwaves.datasets.dispersion import NO_RUN_FILE, fitted_g_value, reduce_dispersion
 from granwaves.errors import DatasetError
 from granwaves.io import write_netcdf
 
@@ -191,6 +191,29 @@ def test_the_base_state_model_of_flat_profiles_is_the_uniform_free_mode(built):
                                    ds[f"base_state_{name}"].values[3:].mean(axis=0),
                                    rtol=1e-12)
     assert "free_modes_of_run" in ds.attrs["base_state_model"]
+
+
+def test_runs_without_run_files_carry_the_published_base_state_over(built):
+    """A run given as '-' takes its base state from the published dispersion.nc (same
+    rheology fit and g), its status saying so; with another fit, none, and why."""
+    _, files, manifest, runs = built
+    published = reduce_dispersion(files, manifest, _rheology(), [2.0], fitted_g="0.5",
+                                  runs=runs)
+    runs = [NO_RUN_FILE] * 3 + runs[3:]
+    ds = reduce_dispersion(files, manifest, _rheology(), [2.0], fitted_g="0.5", runs=runs,
+                           carried=published)
+    assert check(ds, DATASETS["dispersion"]) == []
+    for name in ("omega0", "quality"):
+        np.testing.assert_array_equal(ds[f"base_state_{name}"].values,
+                                      published[f"base_state_{name}"].values)
+    status = ds["base_state_status"].values
+    assert all("(published: no run file here)" in str(s) for s in status[:3].ravel())
+    assert "published" not in " ".join(str(s) for s in status[3:].ravel())
+    moved = _rheology().assign(phi_c=_rheology()["phi_c"] + 0.01)
+    ds = reduce_dispersion(files, manifest, moved, [2.0], fitted_g="0.5", runs=[NO_RUN_FILE] * 6,
+                           carried=published)
+    assert np.isnan(ds["base_state_omega0"].values).all()
+    assert all("another rheology fit" in str(s) for s in ds["base_state_status"].values.ravel())
 
 
 def test_a_looser_wall_layer_lowers_mode_1(built, tmp_path):
