@@ -85,10 +85,19 @@ def test_no_between_run_scatter_does_not_inflate_needlessly():
 def test_exact_small_cases():
     same = pool_replicas([2.0, 2.0, 2.0], [0.1, 0.2, 0.2])
     assert same.method == FIXED and same.between_sd == 0.0
-    w = np.array([100.0, 25.0, 25.0])
+    # equal records: the pooled within-run variance (0.01 + 0.04 + 0.04) / 3 over 3 runs
     assert same.value == pytest.approx(2.0)
-    assert same.stderr == pytest.approx(1 / math.sqrt(w.sum()))
+    assert same.stderr == pytest.approx(math.sqrt(0.03 / 3))
+    assert same.max_weight == pytest.approx(1 / 3)
     assert same.ci_high - same.value == pytest.approx(1.959964 * same.stderr, rel=1e-6)
+    # records of 2:1:1 weigh 2:1:1, and the within-run variance per record is pooled
+    longer = pool_replicas([1.9, 2.1, 2.1], [0.1, 0.2, 0.2], within_dof=7,
+                           record_lengths=[200.0, 100.0, 100.0])
+    assert longer.max_weight == pytest.approx(0.5)
+    assert longer.interval_dof == 21.0 and longer.method == FIXED
+    assert longer.value == pytest.approx(2.0)
+    # c = (0.01 * 1.5 + 0.04 * 0.75 + 0.04 * 0.75) / 3 per mean record: var = c / sum(L)
+    assert longer.stderr == pytest.approx(math.sqrt(0.025 / 3))
     # replicas far apart with tiny errors: the sample scatter sets the error, t with 2 dof
     apart = pool_replicas([1.0, 2.0, 3.0], [1e-3, 1e-3, 1e-3])
     assert apart.method == RANDOM
@@ -111,3 +120,39 @@ def test_bad_input_names_the_key():
         pool_replicas([1.0, np.nan], [0.1, 0.1])
     with pytest.raises(AnalysisError, match="within_dof"):
         pool_replicas([1.0, 2.0], [0.1, 0.1], within_dof=0)
+    with pytest.raises(AnalysisError, match="record_lengths"):
+        pool_replicas([1.0, 2.0], [0.1, 0.1], record_lengths=[1.0, 0.0])
+
+
+def inverse_variance_interval(values, stderrs, dof):
+    """The inverse-variance mean of the replicas with its within-run error: what a pooling
+    whose weights hinge on the s_i gives where they agree (the reference the weights beat)."""
+    w = 1 / np.asarray(stderrs) ** 2
+    mean = np.sum(w * values) / w.sum()
+    half = 2.365 * math.sqrt(1 / w.sum())  # t_{0.975, 7}
+    return mean, half, w.max() / w.sum()
+
+
+@pytest.mark.parametrize("between_over_within", [0.0, 1.0])
+def test_one_replica_error_small_by_chance_keeps_the_coverage(between_over_within):
+    """Three replicas of equal records with 7-dof errors (8 blocks), one of which came out
+    5x too small: equal weights keep its value to a third of the pooled one and the 95 %
+    interval covers; inverse-variance weights hand it ~96 % of the value and cover less."""
+    rng = np.random.default_rng(40)
+    sigma, dof = 0.1, 7
+    inside, weights, inside_iv, weights_iv = [], [], [], []
+    for _ in range(N_ENSEMBLES):
+        true_values = TRUTH + between_over_within * sigma * rng.standard_normal(3)
+        values = true_values + sigma * rng.standard_normal(3)
+        reported = sigma * np.sqrt(rng.chisquare(dof, 3) / dof)
+        reported[0] = sigma / 5
+        p = pool_replicas(values, reported, within_dof=dof)
+        inside.append(p.ci_low <= TRUTH <= p.ci_high)
+        weights.append(p.max_weight)
+        mean, half, top = inverse_variance_interval(values, reported, dof)
+        inside_iv.append(abs(mean - TRUTH) <= half)
+        weights_iv.append(top)
+    assert 0.90 <= np.mean(inside) <= 0.995, np.mean(inside)
+    assert np.allclose(weights, 1 / 3)
+    assert np.median(weights_iv) > 0.9
+    assert np.mean(inside_iv) < np.mean(inside) - 0.1, (np.mean(inside_iv), np.mean(inside))
