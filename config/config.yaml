@@ -14,7 +14,7 @@
 # ACF first maximum is kept beside it (docs/analysis.md, "Replicas and conditions").
 # Replicas: every spontaneous condition runs as three independent packings (seed 1, 2, 3),
 # and so does the forced reference series (phi 0.78, e = 0.5); a condition's error pools the
-# replicas' block errors (2 blocks each) with their scatter (random effects; the scatter of
+# replicas' jackknife errors (8 groups each) with their scatter (random effects; the scatter of
 # the base state between packings is the larger part: P scatters ~7 % at one L).
 # Record per replica, sized from the errors the previous full study measured (pooled omega_0
 # relative error scales as 1/sqrt(record) where the replicas agree): 100 strain at phi 0.78
@@ -22,7 +22,8 @@
 # Welch segments keep the window's broadening of the peak at a few %), 300 at 0.74, 75 at 0.79,
 # 60 at 0.80 (broad, fast peaks: 1.2 % at 150); the H = 80 runs (half the frequency)
 # 140 at 0.78 (1.4 % at 200; the floor's 50 periods are 134 strain) and 480 at 0.74.
-# Floor: 2 blocks of >= 2.5 Welch segments of >= 10 periods, i.e. >= 50 periods.
+# Floor: 8 Welch segments of >= 10 periods (50 % overlap), i.e. >= 45 periods (the errors
+# are the delete-one-group jackknife over 8 groups of segments: docs/analysis.md, "Errors").
 # Forced: each row of tones its own record (zip), from a model of the two previous studies'
 # 174 |chi_z| errors (8 and 16 lock-in blocks): log error = series scale + tone factor -
 # log(record)/2 + a level per study (residual 0.23 in log). A row's record brings its largest
@@ -219,13 +220,14 @@ studies:
 analysis:
   omega_star_estimator: damped_oscillator  # omega_0 of the peak fit: the study's frequency
                                            # (the paper's ACF maximum is kept beside it)
-  spectrum_blocks: 2          # per replica; the replicas give the scatter between runs
+  spectrum_blocks: 8          # jackknife groups per replica: errors with 7 dof (2 blocks gave
+                              # 1 dof, and one replica most of a condition's weight)
   lockin_blocks: 16           # per forced run: an error bar with 15 dof is steadier than with
                               # 7 (its own noise ~18 % against ~26 %), so the budget's margin
                               # for that noise costs less record (budget above)
   # Welch segment lengths [periods of omega*] tried in order until the peak fits converge;
-  # lengths that do not fit 4 per block are skipped.
-  segment_periods: [28, 24, 20, 16, 12, 10]
+  # lengths of which the record does not hold 8 are skipped.
+  segment_periods: [28, 24, 20, 16, 12, 10, 8]
 
 rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)

@@ -155,7 +155,7 @@ def test_bad_input_nan():
 @pytest.mark.parametrize("n_blocks, match", [
     (400, r"n_blocks: 400 blocks .* needs >= 64 per block"),
     (1, r"n_blocks: 1; allowed: an integer >= 2"),
-    (2, r"shorter than 4 Welch segments"),
+    (2, r"gives 3 Welch segments .* allowed: >= 8 segments"),
 ])
 def test_bad_input_too_short_for_blocks(n_blocks, match):
     t, x = _series()

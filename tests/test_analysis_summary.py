@@ -78,15 +78,15 @@ def test_spontaneous_spectrum_names_its_estimators(spontaneous_run, tmp_path):
 
 def test_steady_state(spontaneous_run):
     """P and mu recover the synthetic law; P's block error is the error of a mean of white
-    noise: 5 % of P over the square root of the number of samples (4 blocks: the estimate
-    itself scatters by ~40 %, hence the factor 2.5)."""
+    noise: 5 % of P over the square root of the number of samples (8 blocks: the estimate
+    itself scatters by ~27 %, hence the factor 2.5)."""
     s = steady_state(spontaneous_run)
     p = sr.pressure_of(BASE["phi"])
     assert abs(s["pressure"].value - p) < 4 * s["pressure"].stderr
     assert s["mu"].value == pytest.approx(sr.mu_of(BASE["phi"]), rel=0.01)
     white = 0.05 * p / np.sqrt(spontaneous_run.sizes["time"])
     assert white / 2.5 < s["pressure"].stderr < 2.5 * white
-    assert s["pressure"].estimator == "record_mean" and s["pressure"].n_blocks == 4
+    assert s["pressure"].estimator == "record_mean" and s["pressure"].n_blocks == 8
 
 
 def test_summary_is_json_and_printable(spontaneous_run, forced_run):
@@ -132,7 +132,7 @@ def test_cli_analyse_gives_omega_over_the_bulk_shear_rate(spontaneous_run, tmp_p
     with xr.open_dataset(out) as analysis:
         assert analysis.attrs["omega_star"] == spectrum["omega_star"]
         assert analysis.attrs["history"].startswith(
-            f"granwaves analyse {path} --estimator damped_oscillator --blocks 4 ")
+            f"granwaves analyse {path} --estimator damped_oscillator --blocks 8 ")
     assert main(["analyse", str(path), *options]) == 0
     text = capsys.readouterr().out
     assert "divided by the bulk shear rate (measured) 0.8," in text

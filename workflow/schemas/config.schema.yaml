@@ -112,10 +112,10 @@ properties:
         enum: [gaussian_peak, autocorrelation, damped_oscillator]
         default: gaussian_peak
       spectrum_blocks:
-        description: consecutive blocks of a spontaneous record for the error bars
+        description: jackknife groups of a spontaneous record for the error bars (n - 1 dof)
         type: integer
         minimum: 2
-        default: 4
+        default: 8
       lockin_blocks:
         description: consecutive blocks of a forced record for the lock-in's error bars
         type: integer

@@ -5,24 +5,24 @@
 
 For n = 1..n_modes and each component c of the run file's projections u_hat_c(n, t):
 
-- omega_0 and Q of the damped-oscillator fit of the Welch PSD, with block errors: the study's
+- omega_0 and Q of the damped-oscillator fit of the Welch PSD, with jackknife errors: the study's
   estimator (analysis.spectra.analyse_spontaneous, "damped_oscillator_fit"), run on the mode's
   own series with the same defaults (Welch segments of SEGMENT_PERIODS periods of that
-  series' own omega*, shortened to fit the blocks). Mode 1 of u_hat_z is the analysis's own
+  series' own omega*, shortened to fit the record). Mode 1 of u_hat_z is the analysis's own
   spectrum (`mode1_z`, with its segment retries), so that it is the number spontaneous.nc
   holds.
 - A mode that the fit cannot measure is NaN with the reason in `mode_status`: the fit failed,
   Q < 1/2 (overdamped: no oscillation in time, the line's maximum is set by its width),
   omega_0 outside the band searched for the peak (a quarter to 4 x the series' omega*), or
-  drowned in noise: the fitted line under MIN_CONTRAST x its background in that band, or a
-  block error of omega_0 above MAX_RELATIVE_ERROR.
+  drowned in noise: the fitted line under MIN_CONTRAST x its background in that band, or an
+  error of omega_0 above MAX_RELATIVE_ERROR.
 - The polarisation of each mode from the cross-spectrum of u_hat_x and u_hat_z, summed over
   the half-power band of the u_hat_z peak, omega_0 (1 -/+ 1/(2Q)) (at least its nearest bin):
   r = S_zx / S_zz, the complex ratio u_x / u_z of the part of u_x coherent with u_z
   (u = Re[A exp(i omega t)]: arg r > 0 when u_x leads u_z; the continuum model's u_x / u_z
   of the free mode is the same quantity), reported as |r| and arg r, and the coherence
   gamma^2 = |S_zx|^2 / (S_xx S_zz) in that band (1: u_x is a linear response to u_z; 0:
-  unrelated). Block errors as for the spectra (the phase spread taken about the whole
+  unrelated). Jackknife errors as for the spectra (the phase spread taken about the whole
   record's phase).
 
 Frequencies in rad per code time (the run file's), as the rest of the analysis file.
@@ -34,10 +34,10 @@ import math
 
 import numpy as np
 import xarray as xr
-from scipy import signal as sps
 
-from granwaves.analysis.blocks import from_blocks
-from granwaves.analysis.series import AnalysisError, block_slices
+from granwaves.analysis.blocks import from_jackknife
+from granwaves.analysis.series import AnalysisError
+from granwaves.analysis.spectra import jackknife_psds, welch_segments
 from granwaves.analysis.summary import COMPONENTS, spontaneous_spectrum
 from granwaves.runfile import MODE_ANALYSIS
 
@@ -94,45 +94,45 @@ def _fit_of(spectrum: xr.Dataset) -> tuple[dict, str]:
     return values, why or "ok"
 
 
-def _band_spectra(uz, ux, dt, nperseg, omega0, quality):
-    """(S_zz, S_xx, S_zx) of the record [..., n_time] summed over omega0 (1 -/+ 1/(2Q))."""
-    kw = {"fs": 1.0 / dt, "window": "hann", "nperseg": nperseg, "noverlap": nperseg // 2,
-          "detrend": "constant", "axis": -1}
-    freq, s_zz = sps.welch(uz, **kw)
-    _, s_xx = sps.welch(ux, **kw)
-    _, s_zx = sps.csd(uz, ux, **kw)  # conj(Z) X: u_x = r u_z gives r S_zz
-    omega = 2 * np.pi * freq
+def _band_periodograms(uz, ux, dt, nperseg, omega0, quality):
+    """Per Welch segment, (S_zz, S_xx, S_zx) [n_segments] of u_z, u_x [n_time] summed over
+    omega0 (1 -/+ 1/(2Q)) (at least its nearest bin); their means over the segments are the
+    record's band spectra."""
+    omega, z = welch_segments(uz, dt, nperseg)
+    _, x = welch_segments(ux, dt, nperseg)
     band = np.abs(omega - omega0) <= omega0 / (2 * quality)
     if not band.any():
         band = np.abs(omega - omega0) == np.abs(omega - omega0).min()
-    return (s.sum(axis=-1) for s in (s_zz[..., band], s_xx[..., band], s_zx[..., band]))
+    z, x = z[..., band], x[..., band]
+    # conj(Z) X: u_x = r u_z gives r S_zz (scipy's csd(u_z, u_x))
+    return np.stack([np.sum(np.abs(z) ** 2, axis=-1), np.sum(np.abs(x) ** 2, axis=-1),
+                     np.sum(np.conj(z) * x, axis=-1)], axis=-1)
 
 
 def polarisation(time, u_z, u_x, nperseg: int, omega0: float, quality: float,
                  n_blocks: int) -> dict:
     """The polarisation of one mode (module docstring): {amplitude, phase, coherence} and
-    their _stderr (block spread), from u_z, u_x [n_time] sampled at `time` [code time], Welch
-    segments of nperseg samples, the band of the u_z peak (omega0 [rad per code time], Q)."""
+    their _stderr (delete-one-group jackknife over n_blocks groups of Welch segments, as the
+    spectra), from u_z, u_x [n_time] sampled at `time` [code time], Welch segments of nperseg
+    samples, the band of the u_z peak (omega0 [rad per code time], Q)."""
     dt = float(time[1] - time[0])
-    blocks = block_slices(u_z.size, n_blocks, nperseg, "the polarisation")
-    series = np.stack([u_z, u_x])
-    whole = _band_spectra(series[0], series[1], dt, nperseg, omega0, quality)
-    per_block = _band_spectra(np.stack([u_z[b] for b in blocks]),
-                              np.stack([u_x[b] for b in blocks]), dt, nperseg, omega0, quality)
+    per_segment = _band_periodograms(u_z, u_x, dt, nperseg, omega0, quality)
+    jack = jackknife_psds(per_segment, n_blocks)
 
-    def measures(s_zz, s_xx, s_zx):
+    def measures(spectra):
+        s_zz, s_xx, s_zx = spectra[..., 0].real, spectra[..., 1].real, spectra[..., 2]
         r = s_zx / s_zz
         return np.abs(r), r, np.abs(s_zx) ** 2 / (s_xx * s_zz)
 
-    amp, r, coh = measures(*whole)
-    amp_b, r_b, coh_b = measures(*per_block)
+    amp, r, coh = measures(per_segment.mean(axis=0))
+    amp_j, r_j, coh_j = measures(jack)
     phase = float(np.angle(r))
-    phase_b = phase + np.angle(r_b / r)  # spread about the record's phase: no 2 pi wrap
+    phase_j = phase + np.angle(r_j / r)  # spread about the record's phase: no 2 pi wrap
     out = {}
-    for name, full, blocks_ in (("amplitude", amp, amp_b), ("phase", phase, phase_b),
-                                ("coherence", coh, coh_b)):
-        est = from_blocks(np.asarray(blocks_, dtype=float), "cross_spectrum_band",
-                          "1", value=float(full))
+    for name, full, jackknife in (("amplitude", amp, amp_j), ("phase", phase, phase_j),
+                                  ("coherence", coh, coh_j)):
+        est = from_jackknife(float(full), np.asarray(jackknife, dtype=float),
+                             "cross_spectrum_band", "1")
         out[name], out[f"{name}_stderr"] = est.value, est.stderr
     return out
 

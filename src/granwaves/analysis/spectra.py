@@ -8,8 +8,13 @@ Three estimators of the spontaneous angular frequency, each named where it is re
                                    (and its FWHM, the paper's coherence measure);
   "damped_oscillator_fit"          omega_0 and Q of a damped-harmonic-oscillator line shape
                                    fitted to the whole peak (uses the record more efficiently).
-Uncertainties come from consecutive blocks: the spread of the peak fits over the blocks;
-for the autocorrelation, the delete-one-block jackknife (docs/analysis.md).
+Uncertainties come from the delete-one-group jackknife (docs/analysis.md, "Errors"): for
+the peak fits, the Welch segments of the whole record in n_blocks contiguous groups, each
+fit repeated on the PSD of the other groups' segments; for the autocorrelation, the record in
+n_blocks blocks, omega* repeated on the pooled autocovariance of the other blocks. Every
+value is the whole record's, and every jackknife sample holds (n_blocks - 1)/n_blocks of
+it, so 8 groups cost no resolution: a peak fit on 1/8 of a 60-period record would have
+about 1 segment of 10 periods.
 
 Units: time and angular frequency in the caller's units (code time, rad per code time).
 D(omega) is one-sided per unit angular frequency: integral_0^inf D domega = variance.
@@ -23,7 +28,7 @@ import numpy as np
 from scipy import optimize
 from scipy import signal as sps
 
-from granwaves.analysis.blocks import Estimate, from_blocks, from_stderr
+from granwaves.analysis.blocks import Estimate, from_jackknife, from_stderr
 from granwaves.analysis.series import AnalysisError, block_slices, check_series
 from granwaves.runfile import ACF_METHOD, GAUSSIAN_METHOD, OSCILLATOR_METHOD
 
@@ -35,8 +40,9 @@ REFINE_LEVEL = 0.8
 # The lobe's maximum must exceed this many Bartlett standard errors of C to count as an
 # oscillation (otherwise it is the noise of the estimated C around zero).
 LOBE_SIGNIFICANCE = 2.0
-# Welch: segments per block at least this (50 % overlap), else the PSD of a block is too noisy.
-MIN_SEGMENTS_PER_BLOCK = 4
+# Welch: segments of the whole record at least this (50 % overlap), and at least one per
+# jackknife group.
+MIN_SEGMENTS = 8
 # The Gaussian is fitted where D >= this fraction of the peak (the paper's FWHM is at 0.5).
 GAUSSIAN_LEVEL = 0.5
 MIN_PEAK_BINS = 5
@@ -117,15 +123,57 @@ def first_maximum_after_zero(corr, lag_step: float, n_samples: int | None = None
 
 
 # ---------------------------------------------------------------------- PSD and peak fits
+def welch_segments(signal, dt: float, nperseg: int, window: str = "hann"):
+    """Windowed Fourier transforms of the Welch segments (50 % overlap, each segment's mean
+    removed), scaled so that the mean over segments of conj(X) Y is the one-sided cross
+    spectral density of x and y per unit angular frequency (scipy.signal.csd / 2 pi), and of
+    |X|^2 the Welch PSD.
+
+    signal: [..., n_time]; dt: sampling interval; nperseg: samples per segment.
+    Returns (omega [n_freq] rad per time unit, X [..., n_segments, n_freq] complex).
+    """
+    x = np.asarray(signal, dtype=float)
+    step = nperseg - nperseg // 2
+    if not 2 <= nperseg <= x.shape[-1]:
+        raise AnalysisError(f"nperseg: {nperseg!r}; allowed: 2 <= nperseg <= {x.shape[-1]} "
+                            "samples")
+    n_seg = (x.shape[-1] - nperseg) // step + 1
+    seg = x[..., np.arange(n_seg)[:, None] * step + np.arange(nperseg)]
+    seg = seg - seg.mean(axis=-1, keepdims=True)
+    win = sps.get_window(window, nperseg)
+    spec = np.fft.rfft(seg * win, axis=-1) * np.sqrt(dt / (2 * np.pi * np.sum(win**2)))
+    one_sided = np.full(spec.shape[-1], np.sqrt(2.0))
+    one_sided[0] = 1.0
+    if nperseg % 2 == 0:
+        one_sided[-1] = 1.0
+    return 2 * np.pi * np.fft.rfftfreq(nperseg, dt), spec * one_sided
+
+
 def welch_psd(signal, dt: float, nperseg: int, window: str = "hann"):
-    """One-sided Welch PSD per unit angular frequency (50 % overlap, mean removed).
+    """One-sided Welch PSD per unit angular frequency (50 % overlap, mean removed): the mean
+    of the segments' |X|^2 (welch_segments; equal to scipy.signal.welch / 2 pi).
 
     signal: [..., n_time]; dt: sampling interval; nperseg: samples per segment.
     Returns (omega [n_freq] rad per time unit, D [..., n_freq] signal^2 per (rad/time)).
     """
-    freq, dens = sps.welch(signal, fs=1.0 / dt, window=window, nperseg=nperseg,
-                           noverlap=nperseg // 2, detrend="constant", axis=-1)
-    return 2 * np.pi * freq, dens / (2 * np.pi)
+    omega, spec = welch_segments(signal, dt, nperseg, window)
+    return omega, np.mean(np.abs(spec) ** 2, axis=-2)
+
+
+def jackknife_psds(periodograms, n_groups: int) -> np.ndarray:
+    """The Welch PSD without each of n_groups contiguous groups of segments.
+
+    periodograms: [n_segments, ...] (|X|^2 of welch_segments, or any per-segment spectra),
+    n_segments >= n_groups. Returns [n_groups, ...]: row j the mean of the segments outside
+    group j.
+    """
+    k = periodograms.shape[0]
+    if not 2 <= n_groups <= k:
+        raise AnalysisError(f"n_blocks: {n_groups!r} jackknife groups of {k} Welch segments; "
+                            f"allowed: 2 <= n_blocks <= {k} (shorter segments or fewer groups)")
+    total = periodograms.sum(axis=0)
+    groups = np.array_split(np.arange(k), n_groups)
+    return np.stack([(total - periodograms[g].sum(axis=0)) / (k - g.size) for g in groups])
 
 
 def _peak_index(omega, psd, search):
@@ -315,7 +363,7 @@ class SpontaneousSpectrum:
     """Everything measured on one spontaneous record; every frequency names its estimator.
 
     lag [n_lag] (time units) and autocorrelation [n_lag] of the whole record; omega [n_freq]
-    and psd [n_freq] (Welch over the whole record); the Estimates (block uncertainties):
+    and psd [n_freq] (Welch over the whole record); the Estimates (jackknife uncertainties):
     omega_star (ACF), gaussian_centre, gaussian_fwhm, oscillator_omega0, oscillator_quality,
     oscillator_fwhm; the whole-record fits; and the settings used.
     """
@@ -360,9 +408,7 @@ def _acf_omega_star(corr, block_corr, block_var, dt, n_samples, block_len, unit)
         except AnalysisError as err:
             values.append(nan)
             problems.append(f"record without block {k}: {err}")
-    values = np.asarray(values)
-    stderr = np.sqrt((n_blocks - 1) / n_blocks * np.sum((values - values.mean()) ** 2))
-    return from_stderr(full, stderr, n_blocks, ACF, unit), "; ".join(problems) or "ok"
+    return from_jackknife(full, values, ACF, unit), "; ".join(problems) or "ok"
 
 
 def _psd_peak_guess(signal, dt, block_len) -> float:
@@ -378,7 +424,7 @@ def _psd_peak_guess(signal, dt, block_len) -> float:
     return float(omega[i])
 
 
-def analyse_spontaneous(time, signal, n_blocks: int = 4,
+def analyse_spontaneous(time, signal, n_blocks: int = 8,
                         segment_periods: float | None = None,
                         nperseg: int | None = None, window: str = "hann",
                         line_shape: str = "velocity", max_lag: int | None = None,
@@ -386,12 +432,13 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
                         require_peak_fits: bool = True) -> SpontaneousSpectrum:
     """The spontaneous-oscillation analysis of one series u(t).
 
-    time: [n_time] uniform; signal: [n_time]. n_blocks: consecutive blocks for the errors.
-    nperseg: Welch segment length in samples; None: segment_periods periods of the ACF's
-    omega* (of the coarse PSD peak where the ACF gives none: see settings
-    "autocorrelation_status"); segment_periods None: SEGMENT_PERIODS, shortened if needed so
-    that a block holds MIN_SEGMENTS_PER_BLOCK segments (an explicit segment_periods or nperseg
-    that does not fit is an error). max_lag: ACF lags in samples; None: a quarter of a block.
+    time: [n_time] uniform; signal: [n_time]. n_blocks: jackknife groups for the errors
+    (module docstring; n_blocks - 1 dof). nperseg: Welch segment length in samples; None:
+    segment_periods periods of the ACF's omega* (of the coarse PSD peak where the ACF gives
+    none: see settings "autocorrelation_status"); segment_periods None: SEGMENT_PERIODS,
+    shortened if needed so that the record holds max(MIN_SEGMENTS, n_blocks) segments (an
+    explicit segment_periods or nperseg that does not fit is an error). max_lag: ACF lags in
+    samples; None: a sixteenth of the record, at most half a block.
     require_peak_fits False: a Gaussian or oscillator fit that fails (whole record or a block)
     gives NaN estimates instead of an AnalysisError, with the reasons in settings
     "peak_fit_status" (the ACF's omega* does not need them).
@@ -401,7 +448,7 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
         raise AnalysisError(f"signal: shape {signal.shape}; allowed: one series [n_time]")
     blocks = block_slices(signal.size, n_blocks, 64, "the autocorrelation")
     block_len = blocks[0].stop
-    max_lag = block_len // 4 if max_lag is None else int(max_lag)
+    max_lag = min(signal.size // 16, block_len // 2) if max_lag is None else int(max_lag)
     corr = autocorrelation(signal, max_lag)
     block_signal = np.stack([signal[b] for b in blocks])
     block_corr = autocorrelation(block_signal, max_lag)
@@ -411,22 +458,25 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
     guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(
         signal, dt, block_len)
 
-    longest = 2 * block_len // (MIN_SEGMENTS_PER_BLOCK + 1)
+    min_segments = max(MIN_SEGMENTS, n_blocks)
+    longest = 2 * signal.size // (min_segments + 1)
     if nperseg is None:
         periods = SEGMENT_PERIODS if segment_periods is None else segment_periods
         nperseg = int(round(periods * 2 * np.pi / (guess * dt)))
-        if segment_periods is None:  # the default is shortened to fit the blocks
+        if segment_periods is None:  # the default is shortened to fit the record
             nperseg = min(nperseg, longest)
-    min_block = (MIN_SEGMENTS_PER_BLOCK + 1) * nperseg // 2
-    if block_len < min_block:
-        raise AnalysisError(f"n_blocks: {n_blocks} blocks of {block_len} samples are shorter "
-                            f"than {MIN_SEGMENTS_PER_BLOCK} Welch segments of nperseg={nperseg} "
-                            f"(segment_periods={segment_periods}); allowed: blocks >= "
-                            f"{min_block} samples (fewer blocks, shorter segments or a longer "
+    n_segments = (signal.size - nperseg) // (nperseg - nperseg // 2) + 1
+    if nperseg > signal.size or n_segments < min_segments:
+        raise AnalysisError(f"nperseg: {nperseg} (segment_periods={segment_periods}) gives "
+                            f"{max(n_segments, 0)} Welch segments of the {signal.size}-sample "
+                            f"record; allowed: >= {min_segments} segments, i.e. nperseg <= "
+                            f"{longest} (shorter segments, fewer jackknife groups or a longer "
                             "record)")
     search = (guess / 4, 4 * guess)
-    omega, psd = welch_psd(signal, dt, nperseg, window)
-    _, block_psd = welch_psd(block_signal, dt, nperseg, window)
+    omega, segments = welch_segments(signal, dt, nperseg, window)
+    periodograms = np.abs(segments) ** 2
+    psd = periodograms.mean(axis=0)
+    jack_psd = jackknife_psds(periodograms, n_blocks)
     failures: list[str] = []
 
     def fit(what, fitter, *args, **kwargs):
@@ -439,21 +489,25 @@ def analyse_spontaneous(time, signal, n_blocks: int = 4,
             return None
 
     gauss = fit("whole record", fit_gaussian_peak, omega, psd, search) or NAN_GAUSSIAN
-    block_gauss = [fit(f"block {i}", fit_gaussian_peak, omega, p, fit_range=gauss.fit_range)
-                   if np.isfinite(gauss.centre) else None for i, p in enumerate(block_psd)]
+    block_gauss = [fit(f"record without group {i}", fit_gaussian_peak, omega, p,
+                       fit_range=gauss.fit_range)
+                   if np.isfinite(gauss.centre) else None for i, p in enumerate(jack_psd)]
     block_gauss = [g or NAN_GAUSSIAN for g in block_gauss]
     # Without a Gaussian the oscillator starts from the ACF's omega* and the paper's FWHM
     # of about omega*/4.
     start = (gauss.centre, gauss.fwhm) if np.isfinite(gauss.centre) else (guess, guess / 4)
     osc = fit("whole record", fit_oscillator_peak, omega, psd, *start,
               line_shape) or nan_oscillator(line_shape)
-    block_osc = [fit(f"block {i}", fit_oscillator_peak, omega, p, *start, line_shape)
-                 or nan_oscillator(line_shape) for i, p in enumerate(block_psd)]
+    block_osc = [fit(f"record without group {i}", fit_oscillator_peak, omega, p, *start,
+                     line_shape) or nan_oscillator(line_shape) for i, p in enumerate(jack_psd)]
 
-    def est(full, blocks_, name, u=unit):
-        return from_blocks(blocks_, name, u, value=full)
+    def est(full, jackknife, name, u=unit):
+        return from_jackknife(full, jackknife, name, u)
 
     settings = {"n_blocks": n_blocks, "block_samples": block_len, "sampling_interval": dt,
+                "welch_segments": n_segments,
+                "error_method": "delete-one-group jackknife: Welch segments in n_blocks "
+                                "groups (peak fits), record in n_blocks blocks (ACF)",
                 "max_lag": max_lag, "welch_window": window, "welch_nperseg": nperseg,
                 "welch_noverlap": nperseg // 2, "welch_segment_duration": nperseg * dt,
                 "frequency_resolution": 2 * np.pi / (nperseg * dt),

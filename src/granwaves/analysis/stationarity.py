@@ -9,7 +9,8 @@ standard errors, for each series. Runs that fail are left out of the pooled valu
 fits, and listed (docs/analysis.md).
 
 The block error of the bulk phi, which the run file does not store, comes from the same
-series: `phi_bulk_stderr` (block spread over PHI_BULK_BLOCKS blocks, as the steady-state P).
+series: `phi_bulk_stderr` (block spread over DEFAULT_MEAN_BLOCKS blocks, as the steady-state
+P).
 """
 
 from __future__ import annotations
@@ -19,10 +20,10 @@ import math
 import numpy as np
 import xarray as xr
 
+from granwaves.analysis.defaults import DEFAULT_MEAN_BLOCKS
 from granwaves.analysis.series import AnalysisError, check_finite
 from granwaves.contract.replicas import halves_drift, passes
 
-PHI_BULK_BLOCKS = 4          # as analysis.summary.steady_state
 #: run-file series tested, and the name each goes by in the attributes
 SERIES = {"pressure": "pressure", "phi_bulk_series": "phi_bulk"}
 
@@ -49,7 +50,7 @@ def record_stationarity(ds: xr.Dataset) -> dict:
     out["stationarity_passed"] = int(not failed)
     out["stationarity_failures"] = ", ".join(failed) or "none"
     phi = check_finite("phi_bulk_series", ds["phi_bulk_series"].values)
-    blocks = np.array([b.mean() for b in np.array_split(phi, PHI_BULK_BLOCKS)])
-    out["phi_bulk_stderr"] = float(blocks.std(ddof=1) / math.sqrt(PHI_BULK_BLOCKS))
-    out["phi_bulk_n_blocks"] = PHI_BULK_BLOCKS
+    blocks = np.array([b.mean() for b in np.array_split(phi, DEFAULT_MEAN_BLOCKS)])
+    out["phi_bulk_stderr"] = float(blocks.std(ddof=1) / math.sqrt(DEFAULT_MEAN_BLOCKS))
+    out["phi_bulk_n_blocks"] = DEFAULT_MEAN_BLOCKS
     return out

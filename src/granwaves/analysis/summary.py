@@ -16,7 +16,11 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.blocks import Estimate, from_blocks
-from granwaves.analysis.defaults import DEFAULT_LOCKIN_BLOCKS, DEFAULT_SPECTRUM_BLOCKS
+from granwaves.analysis.defaults import (
+    DEFAULT_LOCKIN_BLOCKS,
+    DEFAULT_MEAN_BLOCKS,
+    DEFAULT_SPECTRUM_BLOCKS,
+)
 from granwaves.analysis.lockin import linearity_check, lockin
 from granwaves.analysis.series import AnalysisError, block_slices, check_finite
 from granwaves.analysis.spectra import analyse_spontaneous, oscillator_line
@@ -45,7 +49,7 @@ def _var(ds: xr.Dataset, name: str, mode: int | None = None) -> np.ndarray:
     return check_finite(name, da.values)
 
 
-def steady_state(ds: xr.Dataset, n_blocks: int = 4) -> dict:
+def steady_state(ds: xr.Dataset, n_blocks: int = DEFAULT_MEAN_BLOCKS) -> dict:
     """Steady-state wall stresses with block errors, and the run's measured scalars.
 
     Returns {"pressure", "shear_stress", "mu": Estimate} (mu = <tau> / <P> over the record and
@@ -81,7 +85,8 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
     """Spectrum of u_hat_<component> (projection on sin(mode pi z / H)) of a run.
 
     options go to spectra.analyse_spontaneous (segment_periods, nperseg, window, line_shape,
-    max_lag). Returns a Dataset with coords lag [code time], strain_lag (nominal
+    max_lag). n_blocks: jackknife groups of the errors (spectra.analyse_spontaneous). Returns
+    a Dataset with coords lag [code time], strain_lag (nominal
     gamma_dot tau), omega [rad per code time]; variables autocorrelation (lag), psd,
     psd_gaussian_fit, psd_oscillator_fit (omega); and attributes: every estimate under its
     estimator's name (omega_star_autocorrelation, omega_peak_gaussian, fwhm_gaussian,
