@@ -137,7 +137,7 @@ def welch_segments(signal, dt: float, nperseg: int, window: str = "hann"):
     if not 2 <= nperseg <= x.shape[-1]:
         raise AnalysisError(f"nperseg: {nperseg!r}; allowed: 2 <= nperseg <= {x.shape[-1]} "
                             "samples")
-    n_seg = (x.shape[-1] - nperseg) // step + 1
+    n_seg = _n_segments(x.shape[-1], nperseg)
     seg = x[..., np.arange(n_seg)[:, None] * step + np.arange(nperseg)]
     seg = seg - seg.mean(axis=-1, keepdims=True)
     win = sps.get_window(window, nperseg)
@@ -147,6 +147,11 @@ def welch_segments(signal, dt: float, nperseg: int, window: str = "hann"):
     if nperseg % 2 == 0:
         one_sided[-1] = 1.0
     return 2 * np.pi * np.fft.rfftfreq(nperseg, dt), spec * one_sided
+
+
+def _n_segments(n_time: int, nperseg: int) -> int:
+    """Welch segments of nperseg samples (50 % overlap) in n_time samples (0 if none)."""
+    return max((n_time - nperseg) // (nperseg - nperseg // 2) + 1, 0) if nperseg >= 2 else 0
 
 
 def welch_psd(signal, dt: float, nperseg: int, window: str = "hann"):
@@ -411,11 +416,11 @@ def _acf_omega_star(corr, block_corr, block_var, dt, n_samples, block_len, unit)
     return from_jackknife(full, values, ACF, unit), "; ".join(problems) or "ok"
 
 
-def _psd_peak_guess(signal, dt, block_len) -> float:
-    """Angular frequency of the highest bin of a coarse Welch PSD (segments of 1/8 block),
+def _psd_peak_guess(signal, dt) -> float:
+    """Angular frequency of the highest bin of a coarse Welch PSD (segments of 1/16 record),
     the starting point when the autocorrelation gives none; AnalysisError if the PSD is
     highest at its lowest frequency (no peak)."""
-    omega, psd = welch_psd(signal, dt, max(block_len // 8, 16))
+    omega, psd = welch_psd(signal, dt, max(signal.size // 16, 16))
     i = 1 + int(np.argmax(psd[1:]))
     if i == 1:
         raise AnalysisError("signal: no spectral peak (the PSD is highest at its lowest "
@@ -455,18 +460,19 @@ def analyse_spontaneous(time, signal, n_blocks: int = 8,
     omega_star, acf_status = _acf_omega_star(corr, block_corr, block_signal.var(axis=1), dt,
                                              signal.size, block_len,
                                              unit)
-    guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(
-        signal, dt, block_len)
+    guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(signal, dt)
 
     min_segments = max(MIN_SEGMENTS, n_blocks)
     longest = 2 * signal.size // (min_segments + 1)
+    while longest > 2 and _n_segments(signal.size, longest) < min_segments:
+        longest -= 1
     if nperseg is None:
         periods = SEGMENT_PERIODS if segment_periods is None else segment_periods
         nperseg = int(round(periods * 2 * np.pi / (guess * dt)))
         if segment_periods is None:  # the default is shortened to fit the record
             nperseg = min(nperseg, longest)
-    n_segments = (signal.size - nperseg) // (nperseg - nperseg // 2) + 1
-    if nperseg > signal.size or n_segments < min_segments:
+    n_segments = _n_segments(signal.size, nperseg)
+    if n_segments < min_segments:
         raise AnalysisError(f"nperseg: {nperseg} (segment_periods={segment_periods}) gives "
                             f"{max(n_segments, 0)} Welch segments of the {signal.size}-sample "
                             f"record; allowed: >= {min_segments} segments, i.e. nperseg <= "
