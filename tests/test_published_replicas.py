@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from granwaves.analysis import pooling
 from granwaves.analysis.pooling import pool_replicas
 from granwaves.contract.replicas import Replicas, run_verdict, select_conditions
 from granwaves.points import condition_path
@@ -43,16 +44,29 @@ def _pooled_value(values, stderrs, dof) -> float:
     return pool_replicas(values[ok], stderrs[ok], dof[ok]).value if ok.any() else np.nan
 
 
-def _check(ds, selection, value, stderr, pooled, dof, stationary_var, n_pooled_var) -> int:
-    """Every condition's pooled value is the pooling of the selected runs; returns how many
-    conditions leave a replica out (where the check tells the rule from pooling all)."""
+# The methods of the current pooling: a dataset made with an earlier one (the published
+# study's inverse-variance weights) is checked by its runs and the range of their values.
+CURRENT_METHODS = {pooling.FIXED, pooling.RANDOM, pooling.SINGLE, pooling.MEAN}
+
+
+def _check(ds, selection, value, stderr, pooled, dof, stationary_var, n_pooled_var,
+           methods=None) -> int:
+    """Every condition's pooled value is the pooling of the selected runs (the current
+    pooling's value where `methods` [condition] names it, else a value within the selected
+    runs' range); returns how many conditions leave a replica out (where the check tells the
+    rule from pooling all)."""
     runs = [str(r) for r in ds["run"].values]
     left_out = 0
     for c, rep in enumerate(selection.values()):
         sel = list(rep.pooled)
-        expected = _pooled_value(value[sel], stderr[sel], dof[sel])
-        np.testing.assert_allclose(pooled[c], expected, rtol=1e-12, equal_nan=True,
-                                   err_msg=f"condition {c}: not the pooling of {sel}")
+        if methods is None or str(methods[c]) in CURRENT_METHODS:
+            expected = _pooled_value(value[sel], stderr[sel], dof[sel])
+            np.testing.assert_allclose(pooled[c], expected, rtol=1e-12, equal_nan=True,
+                                       err_msg=f"condition {c}: not the pooling of {sel}")
+        else:
+            ok = np.isfinite(value[sel])
+            assert value[sel][ok].min() <= pooled[c] <= value[sel][ok].max(), \
+                f"condition {c}: {pooled[c]} outside the values of {sel}"
         assert ds["condition_runs"].values[c] == ", ".join(runs[i] for i in rep.pooled)
         assert int(ds[n_pooled_var].values[c]) == len(rep.pooled)
         assert int(ds[stationary_var].values[c]) == int(rep.stationary)
@@ -69,7 +83,8 @@ def test_spontaneous_nc_pools_the_selected_replicas():
     left_out = _check(ds, selection, ds["omega0_over_shear_rate"].values,
                       ds["omega0_over_shear_rate_stderr"].values,
                       ds["pooled_omega0_over_shear_rate"].values, dof,
-                      "condition_stationary", "n_pooled")
+                      "condition_stationary", "n_pooled",
+                      ds["pooled_omega0_over_shear_rate_method"].values)
     assert left_out > 0
 
 
