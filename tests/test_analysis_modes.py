@@ -112,7 +112,7 @@ def test_the_polarisation_of_each_mode(analysis):
         assert float(s["mode_coherence"]) == pytest.approx(coherence, abs=0.05)
 
 
-def test_polarisation_refuses_blocks_shorter_than_a_segment():
+def test_polarisation_refuses_more_groups_than_segments():
     t = np.arange(1000) * DT
     with pytest.raises(ValueError, match="n_blocks"):
         polarisation(t, np.sin(t), np.cos(t), 600, 1.0, 2.0, 4)

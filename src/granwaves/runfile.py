@@ -119,7 +119,8 @@ ACF_METHOD = "autocorrelation_first_maximum"
 GAUSSIAN_METHOD = "gaussian_peak"
 OSCILLATOR_METHOD = "damped_oscillator_fit"
 JACKKNIFE = "delete-one-block jackknife"
-BLOCK_SPREAD = "spread of the per-block fits / sqrt(n_blocks)"
+BLOCK_SPREAD = ("delete-one-group jackknife over n_blocks groups of Welch segments (analyses "
+                "made before it: spread of the per-block fits / sqrt(n_blocks))")
 
 ESTIMATORS = (
     Estimator("autocorrelation", "omega_star_autocorrelation", ACF_METHOD, "omega_star",

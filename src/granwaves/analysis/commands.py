@@ -50,7 +50,8 @@ def _add_options(p: argparse.ArgumentParser) -> None:
                    "config's analysis.omega_star_estimator, read with --config; where it is "
                    "undefined for the run the next defined one stands in, named)")
     p.add_argument("--blocks", type=int, metavar="N",
-                   help=f"blocks for the spectrum errors (default {DEFAULT_SPECTRUM_BLOCKS})")
+                   help=f"jackknife groups for the spectrum errors (default "
+                        f"{DEFAULT_SPECTRUM_BLOCKS})")
     p.add_argument("--lockin-blocks", type=int, metavar="N",
                    help=f"blocks for the lock-in errors (default {DEFAULT_LOCKIN_BLOCKS})")
     p.add_argument("--segment-periods", type=float, nargs="+", metavar="P",

@@ -75,7 +75,7 @@ def choose_omega_star(attrs: Mapping, estimator: str = DEFAULT_ESTIMATOR
 def _spectrum_with_retries(ds: xr.Dataset, segment_periods, n_blocks: int) -> xr.Dataset:
     """The spectrum at the first segment length (periods of omega*) whose peak fits succeed.
 
-    segment_periods None: analysis.spectra.SEGMENT_PERIODS, shortened where a block cannot
+    segment_periods None: analysis.spectra.SEGMENT_PERIODS, shortened where the record cannot
     hold enough segments of it (the slow oscillation of a loose flow). A list is tried in
     order: the Gaussian fit refuses a ragged peak at some segment lengths and not at others
     (a test-cell run at phi 0.77 failed at 16 and 24 periods, fitted at 20 and 32). The
@@ -106,9 +106,10 @@ def analyse_run(ds: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR,
                 n_blocks: int = DEFAULT_SPECTRUM_BLOCKS,
                 n_blocks_lockin: int = DEFAULT_LOCKIN_BLOCKS) -> xr.Dataset:
     """The analysis file of one run (docs/workflow.md): spectrum (spontaneous; Welch segments
-    of segment_periods periods of omega*, tried in order, n_blocks blocks for the errors) or
-    lock-in (forced, n_blocks_lockin blocks), with the steady-state P, tau, mu and their
-    block errors, the run's measured scalars and its config_json as attributes.
+    of segment_periods periods of omega*, tried in order, n_blocks jackknife groups for the
+    errors) or lock-in (forced, n_blocks_lockin blocks), with the steady-state P, tau, mu
+    and their block errors (analysis.defaults.DEFAULT_MEAN_BLOCKS), the run's measured
+    scalars and its config_json as attributes.
 
     A spontaneous run's analysis also holds the study's omega*: `omega_star`,
     `omega_star_stderr` [rad per code time], `omega_star_estimator` (the estimator that gave

@@ -46,6 +46,9 @@ MIN_SEGMENTS = 8
 # The Gaussian is fitted where D >= this fraction of the peak (the paper's FWHM is at 0.5).
 GAUSSIAN_LEVEL = 0.5
 MIN_PEAK_BINS = 5
+# A coarse PSD peak this many times its lowest nonzero frequency's bin is a peak (the
+# guess where the autocorrelation has none; the study's slowest peak, phi 0.74, is ~70x).
+PEAK_OVER_LOWEST = 2.0
 # Default Welch segment, in periods of the ACF's omega*: a peak of FWHM omega*/4 (the
 # paper's) then spans 7 frequency bins, enough for the Gaussian fit of a block's noisy PSD.
 SEGMENT_PERIODS = 28.0
@@ -418,13 +421,15 @@ def _acf_omega_star(corr, block_corr, block_var, dt, n_samples, block_len, unit)
 
 def _psd_peak_guess(signal, dt) -> float:
     """Angular frequency of the highest bin of a coarse Welch PSD (segments of 1/16 record),
-    the starting point when the autocorrelation gives none; AnalysisError if the PSD is
-    highest at its lowest frequency (no peak)."""
+    the starting point when the autocorrelation gives none; AnalysisError if that bin is not
+    PEAK_OVER_LOWEST x the lowest nonzero frequency's (no peak: a flat or falling spectrum
+    whose noise, +-20 % over 31 segments, makes a bump)."""
     omega, psd = welch_psd(signal, dt, max(signal.size // 16, 16))
     i = 1 + int(np.argmax(psd[1:]))
-    if i == 1:
-        raise AnalysisError("signal: no spectral peak (the PSD is highest at its lowest "
-                            f"frequency {omega[1]:.4g}) and no significant autocorrelation "
+    if i == 1 or psd[i] < PEAK_OVER_LOWEST * psd[1]:
+        raise AnalysisError("signal: no spectral peak (the PSD's highest bin is not "
+                            f"{PEAK_OVER_LOWEST:g} x its lowest frequency's, "
+                            f"{omega[1]:.4g}) and no significant autocorrelation "
                             "lobe; allowed: an oscillating signal or a longer record")
     return float(omega[i])
 
