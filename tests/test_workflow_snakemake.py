@@ -660,7 +660,9 @@ def test_extended_datasets_hold_the_published_conditions_unchanged(replayed, tmp
     files), a phi appended to its scan, run through Snakemake with the real commands: the
     new runs alone are simulated and analysed; the datasets then hold every published run
     as it was (its measured values; forced.nc untouched, the reference's snapshot and trace
-    carried over) plus the new ones; no published analysis is rewritten."""
+    carried over) plus the new ones; no published analysis is rewritten. The spectra sit on
+    one axis for all runs, up to the lowest top frequency among them (a new run's Welch
+    segment can lower it): compared on the published axis, to the resampling's error."""
     import xarray as xr
 
     wd, replay, _ = replayed
@@ -695,9 +697,18 @@ def test_extended_datasets_hold_the_published_conditions_unchanged(replayed, tmp
         assert [r for r in ext["run"].values if r != new] == list(old["run"].values)
         assert new in ext["run"].values
         for name, variable in old.data_vars.items():
-            if "run" in variable.dims:
-                np.testing.assert_array_equal(ext[name].sel(run=old["run"]).values,
-                                              variable.values, err_msg=name)
+            if "run" not in variable.dims:
+                continue
+            published_run = ext[name].sel(run=old["run"])
+            if "frequency" not in variable.dims:
+                np.testing.assert_array_equal(published_run.values, variable.values,
+                                              err_msg=name)
+                continue
+            shared = old["frequency"].values <= float(ext["frequency"][-1])
+            resampled = published_run.interp(frequency=old["frequency"][shared]).values
+            scale = np.abs(variable.values).max(axis=-1, keepdims=True)
+            np.testing.assert_allclose(resampled / scale, variable.values[:, shared] / scale,
+                                       rtol=0, atol=2e-3, err_msg=name)
     with xr.open_dataset(replay / "results/datasets/signals.nc") as old, \
             xr.open_dataset(clone / "results/datasets/signals.nc") as ext:
         for name in ("grain_x", "u_hat_z"):
