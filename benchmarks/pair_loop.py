@@ -2,9 +2,10 @@
 
     .venv/bin/python benchmarks/pair_loop.py         # ~2 min on an idle core
 
-Times the contact-force loop alone (the engine's `contact_forces`, and beside it the same
-physics as a loop over grains with an inner loop over each grain's pairs, the engine's
-earlier layout) on four states of the paper cell that differ in one thing each:
+Times the contact-force loop alone (the engine's `contact_forces` on its packed rows, and
+beside it the same physics as a loop over grains with an inner loop over each grain's pairs
+on the records' arrays, the engine's earlier layout) on four states of the paper cell that
+differ in one thing each:
 
 - "2000": a sheared paper cell (2000 grains);
 - "2000 x 4": that state copied four times along x (8000 grains, the memory footprint of an
@@ -40,6 +41,7 @@ from granwaves.engine.contacts import (
     spring_dashpot,
 )
 from granwaves.engine.ordering import PER_GRAIN
+from granwaves.engine.packed import packed_copy
 from granwaves.engine.records import Pairs
 from granwaves.engine.run import prepared_state
 from granwaves.engine.state import State
@@ -179,10 +181,16 @@ def ns_per_grain(state: State, flat: bool) -> float:
                   n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, dt=p.dt, kn=p.kn,
                   kt=p.kt, mu=p.friction, wall_speed=p.half_wall_speed, wall_force=wall_force)
 
+    kin, acc = packed_copy(grains, p)  # the engine's force loop reads the packed rows
+
     def call():
         if flat:
-            contact_forces(pair_i=pairs.pair_i, n_pairs=n_pairs, max_overlap=p.max_overlap,
-                           fault_grains=fault_grains, fault_value=fault_value, **common)
+            contact_forces(kin=kin, acc=acc, pair_i=pairs.pair_i, nbr=pairs.nbr,
+                           n_pairs=n_pairs, hist=pairs.hist, gam=pairs.gam, n_free=n,
+                           n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, dt=p.dt,
+                           kn=p.kn, kt=p.kt, mu=p.friction, max_overlap=p.max_overlap,
+                           wall_force=wall_force, fault_grains=fault_grains,
+                           fault_value=fault_value)
         else:
             row_loop_forces(nbr_start=pairs.nbr_start, **common)
 
