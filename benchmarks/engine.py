@@ -132,6 +132,7 @@ def _kernel_costs(state, reps: int = 200) -> tuple[float, float]:
 
     from granwaves.engine.contacts import N_STATS, contact_stats
     from granwaves.engine.neighbours import build_neighbours
+    from granwaves.engine.packed import packed_copy
     from granwaves.measure.sample import mode_projections, sample_grains
 
     @njit
@@ -141,29 +142,30 @@ def _kernel_costs(state, reps: int = 200) -> tuple[float, float]:
                              length=p.length, gap=p.gap, skin=p.skin,
                              damping_scale=p.damping_scale, pair_i=pr.pair_i, nbr=pr.nbr,
                              nbr_start=pr.nbr_start, hist=pr.hist, gam=pr.gam,
-                             pos_build=g.pos_build)
+                             pos_build=g.pos_build, ghost_of=pr.ghost_of, n_ghost=0,
+                             old_ghost_of=pr.ghost_of, n_old_ghost=0)
 
     @njit
-    def samples(reps, g, pr, p, rec):
+    def samples(reps, g, pr, p, rec, kin):
         n = p.n_free
         stats = np.zeros(N_STATS)
         for _ in range(reps):
-            contact_stats(pos=g.pos, vel_pred=g.vel_pred, rad=g.rad, pair_i=pr.pair_i,
-                          nbr=pr.nbr, n_pairs=pr.nbr_start[n], hist=pr.hist, gam=pr.gam,
-                          n_free=n, n_wall_bottom_end=n + p.n_wall_bottom, length=p.length,
-                          kn=p.kn, kt=p.kt, mu=p.friction, wall_speed=p.half_wall_speed,
-                          slab_lo=0.25 * p.gap, slab_hi=0.75 * p.gap, stats=stats)
+            contact_stats(kin=kin, pair_i=pr.pair_i, nbr=pr.nbr, n_pairs=pr.nbr_start[n],
+                          hist=pr.hist, gam=pr.gam, length=p.length, kn=p.kn, kt=p.kt,
+                          mu=p.friction, slab_lo=0.25 * p.gap, slab_hi=0.75 * p.gap,
+                          stats=stats)
             sample_grains(pos=g.pos, vel=g.vel, spin=g.spin, rad=g.rad, mass=g.mass,
                           inertia=g.inertia, n_free=n, length=p.length, gap=p.gap,
-                          slab_lo=0.25 * p.gap, slab_hi=0.75 * p.gap, prof=rec.prof,
-                          gs=rec.gs, accumulate=True)
+                          slab_lo=0.25 * p.gap, slab_hi=0.75 * p.gap, slab_height=0.5 * p.gap,
+                          prof=rec.prof, gs=rec.gs, accumulate=True)
             mode_projections(pos=g.pos, vel=g.vel, mass=g.mass, n_free=n, gap=p.gap,
                              out_x=rec.u_hat[0, :, 0], out_z=rec.u_hat[1, :, 0])
 
     st = copy.deepcopy(state)
     costs = []
     for kernel, args in ((rebuilds, (st.grains, st.pairs, st.params)),
-                         (samples, (st.grains, st.pairs, st.params, st.record))):
+                         (samples, (st.grains, st.pairs, st.params, st.record,
+                                    packed_copy(st.grains, st.params)[0]))):
         kernel(1, *args)  # compile
         best = math.inf
         for _ in range(3):

@@ -77,14 +77,14 @@ studies:
       record_strain: 100.0    # per replica at phi 0.78 and its variants (budget above)
     sweeps:
       - name: phi_scan        # Fig. 2 and the rheology fit: phi_c - phi from 0.017 to 0.077
-        axes:
-          phi: [0.78]
-          seed: &replicas [1, 2, 3]   # independent packings of each condition
+        axes:                 # the reference: ten packings (the errors' calibration on
+          phi: [0.78]         # independent replicas, docs/analysis.md "Errors")
+          seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
       - name: phi_scan        # narrower peaks: 150 strain keeps 16-period Welch segments
         axes:
           phi: [0.77]
           record_strain: [150.0]
-          seed: *replicas
+          seed: &replicas [1, 2, 3]   # independent packings of each condition
       - name: phi_scan        # kappa_n ~ 2e3 (P ~ 25 at kn 1e5 gave kappa_n 4e3)
         axes:
           phi: [0.76]
@@ -110,16 +110,21 @@ studies:
           kn: [6.0e+5]
           record_strain: [60.0]
           seed: *replicas
-      - name: variants        # Fig. 1c: (kappa_n, kappa_t, e) at phi ~ 0.78
-        axes:
+      - name: variants        # Fig. 1c: (kappa_n, kappa_t, e) at phi ~ 0.78; six packings
+        axes:                 # of the variants the conclusions rest on (e, kappa_n x 5)
           phi: [0.78]
           restitution: [0.1, 0.9]
-          seed: *replicas
+          seed: &six [1, 2, 3, 4, 5, 6]
       - name: variants
         axes:
           phi: [0.78]
           kn: [5.0e+5]
-          seed: *replicas
+          seed: *six
+      - name: variants        # kappa_n x 25: the convergence of the damping in kappa_n
+        axes:                 # (x 1, x 5, x 25); each run costs 5x the reference's
+          phi: [0.78]
+          kn: [2.5e+6]
+          seed: [1, 2]
       - name: variants
         axes:
           phi: [0.78]
@@ -146,6 +151,71 @@ studies:
                               # a collision as any other (t_c does not depend on the impact
                               # speed), the bound only guards against blow-ups
           seed: [1, 2]        # the study's most expensive runs (0.15 CPU-hours each)
+      # The bulk without walls: a Lees-Edwards cell (periodic in z, sliding images) of
+      # period L_z = 80 d, so that its modes k_n = 2 pi n / L_z (n = 1..4, k d 0.079-0.31)
+      # are the H = 40 wall cell's n pi / H; its phi is imposed (no layers), so no L feedback
+      # and no layer to form: a 40-strain transient (60 at phi 0.74); records as the
+      # wall cell's mode 1 (the same k_1)
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+          transient_strain: [40.0]
+          seed: *replicas
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.77]
+          transient_strain: [40.0]
+          record_strain: [150.0]
+          seed: *replicas
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.76]
+          kn: [5.0e+4]
+          transient_strain: [40.0]
+          record_strain: [150.0]
+          seed: *replicas
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.74]
+          kn: [3.0e+4]
+          transient_strain: [60.0]
+          record_strain: [300.0]
+          seed: *replicas
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.79]
+          kn: [3.0e+5]
+          transient_strain: [40.0]
+          record_strain: [75.0]
+          seed: *replicas
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.80]
+          kn: [6.0e+5]
+          transient_strain: [40.0]
+          record_strain: [60.0]
+          seed: *replicas
+      - name: bulk            # L_z = 160 d: k_1 d = 0.039, the H = 80 wall cell's mode 1
+        axes:                 # (twice the grains, half the frequency: twice the record)
+          cell: [lees_edwards]
+          gap_height: [160.0]
+          n_grains: [4000]
+          phi: [0.78]
+          transient_strain: [40.0]
+          record_strain: [200.0]
+          seed: [1, 2]
 
   forced:
     start_from_reference: true  # each forced run carries on its reference's steady flow
@@ -202,6 +272,23 @@ studies:
             - [0.40, 0.97, 1.61]
             - [0.55, 1.09, 1.83]
           record_strain: [80.0, 60.0]
+      - name: bulk            # the bulk's forced response at k_1 (no walls: the periodic
+        axes:                 # model is exact; g without rescaling), from the bulk runs
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+        zip:
+          omega_ratio: *tones
+          record_strain: [200.0, 160.0, 130.0]
+      - name: bulk
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.76]
+          kn: [5.0e+4]
+        zip:
+          omega_ratio: *tones
+          record_strain: [270.0, 210.0, 170.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]

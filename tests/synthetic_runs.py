@@ -156,6 +156,7 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
              "steps_per_sample": max(1, round(dt / cfg.time_step)), "n_steps": 0,
              "neighbour_rebuilds": 0, "wall_grains_per_wall": wx.size // 2,
              "wall_grain_spacing": length / (wx.size // 2), "wall_shift_bottom": 0.0,
+             "image_offset": 0.0,
              "length_feedback": "[]", "pressure_drift": 0.0, "pressure_drift_error": 0.0,
              "shear_stress_drift": 0.0, "shear_stress_drift_error": 0.0,
              "mean_overlap_record": p / cfg.kn, "n_free_grains": cfg.n_grains,

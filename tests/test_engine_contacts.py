@@ -99,7 +99,8 @@ def _pressed_on_wall(mu: float, kt_ratio: float = 0.5, delta: float = 0.01):
     status, _ = build_neighbours(
         pos=g.pos, rad=g.rad, mass=g.mass, n_free=1, length=p.length, gap=p.gap, skin=0.4,
         damping_scale=p.damping_scale, pair_i=pr.pair_i, nbr=pr.nbr, nbr_start=pr.nbr_start,
-        hist=pr.hist, gam=pr.gam, pos_build=g.pos_build)
+        hist=pr.hist, gam=pr.gam, pos_build=g.pos_build, ghost_of=pr.ghost_of, n_ghost=0,
+        old_ghost_of=pr.ghost_of, n_old_ghost=0)
     assert status == 0
     return cfg, st
 
@@ -183,11 +184,10 @@ def test_contact_stats_agree_with_the_forces_of_the_step():
     wall_force = np.zeros(4)
     _forces(st, n_pairs, wall_force, p.half_wall_speed, g.vel_pred)
     stats = np.zeros(N_STATS)
-    contact_stats(pos=g.pos, vel_pred=g.vel_pred, rad=g.rad, pair_i=pr.pair_i, nbr=pr.nbr,
-                  n_pairs=n_pairs, hist=pr.hist, gam=pr.gam, n_free=n,
-                  n_wall_bottom_end=n + p.n_wall_bottom, length=p.length, kn=p.kn, kt=p.kt,
-                  mu=p.friction, wall_speed=p.half_wall_speed, slab_lo=-np.inf, slab_hi=np.inf,
-                  stats=stats)
+    kin, _ = packed_copy(g, p)
+    contact_stats(kin=kin, pair_i=pr.pair_i, nbr=pr.nbr, n_pairs=n_pairs, hist=pr.hist,
+                  gam=pr.gam, length=p.length, kn=p.kn, kt=p.kt, mu=p.friction,
+                  slab_lo=-np.inf, slab_hi=np.inf, stats=stats)
     rows, js = listed_pairs(st.pairs, n)
     dx = g.pos[js, 0] - g.pos[rows, 0]
     dx -= st.length * np.round(dx / st.length)

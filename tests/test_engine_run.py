@@ -11,7 +11,12 @@ from engine_states import EARLIER_NUMERICS
 
 from granwaves.cli import main as cli_main
 from granwaves.config import MAX_DT_FRACTION, RunConfig
-from granwaves.contract.run_file import RUN_ATTRIBUTES, RUN_COORDS, RUN_VARIABLES
+from granwaves.contract.run_file import (
+    LEES_EDWARDS_ONLY,
+    RUN_ATTRIBUTES,
+    RUN_COORDS,
+    RUN_VARIABLES,
+)
 from granwaves.engine.output import bulk_shear_rate
 from granwaves.engine.run import simulate
 
@@ -30,7 +35,7 @@ PHI_TOL = 0.002  # required: measured bulk phi within 0.002 of its target
 PROFILE_LINEAR_TOL = 0.10  # required: bulk profile linear within 10 %
 MEAN_OVERLAP_MAX = 0.01  # required: mean overlap below 1 % of d
 
-VARIABLES = [n for n in RUN_VARIABLES if n not in RUN_COORDS]
+VARIABLES = [n for n in RUN_VARIABLES if n not in RUN_COORDS and n not in LEES_EDWARDS_ONLY]
 ATTRIBUTES = list(RUN_ATTRIBUTES)
 
 

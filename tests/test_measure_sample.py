@@ -69,7 +69,8 @@ def test_grain_sample_phi_counts_and_energy():
     spin = np.array([0.0, 0.0, 3.0])
     prof = np.zeros((N_PROF, 8))
     gs = np.zeros(N_GS)
-    sample_grains(pos, vel, spin, rad, mass, inertia, 3, length, gap, 2.0, 6.0, prof, gs, True)
+    sample_grains(pos, vel, spin, rad, mass, inertia, 3, length, gap, 2.0, 6.0, 4.0, prof, gs,
+                  True)
     area = math.pi * 0.25 + 0.5 * math.pi * 0.25  # one whole, one half (centre on the edge)
     assert gs[GS_PHI_BULK] == pytest.approx(area / (length * 4.0), abs=EXACT)
     assert gs[GS_N_BULK] == 2  # centres at z = 4 and z = 2 (edge included)

@@ -76,6 +76,12 @@ class RunConfig:
     n_grains: int = _param(2000, "number of free grains", minimum=50, maximum=10_000_000)
     gap_height: float = _param(40.0, "H: distance between the lines through the wall grains' "
                                "centres", "d", minimum=5.0)
+    cell: str = _param("walls", "the cell: \"walls\" (grains between two rough walls at z = 0 "
+                       "and gap_height, sheared by the walls) or \"lees_edwards\" (periodic "
+                       "in x and z, the images along z sliding at shear_rate * gap_height: "
+                       "the bulk without walls; gap_height is its period L_z, phi its global "
+                       "area fraction, the cell length fixed by them)",
+                       enum=["walls", "lees_edwards"])
     phi: float = _param(0.78, "target *bulk* area fraction (central half of the gap, sheared)",
                         exclusive_minimum=0.0, exclusive_maximum=0.9)
     cell_length: float | None = _param(None, "fixed cell length L (None: L fed back on the "
@@ -197,6 +203,11 @@ class RunConfig:
         return self.shear_rate * self.gap_height
 
     @property
+    def lees_edwards(self) -> bool:
+        """True for the periodic cell with sliding images (no walls)."""
+        return self.cell == "lees_edwards"
+
+    @property
     def kt(self) -> float:
         return self.kt_ratio * self.kn
 
@@ -265,6 +276,10 @@ class RunConfig:
                          f"area fraction {fraction:.3g}; allowed: cell_length >= 5 * "
                          f"diameter_max = {5 * self.diameter_max:.3g} d and a global area "
                          "fraction below 0.9")
+        if self.lees_edwards and self.cell_length is not None and self.start_from is None:
+            p.append(f"cell_length: {self.cell_length!r} with cell lees_edwards; allowed: "
+                     "none (the cell length is the grains' area / (phi * gap_height)), "
+                     "except for a run started from another (start_from)")
         if self.dt is not None and not p:
             t_c = self.contact_duration
             if not MIN_DT_FRACTION * t_c <= self.dt <= MAX_DT_FRACTION * t_c:

@@ -143,12 +143,13 @@ def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bot
 
 
 @njit(cache=True)
-def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
-                  n_wall_bottom_end, length, kn, kt, mu, wall_speed, slab_lo, slab_hi, stats):
+def contact_stats(kin, pair_i, nbr, n_pairs, hist, gam, length, kn, kt, mu, slab_lo, slab_hi,
+                  stats):
     """Add to `stats` [N_STATS] the contacts of the first n_pairs listed pairs at the
-    current positions: their number, summed and largest overlap [d], and the contact virial
+    positions of kin: their number, summed and largest overlap [d], and the contact virial
     of those whose contact point lies in slab_lo <= z < slab_hi [force x d]. Arguments as
-    contact_forces', by keyword.
+    contact_forces', by keyword (kin's wall and ghost rows carry their velocities, so every
+    pair reads the same way).
 
     Called right after contact_forces on a sampling step: the forces come from the same
     contact law (spring_dashpot) at the same positions and predicted velocities, with no
@@ -158,10 +159,10 @@ def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
     for p in range(n_pairs):
         i = pair_i[p]
         j = nbr[p]
-        dx = minimum_image(pos[j, 0] - pos[i, 0], length)
-        dz = pos[j, 1] - pos[i, 1]
-        ri = rad[i]
-        rs = ri + rad[j]
+        dx = minimum_image(kin[j, KX] - kin[i, KX], length)
+        dz = kin[j, KZ] - kin[i, KZ]
+        ri = kin[i, KR]
+        rs = ri + kin[j, KR]
         d2 = dx * dx + dz * dz
         if d2 >= rs * rs:
             continue
@@ -169,12 +170,7 @@ def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
         nx = dx / r
         nz = dz / r
         delta = rs - r
-        if j < n_free:
-            vn = ((vel_pred[i, 0] - vel_pred[j, 0]) * nx
-                  + (vel_pred[i, 1] - vel_pred[j, 1]) * nz)
-        else:
-            vxj = -wall_speed if j < n_wall_bottom_end else wall_speed
-            vn = (vel_pred[i, 0] - vxj) * nx + vel_pred[i, 1] * nz
+        vn = (kin[i, KVPX] - kin[j, KVPX]) * nx + (kin[i, KVPZ] - kin[j, KVPZ]) * nz
         fn, ft, _ = spring_dashpot(delta, vn, 0.0, hist[p], gam[p], kn, kt, mu, 0.0)
         fx = -fn * nx - ft * nz
         fz = -fn * nz + ft * nx
@@ -182,7 +178,7 @@ def contact_stats(pos, vel_pred, rad, pair_i, nbr, n_pairs, hist, gam, n_free,
         stats[ST_SUM_OVERLAP] += delta
         if delta > stats[ST_MAX_OVERLAP]:
             stats[ST_MAX_OVERLAP] = delta
-        zc = pos[i, 1] + (ri - 0.5 * delta) * nz
+        zc = kin[i, KZ] + (ri - 0.5 * delta) * nz
         if slab_lo <= zc < slab_hi:
             # sigma = (1/A) sum_c F_on_i (x) (x_j - x_i): compression < 0
             stats[ST_VIR_XX] += fx * dx

@@ -1,4 +1,6 @@
-"""The step loop (numba): velocity Verlet for free disks between two rigid moving walls.
+"""The step loop (numba): velocity Verlet for free disks between two rigid moving walls, or
+in a Lees-Edwards cell (periodic in x and z, the images along z sliding; docs/engine.md,
+"The Lees-Edwards cell").
 
 One step at time t = step * dt, from positions x(t) and velocities v(t - dt/2) (the state
 between steps):
@@ -14,6 +16,16 @@ between steps):
      walls drive (walls included: they follow that flow exactly).
 Rotation the same way with the torque and m d^2 / 8.
 Wall forces are summed over every step of a sampling interval and averaged at the sample.
+
+The Lees-Edwards cell has no wall grains; its image above (z + L_z) is shifted along x by
+the offset gamma_dot L_z t (modulo L) and moves at +gamma_dot L_z. The grains near the
+bottom (z < 2 r_max + skin) have ghost rows in the packed copy, their images above, refreshed
+from them at step 1 as the walls are: the pair list lists a ghost as it lists a wall grain,
+and the ghosts' forces are added back to their grains after the force pass. A grain that
+has left [0, L_z) re-enters through the opposite face (z -+ L_z, x -+ offset, v_x -+
+gamma_dot L_z) at the next rebuild, where the ghosts are chosen again; between rebuilds the
+positions are consistent as they are, so a crossing does not force a rebuild. The flow the
+rebuild test subtracts is the same u(z) = gamma_dot (z - L_z / 2), which the images follow.
 """
 
 from __future__ import annotations
@@ -47,6 +59,7 @@ from granwaves.engine.packed import (
     AFX,
     AFZ,
     ATQ,
+    KR,
     KVPX,
     KVPZ,
     KVX,
@@ -80,6 +93,7 @@ from granwaves.measure.sample import (
     GS_N_BULK,
     GS_PHI_BULK,
     mode_projections,
+    periodic_mode_projections,
     sample_grains,
 )
 
@@ -119,6 +133,7 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     nbr_start = pairs.nbr_start
     hist = pairs.hist
     gam = pairs.gam
+    ghost_of = pairs.ghost_of
     tone_dir = tones.direction
     tone_amp = tones.amplitude
     tone_omega = tones.angular_frequency
@@ -146,12 +161,24 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     ke_prev = counters.ke_prev
     phi_sum = counters.phi_sum
     phi_samples = counters.phi_samples
+    n_ghost = counters.n_ghost
+    periodic = params.lees_edwards
 
     n_total = pos.shape[0]
     h = 0.5 * dt
-    slab_lo = 0.25 * gap
-    slab_hi = 0.75 * gap
-    k_force = math.pi / gap
+    if periodic:  # the whole cell is bulk; its modes are sin and cos(2 pi n z / L_z)
+        slab_lo = -gap
+        slab_hi = 2.0 * gap
+        slab_height = gap
+        k_force = 2.0 * math.pi / gap
+    else:
+        slab_lo = 0.25 * gap
+        slab_hi = 0.75 * gap
+        slab_height = slab_hi - slab_lo
+        k_force = math.pi / gap
+    image_jump = 2.0 * half_v  # gamma_dot L_z: the velocity of the image above
+    # rows of the packed copy: free grains, wall grains, and room for the ghosts
+    n_rows = n_total + (n_free if periodic else 0)
     n_tones = tone_amp.shape[0]
     status = OK
     bad_grain = -1
@@ -159,8 +186,11 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     bad_value = 0.0
     fault_grains = np.full(2, -1, np.int64)
     fault_value = np.zeros(1)
-    kin = np.empty((n_total, N_KIN))
-    acc = np.empty((n_total, N_ACC))
+    kin = np.empty((n_rows, N_KIN))
+    acc = np.zeros((n_rows, N_ACC))
+    pos_rows = np.empty((n_rows, 2))  # the build's positions and radii, ghosts included
+    rad_rows = np.empty(n_rows)
+    old_ghost_of = np.empty(n_free, np.int64)
     pack(pos=pos, vel=vel, spin=spin, rad=rad, force=grains.force, torque=grains.torque,
          n_free=n_free, n_wall_bottom=n_wall_bottom, half_v=half_v, kin=kin, acc=acc)
     for i in range(n_free):  # v(t) predicted for the first step; the drift predicts the next
@@ -177,6 +207,7 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     for k in range(n_total):
         r_max = max(r_max, rad[k])
     shear_reach = (2.0 * half_v / gap) * (2.0 * r_max + skin)
+    offset = 0.0
     ticks = record.ticks
     for _ in range(n_steps):
         t = step * dt
@@ -188,15 +219,39 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
             if x >= length:
                 x -= length
             kin[n_free + k, KX] = x
+        if periodic:
+            offset = _image_offset(shift_bottom, shift_top, length)
+            _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump)
         t1 = read_ticks()
         ticks[PT_WALLS] += t1 - t0
         if rebuild:
+            n_old_ghost = n_ghost
+            if periodic:
+                old_ghost_of[:n_ghost] = ghost_of[:n_ghost]
+                _wrap_periodic(kin, n_free, length, gap, offset, image_jump)
+                n_ghost = _select_ghosts(kin, n_free, 2.0 * r_max + skin, ghost_of)
+                _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset,
+                                image_jump)
+                for k in range(n_free + n_ghost):
+                    pos_rows[k, 0] = kin[k, KX]
+                    pos_rows[k, 1] = kin[k, KZ]
+                    rad_rows[k] = kin[k, KR]
+                build_pos = pos_rows[:n_free + n_ghost]
+                build_rad = rad_rows[:n_free + n_ghost]
+            else:
+                build_pos = pos
+                build_rad = rad
             unpack_positions(kin, pos)
             status, bad_grain = build_neighbours(
-                pos=pos, rad=rad, mass=grains.mass, n_free=n_free, length=length, gap=gap,
-                skin=skin, damping_scale=params.damping_scale, pair_i=pair_i, nbr=nbr,
-                nbr_start=nbr_start, hist=hist, gam=gam, pos_build=pos_build)
+                pos=build_pos, rad=build_rad, mass=grains.mass, n_free=n_free,
+                length=length, gap=gap, skin=skin, damping_scale=params.damping_scale,
+                pair_i=pair_i, nbr=nbr, nbr_start=nbr_start, hist=hist, gam=gam,
+                pos_build=pos_build, ghost_of=ghost_of, n_ghost=n_ghost,
+                old_ghost_of=old_ghost_of, n_old_ghost=n_old_ghost)
             if status != OK:
+                if periodic:  # the old list stands: so do its ghosts
+                    ghost_of[:n_old_ghost] = old_ghost_of[:n_old_ghost]
+                    n_ghost = n_old_ghost
                 break
             rebuild = False
             n_rebuilds += 1
@@ -216,13 +271,20 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
             sampling = (step - rec_start + 1) % n_sample == 0
         else:
             sampling = step % n_sample == 0
-        acc[:n_free] = 0.0
+        # rows that take forces: the free grains and the ghosts (added back below)
+        n_forced_rows = n_free + n_ghost
+        acc[:n_forced_rows] = 0.0
         n_pairs = nbr_start[n_free]
         status = contact_forces(
             kin=kin, acc=acc, pair_i=pair_i, nbr=nbr, n_pairs=n_pairs, hist=hist, gam=gam,
-            n_free=n_free, n_wall_bottom_end=n_wall_bottom_end, length=length, dt=dt,
+            n_free=n_forced_rows, n_wall_bottom_end=n_wall_bottom_end, length=length, dt=dt,
             kn=params.kn, kt=params.kt, mu=params.friction, max_overlap=params.max_overlap,
             wall_force=wall_force, fault_grains=fault_grains, fault_value=fault_value)
+        for g in range(n_ghost):
+            o = ghost_of[g]
+            acc[o, AFX] += acc[n_free + g, AFX]
+            acc[o, AFZ] += acc[n_free + g, AFZ]
+            acc[o, ATQ] += acc[n_free + g, ATQ]
         t0 = t1
         t1 = read_ticks()
         ticks[PT_FORCES] += t1 - t0
@@ -231,11 +293,9 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
             unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
             for q in range(N_STATS):
                 stats[q] = 0.0
-            contact_stats(pos=pos, vel_pred=grains.vel_pred, rad=rad, pair_i=pair_i, nbr=nbr,
-                          n_pairs=n_pairs, hist=hist, gam=gam, n_free=n_free,
-                          n_wall_bottom_end=n_wall_bottom_end, length=length, kn=params.kn,
-                          kt=params.kt, mu=params.friction, wall_speed=half_v,
-                          slab_lo=slab_lo, slab_hi=slab_hi, stats=stats)
+            contact_stats(kin=kin, pair_i=pair_i, nbr=nbr, n_pairs=n_pairs, hist=hist,
+                          gam=gam, length=length, kn=params.kn, kt=params.kt,
+                          mu=params.friction, slab_lo=slab_lo, slab_hi=slab_hi, stats=stats)
             t0 = t1
             t1 = read_ticks()
             ticks[PT_CONTACT_STATS] += t1 - t0
@@ -269,8 +329,8 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
             unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
             sample_grains(pos=pos, vel=vel, spin=spin, rad=rad, mass=grains.mass,
                           inertia=grains.inertia, n_free=n_free, length=length, gap=gap,
-                          slab_lo=slab_lo, slab_hi=slab_hi, prof=record.prof, gs=gs,
-                          accumulate=recording)
+                          slab_lo=slab_lo, slab_hi=slab_hi, slab_height=slab_height,
+                          prof=record.prof, gs=gs, accumulate=recording)
             ke = gs[GS_KE]
             # (no jump test on the first sample: there is nothing to jump from)
             jump = ke_prev > 0.0 and ke > KE_JUMP_FACTOR * max(ke_prev, params.ke_scale)
@@ -285,7 +345,8 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 _record_sample(k=sample, n_sample=n_sample, length=length, gap=gap, pos=pos,
                                vel=vel, mass=grains.mass, n_free=n_free, stats=stats,
                                wall_force=wall_force, gs=gs, series=record.series,
-                               u_hat=record.u_hat)
+                               u_hat=record.u_hat, periodic=periodic,
+                               u_hat_cos=record.u_hat_cos, density_hat=record.density_hat)
                 sample += 1
             else:
                 phi_sum += gs[GS_PHI_BULK]
@@ -312,8 +373,72 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     unpack_motion(kin, vel, spin, grains.vel_pred, n_free)
     unpack_forces(acc, grains.force, grains.torque, n_free)
     advanced = Counters(step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
-                        ke_prev, phi_sum, phi_samples)
+                        ke_prev, phi_sum, phi_samples, n_ghost)
     return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
+
+
+@njit(cache=True)
+def _image_offset(shift_bottom, shift_top, length):
+    """The Lees-Edwards image's x offset in [0, L): the two walls' relative shift, which
+    grows at gamma_dot L_z."""
+    offset = shift_top - shift_bottom
+    return offset + length if offset < 0.0 else offset
+
+
+@njit(cache=True)
+def _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump):
+    """Ghost rows n_free + g of kin <- the image above of grain ghost_of[g]: x + offset
+    (modulo L), z + L_z, v_x + gamma_dot L_z (image_jump), the same radius, v_z and spin."""
+    for g in range(n_ghost):
+        o = ghost_of[g]
+        row = n_free + g
+        x = kin[o, KX] + offset
+        if x >= length:
+            x -= length
+        kin[row, KX] = x
+        kin[row, KZ] = kin[o, KZ] + gap
+        kin[row, KR] = kin[o, KR]
+        kin[row, KVX] = kin[o, KVX] + image_jump
+        kin[row, KVZ] = kin[o, KVZ]
+        kin[row, KW] = kin[o, KW]
+        kin[row, KVPX] = kin[o, KVPX] + image_jump
+        kin[row, KVPZ] = kin[o, KVPZ]
+
+
+@njit(cache=True)
+def _wrap_periodic(kin, n_free, length, gap, offset, image_jump):
+    """Free grains outside [0, L_z) re-enter through the opposite face: one above the top
+    is the image below of a grain at z - L_z, x - offset, v_x - gamma_dot L_z (and the
+    reverse below the bottom); x back into [0, L)."""
+    for i in range(n_free):
+        z = kin[i, KZ]
+        if z >= gap:
+            side = -1.0
+        elif z < 0.0:
+            side = 1.0
+        else:
+            continue
+        kin[i, KZ] = z + side * gap
+        x = kin[i, KX] + side * offset
+        if x >= length:
+            x -= length
+        elif x < 0.0:
+            x += length
+        kin[i, KX] = x
+        kin[i, KVX] += side * image_jump
+        kin[i, KVPX] += side * image_jump
+
+
+@njit(cache=True)
+def _select_ghosts(kin, n_free, reach, ghost_of):
+    """ghost_of[:n] <- the free grains with z < reach (2 r_max + skin: those whose image
+    above a grain of the cell can meet before the next rebuild); returns n."""
+    n = 0
+    for i in range(n_free):
+        if kin[i, KZ] < reach:
+            ghost_of[n] = i
+            n += 1
+    return n
 
 
 @njit(cache=True)
@@ -391,15 +516,16 @@ def _fastest_grain(vel, n_free):
 
 @njit(cache=True)
 def _record_sample(k, n_sample, length, gap, pos, vel, mass, n_free, stats, wall_force, gs,
-                   series, u_hat):
+                   series, u_hat, periodic, u_hat_cos, density_hat):
     """Write sample k: wall stresses averaged over the interval's n_sample steps, bulk
-    stress (contact virial + kinetic) over the central half, health, projections."""
+    stress (contact virial + kinetic) over the central half (the whole Lees-Edwards cell),
+    health, projections."""
     norm = 1.0 / (n_sample * length)
     series[SR_P_BOTTOM, k] = -wall_force[WF_BOTTOM_Z] * norm
     series[SR_P_TOP, k] = wall_force[WF_TOP_Z] * norm
     series[SR_TAU_BOTTOM, k] = wall_force[WF_BOTTOM_X] * norm
     series[SR_TAU_TOP, k] = -wall_force[WF_TOP_X] * norm
-    slab_area = length * 0.5 * gap
+    slab_area = length * gap if periodic else length * 0.5 * gap
     series[SR_SXX, k] = stats[ST_VIR_XX] / slab_area + gs[GS_KIN_XX]
     series[SR_SZZ, k] = stats[ST_VIR_ZZ] / slab_area + gs[GS_KIN_ZZ]
     series[SR_SXZ, k] = stats[ST_VIR_XZ] / slab_area + gs[GS_KIN_XZ]
@@ -410,6 +536,11 @@ def _record_sample(k, n_sample, length, gap, pos, vel, mass, n_free, stats, wall
     series[SR_N_CONTACTS, k] = n_c
     series[SR_PHI_BULK, k] = gs[GS_PHI_BULK]
     series[SR_N_BULK, k] = gs[GS_N_BULK]
-    mode_projections(pos=pos, vel=vel, mass=mass, n_free=n_free, gap=gap,
-                     out_x=u_hat[0, :, k], out_z=u_hat[1, :, k])
+    if periodic:
+        periodic_mode_projections(pos=pos, vel=vel, mass=mass, n_free=n_free, period=gap,
+                                  sin_v=u_hat[:, :, k], cos_v=u_hat_cos[:, :, k],
+                                  density=density_hat[:, :, k])
+    else:
+        mode_projections(pos=pos, vel=vel, mass=mass, n_free=n_free, gap=gap,
+                         out_x=u_hat[0, :, k], out_z=u_hat[1, :, k])
 

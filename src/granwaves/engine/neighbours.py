@@ -28,12 +28,38 @@ from numba import njit
 from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW, minimum_image
 
 
+@njit(inline="always", cache=True)
+def _origin(k, n_free, ghost_of, n_ghost):
+    """The grain row k stands for: a ghost row's free grain, else k itself."""
+    if k < n_free or k >= n_free + n_ghost:
+        return k
+    return ghost_of[k - n_free]
+
+
+@njit(cache=True)
+def _old_entry(old_start, old_ids, row, partner, n_free, old_ghost_of, n_old_ghost):
+    """Index in the old list of row `row`'s pair with the grain `partner` stands for (ghost
+    rows compared by the grain they copy), or -1."""
+    for s in range(old_start[row], old_start[row + 1]):
+        if _origin(old_ids[s], n_free, old_ghost_of, n_old_ghost) == partner:
+            return s
+    return -1
+
+
 @njit(cache=True)
 def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, pair_i, nbr,
-                     nbr_start, hist, gam, pos_build):
+                     nbr_start, hist, gam, pos_build, ghost_of, n_ghost, old_ghost_of,
+                     n_old_ghost):
     """Rebuild the pair list from positions pos [N + N_wall, 2] and radii rad; store the
     positions of the build in pos_build [N, 2]. Callers pass every argument by keyword
     (the names of the records' fields, records.py).
+
+    Lees-Edwards cell: rows N .. N + n_ghost - 1 of pos and rad are ghosts, the image above
+    of free grain ghost_of[g] (integrate.py), listed like wall grains; a pair keeps its
+    history when it crosses the sliding boundary: pairs are matched by the grains they
+    stand for (old_ghost_of [n_old_ghost]: the ghosts of the old list), in the row of
+    either grain (a wrap can turn the ghost pair (i, ghost of j) into the free pair (j, i)).
+    The wall cell passes n_ghost = n_old_ghost = 0.
 
     pair_i, nbr, hist, gam [capacity]; nbr_start [N + 1]. damping_scale: 2 zeta sqrt(kn), so
     that gamma_n = damping_scale * sqrt(m*) with m* = m_i m_j / (m_i + m_j), or m_i against a
@@ -93,6 +119,7 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
         member_r[m] = rad[k]
         fill[c] = m + 1
     dcx_lo, dcx_hi = (-1, 2) if ncx > 1 else (0, 1)
+    periodic = n_ghost > 0 or n_old_ghost > 0
     old_start = nbr_start.copy()
     n_old = old_start[n_free]
     old_rows = pair_i[:n_old].copy()
@@ -127,19 +154,20 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
                             hist[:n_old] = old_hist
                             gam[:n_old] = old_gam
                             return OVERFLOW, i
-                        old = -1
-                        for s in range(old_start[i], old_start[i + 1]):
-                            if old_ids[s] == j:
-                                old = s
-                                break
+                        jo = _origin(j, n_free, ghost_of, n_ghost)
+                        old = _old_entry(old_start, old_ids, i, jo, n_free, old_ghost_of,
+                                         n_old_ghost)
+                        if old < 0 and periodic and jo < n_free:
+                            old = _old_entry(old_start, old_ids, jo, i, n_free,
+                                             old_ghost_of, n_old_ghost)
                         pair_i[count] = i
                         nbr[count] = j
                         if old >= 0:  # a listed pair keeps its history and damping
                             hist[count] = old_hist[old]
                             gam[count] = old_gam[old]
                         else:
-                            if j < n_free:
-                                m_red = mass[i] * mass[j] / (mass[i] + mass[j])
+                            if jo < n_free:
+                                m_red = mass[i] * mass[jo] / (mass[i] + mass[jo])
                             else:
                                 m_red = mass[i]
                             hist[count] = 0.0

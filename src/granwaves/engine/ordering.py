@@ -7,9 +7,10 @@ in memory: grains hardly change band, and the shear moves them along x by about 
 per band and strain.
 
 Sorting renumbers the free grains: every per-grain array is permuted, the neighbour ids are
-mapped to the new numbers, and each free pair is moved to the row of its smaller index (the
-row neighbours.py searches for the history at the next rebuild), so no contact history is
-lost. It happens at step counts fixed by the schedule, so runs stay reproducible.
+mapped to the new numbers (and the grains the Lees-Edwards ghost rows copy), and each
+free pair is moved to the row of its smaller index (the row neighbours.py searches for the
+history at the next rebuild), so no contact history is lost. It happens at step counts
+fixed by the schedule, so runs stay reproducible.
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ def sort_grains(state: State, cell: float) -> np.ndarray:
     g.rad[:n] = g.rad[perm]
     state.grains = g._replace(**{name: getattr(g, name)[perm].copy() for name in PER_GRAIN})
     _renumber_pairs(state.pairs, new_id, n)
+    ghosts = state.pairs.ghost_of[:state.counters.n_ghost]  # Lees-Edwards ghost rows
+    ghosts[:] = new_id[ghosts]
     return new_id
 
 

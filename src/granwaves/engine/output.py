@@ -48,6 +48,8 @@ _SERIES = {"pressure_bottom": SR_P_BOTTOM, "pressure_top": SR_P_TOP,
            "bulk_stress_xx": SR_SXX, "bulk_stress_zz": SR_SZZ, "bulk_stress_xz": SR_SXZ,
            "kinetic_energy": SR_KE, "max_overlap": SR_MAX_OV, "mean_overlap": SR_MEAN_OV,
            "n_contacts": SR_N_CONTACTS, "phi_bulk_series": SR_PHI_BULK}
+#: The series of the walls (a Lees-Edwards cell has none).
+_WALL_SERIES = ("pressure_bottom", "pressure_top", "shear_stress_bottom", "shear_stress_top")
 
 
 def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
@@ -66,14 +68,23 @@ def build_dataset(cfg: RunConfig, state: State, sched: Schedule) -> xr.Dataset:
               "mode": np.arange(1, cfg.n_modes + 1),
               "u_hat_x": rec.u_hat[0].copy(), "u_hat_z": rec.u_hat[1].copy(),
               **{name: series[row].copy() for name, row in _SERIES.items()},
-              "pressure": 0.5 * (series[SR_P_BOTTOM] + series[SR_P_TOP]),
-              "shear_stress": 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
               **_profiles(cfg, rec.prof, sched.n_samples, length),
               **_forcing(cfg),
               "grain_x": g.pos[:n, 0].copy(), "grain_z": g.pos[:n, 1].copy(),
-              "grain_diameter": g.diameter.copy(),
-              "wall_x": g.pos[n:, 0].copy(), "wall_z": g.pos[n:, 1].copy(),
-              "wall_diameter": 2.0 * g.rad[n:]}
+              "grain_diameter": g.diameter.copy()}
+    if cfg.lees_edwards:  # no walls: the stresses are the bulk's, over the whole cell
+        for name in _WALL_SERIES:
+            del values[name]
+        values.update({"pressure": -series[SR_SZZ], "shear_stress": series[SR_SXZ].copy(),
+                       "u_hat_x_cos": rec.u_hat_cos[0].copy(),
+                       "u_hat_z_cos": rec.u_hat_cos[1].copy(),
+                       "density_hat_sin": rec.density_hat[0].copy(),
+                       "density_hat_cos": rec.density_hat[1].copy()})
+    else:
+        values.update({"pressure": 0.5 * (series[SR_P_BOTTOM] + series[SR_P_TOP]),
+                       "shear_stress": 0.5 * (series[SR_TAU_BOTTOM] + series[SR_TAU_TOP]),
+                       "wall_x": g.pos[n:, 0].copy(), "wall_z": g.pos[n:, 1].copy(),
+                       "wall_diameter": 2.0 * g.rad[n:]})
     attrs = config_attrs(cfg)
     attrs.update(_measured_attrs(cfg, values, state, sched, length, gap, rec_start))
     attrs.update({**provenance_attrs(), PHYSICS_ATTR: PHYSICS_VERSION})
@@ -126,7 +137,8 @@ def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
     tau = float(values["shear_stress"].mean())
     phi_bulk = float(values["phi_bulk_series"].mean())
     gdot = bulk_shear_rate(values["z"], values["u_x_profile"], gap)
-    n_density = float(state.record.series[SR_N_BULK].mean()) / (length * 0.5 * gap)
+    bulk_height = gap if cfg.lees_edwards else 0.5 * gap
+    n_density = float(state.record.series[SR_N_BULK].mean()) / (length * bulk_height)
     grain_area = float(np.sum(np.pi * state.grains.diameter ** 2 / 4.0))
     missed = abs(phi_bulk - cfg.phi) > cfg.phi_tolerance
     if missed:
@@ -154,8 +166,10 @@ def _measured_attrs(cfg, values, state, sched, length, gap, rec_start) -> dict:
         "steps_per_sample": sched.n_sample,
         "n_steps": state.counters.step,
         "neighbour_rebuilds": state.counters.n_rebuilds,
-        "wall_grains_per_wall": n_wall, "wall_grain_spacing": length / n_wall,
+        "wall_grains_per_wall": n_wall,
+        "wall_grain_spacing": length / n_wall if n_wall else math.nan,
         "wall_shift_bottom": state.counters.shift_bottom,
+        "image_offset": (state.counters.shift_top - state.counters.shift_bottom) % length,
         "length_feedback": json.dumps(state.meta["feedback"]),
         "stationary": int(stat_p and stat_t),
         "pressure_drift": drift_p, "pressure_drift_error": err_p,

@@ -23,7 +23,7 @@ def place_on_lattice(cfg: RunConfig, state: State, rng: np.random.Generator) -> 
     """Put the free grains of `state` on lattice sites; return the shrink factor s0.
 
     The state's radii are set to s0 d_i / 2 and the velocities to the nominal shear profile
-    u_x = shear_rate (z - H / 2).
+    u_x = shear_rate (z - H / 2) (H: the period L_z of a Lees-Edwards cell).
     """
     g = state.grains
     n = state.n_free
@@ -31,7 +31,9 @@ def place_on_lattice(cfg: RunConfig, state: State, rng: np.random.Generator) -> 
     gap = cfg.gap_height
     d = g.diameter
     d_max = float(d.max())
-    wall_r = 0.5 * cfg.wall_grain_diameter
+    # the Lees-Edwards cell is periodic in z: its lattice's rows keep one spacing across
+    # the boundary as between themselves
+    wall_r = 0.0 if cfg.lees_edwards else 0.5 * cfg.wall_grain_diameter
     # Largest s0 whose lattice (spacing s0 d_max (1 + clearance)) holds the n grains between
     # the wall rows, and s0 <= 1.
     s0 = 1.0

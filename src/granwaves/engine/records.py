@@ -6,7 +6,8 @@ changed in place by the kernels; the scalar records (Params, Counters, Fault) ar
 the Python side changes a parameter with `_replace`, and the kernel returns the Counters it
 has advanced. Index layout of the grain arrays: free grains 0..N-1, then the bottom wall
 grains, then the top wall grains (pos and rad have N + N_wall rows, the other per-grain
-arrays N). Code units: lengths in d, density rho = 1 (docs/engine.md, "Model").
+arrays N; a Lees-Edwards cell has no wall
+grains). Code units: lengths in d, density rho = 1 (docs/engine.md, "Model").
 """
 
 from typing import NamedTuple
@@ -44,6 +45,8 @@ class Pairs(NamedTuple):
     nbr_start: np.ndarray  # [N + 1] int64 row offsets
     hist: np.ndarray  # [capacity] float64 tangential displacement xi [d]
     gam: np.ndarray  # [capacity] float32 normal damping gamma_n of the pair
+    ghost_of: np.ndarray  # [N] int64 Lees-Edwards cell: the free grain each ghost row
+                          # copies (ids N + g, g < Counters.n_ghost, are its image above)
 
 
 class Tones(NamedTuple):
@@ -64,7 +67,11 @@ class Record(NamedTuple):
     stats: np.ndarray  # [N_STATS] contact figures of the current sample
     gs: np.ndarray  # [N_GS] grain figures of the current sample
     series: np.ndarray  # [N_SERIES, n_samples]
-    u_hat: np.ndarray  # [2, n_modes, n_samples] mode projections of v_x, v_z
+    u_hat: np.ndarray  # [2, n_modes, n_samples] mode projections of v_x, v_z (on sin)
+    u_hat_cos: np.ndarray  # [2, n_modes, n_samples] Lees-Edwards cell: on cos ([2, 0, 0]
+                           # in the wall cell)
+    density_hat: np.ndarray  # [2, n_modes, n_samples] Lees-Edwards cell: the density's
+                             # projections on sin and cos ([2, 0, 0] in the wall cell)
     prof: np.ndarray  # [N_PROF, n_bins] profile accumulators, summed over samples
     ticks: np.ndarray  # [N_PARTS] int64 cycle-counter ticks spent in each part of the step
                        # loop since the start (ticks.py: a profile, not physics)
@@ -79,13 +86,14 @@ class Params(NamedTuple):
     kt: float  # tangential stiffness
     friction: float  # Coulomb coefficient mu_p
     length: float  # cell length L [d]
-    gap: float  # H, distance of the wall lines [d]
-    half_wall_speed: float  # V / 2
+    gap: float  # H, distance of the wall lines [d] (Lees-Edwards cell: the period L_z)
+    half_wall_speed: float  # V / 2 = gamma_dot H / 2 (Lees-Edwards: gamma_dot L_z / 2)
     skin: float  # Verlet skin [d]
     max_overlap: float  # blow-up threshold, fraction of the smaller diameter
     ke_scale: float  # kinetic energy of all free mass at V / 2 (blow-up test)
     damping_scale: float  # 2 zeta sqrt(kn): gamma_n = damping_scale sqrt(m*)
     n_free: int  # N
+    lees_edwards: bool  # periodic in z with sliding images, no walls (else the wall cell)
     n_wall_bottom: int  # bottom wall grains (ids N .. N + n_wall_bottom - 1)
     n_sample: int  # steps per sample
     recording: bool  # samples go to the record (else: to the L feedback's phi sums)
@@ -100,11 +108,12 @@ class Counters(NamedTuple):
     rebuild: bool  # rebuild the pair list at the next step
     n_rebuilds: int
     shift_bottom: float  # x shift of the bottom wall row, in [0, L)
-    shift_top: float
+    shift_top: float  # (Lees-Edwards: shift_top - shift_bottom is the image's offset)
     t_build: float  # time of the last rebuild
     ke_prev: float  # kinetic energy of the previous sample (0: none yet)
     phi_sum: float  # bulk phi summed over the samples since the last L correction
     phi_samples: int  # samples in phi_sum
+    n_ghost: int  # Lees-Edwards cell: ghost rows of the pair list (Pairs.ghost_of)
 
 
 class Fault(NamedTuple):

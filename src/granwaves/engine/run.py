@@ -108,6 +108,8 @@ def initial_state(cfg: RunConfig, sched: Schedule) -> State:
     diameters = draw_diameters(cfg, rng)
     if cfg.cell_length is not None:
         length = cfg.cell_length
+    elif cfg.lees_edwards:  # the global phi is the bulk phi: exactly cfg.phi
+        length = float(np.sum(np.pi * diameters**2 / 4.0)) / (cfg.phi * cfg.gap_height)
     else:
         depletion = WALL_DEPLETION + WALL_DEPLETION_SLOPE * max(0.0, 0.78 - cfg.phi)
         length = estimated_length(cfg, diameters, depletion)

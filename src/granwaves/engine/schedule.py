@@ -71,8 +71,8 @@ def make_schedule(cfg: RunConfig) -> Schedule:
     growth_chunk = max(1, int(math.ceil(cfg.growth_strain * sps / GROWTH_INCREMENTS)))
     transient = int(round(cfg.transient_strain * sps / n_sample)) * n_sample
     window = max(1, int(round(FEEDBACK_WINDOW_STRAIN * sps / n_sample))) * n_sample
-    # a fixed cell_length: no feedback
-    feedback_end = (0 if cfg.cell_length is not None
+    # a fixed cell_length, or a Lees-Edwards cell (its phi is imposed): no feedback
+    feedback_end = (0 if cfg.cell_length is not None or cfg.lees_edwards
                     else int(FEEDBACK_FRACTION * transient // window) * window)
     start_strain = max(FEEDBACK_START_STRAIN, FEEDBACK_START_FRACTION * cfg.transient_strain)
     feedback_start = min(feedback_end, int(round(start_strain * sps / window)) * window)

@@ -20,11 +20,13 @@ from granwaves.engine.ticks import N_PARTS
 from granwaves.measure.sample import N_GS, N_PROF
 
 #: Version of what the state's records mean, stored in checkpoints (checkpoint.py). Bump it
-#: when a record's fields or their meaning change. 4: Record.ticks, the loop's profile;
+#: when a record's fields or their meaning change. 5: the Lees-Edwards cell
+#: (Pairs.ghost_of, Counters.n_ghost, Params.lees_edwards, Record.u_hat_cos and
+#: density_hat); 4: Record.ticks, the loop's profile;
 #: 3: named records (Grains, Pairs, Tones, Record, Params, Counters) instead of one dict of
 #: arrays with index arrays for the parameters and counters (2); 2: a flat pair list
 #: instead of fixed slots per grain (1).
-STATE_LAYOUT = 4
+STATE_LAYOUT = 5
 
 #: Initial capacity of the pair list per free grain (doubled automatically when a rebuild
 #: needs more; the paper cell lists 2-3 pairs per grain in the half list).
@@ -81,11 +83,13 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
 
     Positions and velocities are zero (packing.py places the grains); the wall rows have
     their grains touching, centres on z = 0 (bottom) and z = H (top), the top row shifted
-    by half a spacing. n_samples: length of the record; n_sample_steps: steps per sample.
+    by half a spacing (a Lees-Edwards cell has none). n_samples: length of the record;
+    n_sample_steps: steps per sample.
     """
     n = diameters.size
     h_gap = cfg.gap_height
-    n_wall, spacing = wall_layout(length, cfg.wall_grain_diameter)
+    n_wall, spacing = (0, 0.0) if cfg.lees_edwards else wall_layout(length,
+                                                                    cfg.wall_grain_diameter)
     n_tot = n + 2 * n_wall
     mass = math.pi * diameters**2 / 4.0  # rho = 1 (2D density)
     inertia = mass * diameters**2 / 8.0  # disk: m d^2 / 8
@@ -103,13 +107,18 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
         max_overlap=float(cfg.max_overlap),
         ke_scale=float(0.5 * mass.sum() * (0.5 * cfg.wall_velocity) ** 2),
         damping_scale=float(2.0 * damping_ratio(cfg.restitution) * math.sqrt(cfg.kn)),
-        n_free=n, n_wall_bottom=n_wall, n_sample=int(n_sample_steps), recording=False,
+        n_free=n, lees_edwards=cfg.lees_edwards, n_wall_bottom=n_wall,
+        n_sample=int(n_sample_steps), recording=False,
         record_start=0)
     counters = Counters(step=0, sample=0, rebuild=True, n_rebuilds=0, shift_bottom=0.0,
-                        shift_top=0.0, t_build=0.0, ke_prev=0.0, phi_sum=0.0, phi_samples=0)
+                        shift_top=0.0, t_build=0.0, ke_prev=0.0, phi_sum=0.0, phi_samples=0,
+                        n_ghost=0)
     n_bins = max(1, int(round(h_gap / cfg.profile_bin_width)))
     tones = cfg.forcing
     capacity = n * INITIAL_PAIRS_PER_GRAIN
+    # the cos and density projections exist in the Lees-Edwards cell only
+    n_periodic_modes, n_periodic_samples = ((cfg.n_modes, n_samples) if cfg.lees_edwards
+                                            else (0, 0))
     grains = Grains(
         pos=pos, vel=np.zeros((n, 2)), spin=np.zeros(n), rad=rad, diameter=diameters.copy(),
         mass=mass, inv_mass=1.0 / mass, inertia=inertia, inv_inertia=1.0 / inertia,
@@ -119,14 +128,17 @@ def new_state(cfg: RunConfig, diameters: np.ndarray, length: float, n_samples: i
     # int32 ids and float32 damping keep the streamed pairs small (20 bytes each)
     pairs = Pairs(pair_i=np.zeros(capacity, np.int32), nbr=np.zeros(capacity, np.int32),
                   nbr_start=np.zeros(n + 1, np.int64), hist=np.zeros(capacity),
-                  gam=np.zeros(capacity, np.float32))
+                  gam=np.zeros(capacity, np.float32), ghost_of=np.zeros(n, np.int64))
     forcing = Tones(
         direction=np.array([TONE_DIRECTIONS.index(t.direction) for t in tones], np.int64),
         amplitude=np.array([t.amplitude for t in tones], float),
         angular_frequency=np.array([t.angular_frequency for t in tones], float))
     record = Record(wall_force=np.zeros(4), stats=np.zeros(N_STATS), gs=np.zeros(N_GS),
                     series=np.zeros((N_SERIES, n_samples)),
-                    u_hat=np.zeros((2, cfg.n_modes, n_samples)), prof=np.zeros((N_PROF, n_bins)),
+                    u_hat=np.zeros((2, cfg.n_modes, n_samples)),
+                    u_hat_cos=np.zeros((2, n_periodic_modes, n_periodic_samples)),
+                    density_hat=np.zeros((2, n_periodic_modes, n_periodic_samples)),
+                    prof=np.zeros((N_PROF, n_bins)),
                     ticks=np.zeros(N_PARTS, np.int64))
     return State(grains=grains, pairs=pairs, tones=forcing, record=record, params=params,
                  counters=counters)

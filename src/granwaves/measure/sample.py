@@ -53,11 +53,55 @@ def mode_projections(pos, vel, mass, n_free, gap, out_x, out_z):
 
 
 @njit(cache=True)
+def periodic_mode_projections(pos, vel, mass, n_free, period, sin_v, cos_v, density):
+    """The Lees-Edwards cell's projections on its own modes k_n = 2 pi n / L_z (L_z =
+    period), n = 1..n_modes, sin and cos together:
+    sin_v [2, n_modes] (x, z): 2 sum_j m_j v_j sin(k_n z_j) / sum_j m_j, cos_v the same with
+    cos, density [2, n_modes] (sin, cos): 2 sum_j m_j sin|cos(k_n z_j) / sum_j m_j, the
+    amplitude of the mass-density contrast (a density rho0 (1 + A cos(k z)) gives A).
+    sin and cos(n theta) by the Chebyshev recurrence (one sin and one cos per grain)."""
+    n_modes = sin_v.shape[1]
+    for n in range(n_modes):
+        for c in range(2):
+            sin_v[c, n] = 0.0
+            cos_v[c, n] = 0.0
+            density[c, n] = 0.0
+    m_tot = 0.0
+    k = 2.0 * math.pi / period
+    for j in range(n_free):
+        th = k * pos[j, 1]
+        s1 = math.sin(th)
+        c1 = math.cos(th)
+        m = mass[j]
+        mvx = m * vel[j, 0]
+        mvz = m * vel[j, 1]
+        m_tot += m
+        s_prev, s = 0.0, s1
+        c_prev, c = 1.0, c1
+        for n in range(n_modes):
+            sin_v[0, n] += mvx * s
+            sin_v[1, n] += mvz * s
+            cos_v[0, n] += mvx * c
+            cos_v[1, n] += mvz * c
+            density[0, n] += m * s
+            density[1, n] += m * c
+            s_prev, s = s, 2.0 * c1 * s - s_prev
+            c_prev, c = c, 2.0 * c1 * c - c_prev
+    for n in range(n_modes):
+        for c in range(2):
+            sin_v[c, n] *= 2.0 / m_tot
+            cos_v[c, n] *= 2.0 / m_tot
+            density[c, n] *= 2.0 / m_tot
+
+
+@njit(cache=True)
 def sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_lo,
-                  slab_hi, prof, gs, accumulate):
+                  slab_hi, slab_height, prof, gs, accumulate):
     """Fill gs [N_GS] with this sample's bulk area fraction (exact disk-slab areas in
     slab_lo <= z <= slab_hi), number of free-grain centres in the slab, kinetic energy
-    (translation + rotation) and kinetic stress -(1/A) sum m v' v' over the slab's grains,
+    (translation + rotation) and kinetic stress -(1/A) sum m v' v' over the slab's grains
+    (A = L slab_height: slab_hi - slab_lo in the wall cell, L_z in the Lees-Edwards cell,
+    whose slab holds every grain),
     v' being the velocity about the instantaneous mean of the grain's profile bin; add
     this sample to the profile accumulators prof [N_PROF, n_bins] if `accumulate` (bins
     of H / n_bins from z = 0; phi by exact disk-bin areas, velocities mass-weighted by
@@ -107,7 +151,7 @@ def sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_
             kxx += mass[j] * ux * ux
             kzz += mass[j] * uz * uz
             kxz += mass[j] * ux * uz
-    slab_area = length * (slab_hi - slab_lo)
+    slab_area = length * slab_height
     gs[GS_PHI_BULK] = area_slab / slab_area
     gs[GS_N_BULK] = n_slab
     gs[GS_KE] = ke
