@@ -13,7 +13,10 @@
 # peak of u_hat_z: the estimator the model and the forced runs are compared with; the paper's
 # ACF first maximum is kept beside it (docs/analysis.md, "Replicas and conditions").
 # Replicas: every spontaneous condition runs as three independent packings (seed 1, 2, 3),
-# and so does the forced reference series (phi 0.78, e = 0.5); a condition's error pools the
+# and so does the forced reference series (phi 0.78, e = 0.5); the reference condition
+# (phi 0.78) runs ten (the errors' calibration on independent replicas), the variants the
+# conclusions rest on (e = 0.1, e = 0.9, kappa_n x 5) six, kappa_n x 25 two (each costs
+# five reference runs); a condition's error pools the
 # replicas' jackknife errors (8 groups each) with their scatter (random effects; the scatter of
 # the base state between packings is the larger part: P scatters ~7 % at one L).
 # Record per replica, sized from the errors the previous full study measured (pooled omega_0

@@ -55,3 +55,38 @@ def test_bad_input_names_the_key():
         calibrate("phi 0.5", 20, np.random.default_rng(0))
     with pytest.raises(AnalysisError, match="n_trials"):
         calibrate("phi 0.78", 3, np.random.default_rng(0))
+
+
+def _replica_trials(error_scale, n_trials=400, n_rep=10, sigma=0.1, seed=3):
+    """Mean coverage and ratio of replica_calibration over synthetic conditions: R replicas
+    at bulk phi scattered by 0.001 around 0.78, omega_0 = 4.4 + 40 (phi - 0.78) + N(0,
+    sigma), each reporting an error with 7 dof (sigma sqrt(chi^2_7 / 7)) times error_scale."""
+    from granwaves.analysis.calibration import replica_calibration
+
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n_trials):
+        phi = 0.78 + rng.normal(0, 0.001, n_rep)
+        values = 4.4 + 40.0 * (phi - 0.78) + rng.normal(0, sigma, n_rep)
+        errors = error_scale * sigma * np.sqrt(rng.chisquare(7, n_rep) / 7)
+        rows.append(replica_calibration("omega_0", values, errors, 7, phi))
+    return (np.mean([r.coverage_68 for r in rows]), np.mean([r.coverage_95 for r in rows]),
+            np.median([r.ratio for r in rows]))
+
+
+def test_replica_calibration_covers_at_its_rates_and_fails_wrong_errors():
+    """Leave-one-out against the other replicas' line in phi: right errors cover at 68 and
+    95 %; errors 0.6x too small or 1.6x too large are caught."""
+    c68, c95, ratio = _replica_trials(1.0)
+    assert abs(c68 - 0.68) < 0.04 and abs(c95 - 0.95) < 0.025 and abs(ratio - 1) < 0.12
+    c68, c95, ratio = _replica_trials(0.6)
+    assert c95 < 0.88 and ratio < 0.75
+    c68, c95, ratio = _replica_trials(1.6)
+    assert c68 > 0.8 and ratio > 1.35
+
+
+def test_replica_calibration_needs_enough_replicas():
+    from granwaves.analysis.calibration import replica_calibration
+
+    with pytest.raises(AnalysisError, match="omega_0: 4 replicas"):
+        replica_calibration("omega_0", [1, 2, 3, 4], [0.1] * 4, 7, [0.78] * 4)

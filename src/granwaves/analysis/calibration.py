@@ -4,6 +4,8 @@ scatter over independent records, and do its 68 % and 95 % Student-t intervals c
 
     CONDITIONS                          sampling, record, omega_0 and Q of study conditions
     calibrate(condition, n_trials, rng) -> list[Calibration]  one row per estimator
+    replica_calibration(name, values, stderrs, dof, phi_bulk) -> ReplicaCalibration
+        the same question on the study's own independent replicas of one condition
 
 Records (code units, gamma_dot = 1):
 - spontaneous: u_hat_z as the velocity of a noise-driven damped oscillator of the
@@ -192,3 +194,70 @@ def calibrate(condition: str, n_trials: int, rng: np.random.Generator, n_blocks:
     if "forced" in parts:
         out += _forced(n_trials, rng)
     return out
+
+
+@dataclass(frozen=True)
+class ReplicaCalibration:
+    """One estimator over the independent replicas of one condition (the study's own runs).
+
+    Each replica is predicted from the others, leave-one-out: their straight line against
+    the bulk phi (phi_corrected: the replicas differ in phi_bulk by ~0.001, which moves
+    omega_0 by ~4 % at phi 0.78) or their mean, at the replica's own phi; z_i = (x_i -
+    prediction) / sqrt(s_i^2 + var(prediction)), var(prediction) from the others' reported
+    errors. predicted_sd: rms of the reported errors; observed_sd: the scatter the
+    predictions leave, sqrt(mean (x_i - prediction)^2 / (1 + leverage_i)) (equal errors); ratio:
+    predicted / observed; rms_z: 1 when the errors are right; coverage_68/95: fraction of
+    |z_i| within the Student-t quantiles of the errors' dof; n_replicas."""
+
+    name: str
+    phi_corrected: bool
+    predicted_sd: float
+    observed_sd: float
+    ratio: float
+    rms_z: float
+    coverage_68: float
+    coverage_95: float
+    dof: int
+    n_replicas: int
+
+
+def replica_calibration(name: str, values, stderrs, dof: int, phi_bulk=None
+                        ) -> ReplicaCalibration:
+    """The leave-one-out calibration of one estimator over R >= 4 replicas (values and
+    their reported stderrs [R]; dof of each error; phi_bulk [R] or None for no correction,
+    the phi_bulk row itself). Non-finite entries are left out."""
+    v, s = np.asarray(values, dtype=float), np.asarray(stderrs, dtype=float)
+    phi = np.zeros_like(v) if phi_bulk is None else np.asarray(phi_bulk, dtype=float)
+    ok = np.isfinite(v) & np.isfinite(s) & np.isfinite(phi)
+    v, s, phi = v[ok], s[ok], phi[ok]
+    n = v.size
+    n_par = 1 if phi_bulk is None else 2
+    if n < n_par + 3:
+        raise AnalysisError(f"{name}: {n} replicas with finite values; allowed: at least "
+                            f"{n_par + 3}")
+    z, resid2 = np.empty(n), np.empty(n)
+    for i in range(n):
+        keep = np.arange(n) != i
+        x = phi[keep] - phi[keep].mean()
+        design = np.column_stack([np.ones(n - 1), x])[:, :n_par]
+        coef = np.linalg.lstsq(design, v[keep], rcond=None)[0]
+        at = np.array([1.0, phi[i] - phi[keep].mean()])[:n_par]
+        # the prediction's variance from the others' errors (ordinary least squares)
+        inv = np.linalg.inv(design.T @ design)
+        weights = at @ inv @ design.T
+        var_pred = float(np.sum(weights**2 * s[keep] ** 2))
+        leverage = var_pred / float(np.mean(s[keep] ** 2))
+        d = v[i] - float(at @ coef)
+        z[i] = d / math.sqrt(s[i] ** 2 + var_pred)
+        resid2[i] = d * d / (1.0 + leverage)
+    predicted = float(np.sqrt(np.mean(s**2)))
+    observed = float(np.sqrt(np.mean(resid2)))
+
+    def cover(level):
+        return float(np.mean(np.abs(z) <= stats.t.ppf(0.5 + 0.5 * level, dof)))
+
+    return ReplicaCalibration(name=name, phi_corrected=phi_bulk is not None,
+                              predicted_sd=predicted, observed_sd=observed,
+                              ratio=predicted / observed, rms_z=float(np.sqrt(np.mean(z**2))),
+                              coverage_68=cover(0.68), coverage_95=cover(0.95), dof=int(dof),
+                              n_replicas=n)
