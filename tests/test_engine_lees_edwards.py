@@ -19,8 +19,9 @@ MOMENTUM_REL_TOL = 1e-12  # round-off, relative to sum m |v|
 
 def _pair_series(cfg, x, z, vx, vz, offset, steps):
     """Forces and torques on both grains, and the pair's tangential history, after each
-    step, and grain 0's height, of a two-grain Lees-Edwards state with the image offset `offset`, the pair list
-    rebuilt at every step (each rebuild must find the pair's history)."""
+    step, and grain 0's height, of a two-grain Lees-Edwards state with the image offset
+    `offset`, the pair list rebuilt at every step (each rebuild must find the pair's
+    history)."""
     st = hand_made(cfg, x, z, [1.0, 1.1], vx=vx, vz=vz, length=10.0)
     st.counters = st.counters._replace(shift_top=offset)
     out, heights = [], []
