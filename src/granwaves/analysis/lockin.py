@@ -203,3 +203,47 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     goodness = goodness_of_fit(float(np.sum(wt * (y - c0 - c1 * (x - x0)) ** 2)), x.size - 2)
     return {"omega": float(zero), "stderr": float(np.sqrt(var)) * goodness.error_scale,
             "n_points": int(x.size), "chi2_per_dof": goodness.chi2_per_dof, "status": "ok"}
+
+
+def amplitude_at(omega, amplitude, amplitude_stderr, omega_at: float,
+                 omega_at_stderr: float = 0.0, points_per_side: int = 2) -> dict:
+    """A forced response's amplitude at one frequency between its tones (the peak: at the
+    phase zero, where a driven oscillator's velocity response is largest).
+
+    omega [n] (distinct), amplitude [n] and amplitude_stderr [n] (> 0), omega_at inside
+    the sampled range, omega_at_stderr its error (units of omega). A parabola is fitted
+    (weighted least squares) to the points_per_side tones on each side of omega_at and
+    evaluated there; the error from the fit's covariance (inflated by sqrt(chi^2/dof) where
+    the tones scatter beyond their errors) and from omega_at's error through the parabola's
+    slope. Returns {amplitude, stderr, n_points, chi2_per_dof, status}: NaN, with the
+    reason, where omega_at is outside the tones or fewer than 3 tones are around it.
+    """
+    omega = check_finite("omega", omega)
+    amp = check_finite("amplitude", amplitude)
+    err = check_finite("amplitude_stderr", amplitude_stderr)
+    if not (omega.shape == amp.shape == err.shape) or omega.ndim != 1:
+        raise AnalysisError(f"omega, amplitude, amplitude_stderr: shapes {omega.shape}, "
+                            f"{amp.shape}, {err.shape}; allowed: three 1-D arrays of one length")
+    if np.any(err <= 0):
+        raise AnalysisError("amplitude_stderr: allowed: > 0 for every point")
+    order = np.argsort(omega)
+    w, a, s = omega[order], amp[order], err[order]
+    if np.unique(w).size != w.size:
+        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    nan = {"amplitude": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan}
+    if not (np.isfinite(omega_at) and w[0] <= omega_at <= w[-1]):
+        return {**nan, "status": f"omega {omega_at:.4g} outside the tones {w[0]:.4g}-"
+                                 f"{w[-1]:.4g}"}
+    i = int(np.searchsorted(w, omega_at))  # w[i-1] < omega_at <= w[i]
+    sel = slice(max(i - points_per_side, 0), min(i + points_per_side, w.size))
+    x, y, wt = w[sel] - omega_at, a[sel], 1.0 / s[sel] ** 2
+    if x.size < 3:
+        return {**nan, "status": f"{x.size} tones around omega {omega_at:.4g}; allowed: >= 3"}
+    design = np.column_stack([np.ones_like(x), x, x**2])
+    cov = np.linalg.inv(design.T @ (design * wt[:, None]))
+    coef = cov @ (design.T @ (wt * y))
+    goodness = goodness_of_fit(float(np.sum(wt * (y - design @ coef) ** 2)), x.size - 3)
+    # at x = 0 the value is coef[0] and the slope coef[1]
+    var = cov[0, 0] * goodness.error_scale**2 + (coef[1] * omega_at_stderr) ** 2
+    return {"amplitude": float(coef[0]), "stderr": float(np.sqrt(var)),
+            "n_points": int(x.size), "chi2_per_dof": goodness.chi2_per_dof, "status": "ok"}

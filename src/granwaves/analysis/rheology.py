@@ -238,6 +238,33 @@ def fit_omega_exponent(phi, omega_star, omega_star_stderr, pressure_fit: FitResu
                         "residuals": omega - pref * (phi_c - phi) ** expo})
 
 
+def fit_omega_exponent_free(phi, omega_star, omega_star_stderr) -> FitResult:
+    """Fit log omega* = log prefactor + exponent log(phi_c - phi) with phi_c free;
+    (prefactor, exponent, phi_c). omega_star, omega_star_stderr [n_points] (> 0; their
+    relative errors weigh log omega*). Started from the exponent -3/2 and phi_c 0.02 above
+    the densest point; phi_c is kept above it."""
+    phi, omega, sigma = _inputs(phi, omega_star, omega_star_stderr, 3, "omega_star")
+    if np.any(omega <= 0):
+        raise AnalysisError(f"omega_star: {omega!r}; allowed: > 0")
+    log_sigma = sigma / omega
+
+    def model(x, log_pref, expo, phi_c):
+        return log_pref + expo * np.log(phi_c - x)
+
+    start_c = phi.max() + 0.02
+    p0 = (float(np.mean(np.log(omega)) + 1.5 * np.mean(np.log(start_c - phi))), -1.5, start_c)
+    lower = (-np.inf, -np.inf, phi.max() + 1e-6)
+    (log_pref, expo, phi_c), cov = _curve_fit(model, phi, np.log(omega), p0, log_sigma,
+                                              (lower, (np.inf, np.inf, 1.0)))
+    pref = np.exp(log_pref)
+    jac = np.diag([pref, 1.0, 1.0])
+    resid_log = np.log(omega) - model(phi, log_pref, expo, phi_c)
+    res = _result(("prefactor", "exponent", "phi_c"), (pref, expo, phi_c), jac @ cov @ jac,
+                  resid_log, log_sigma)
+    return FitResult(**{**res.__dict__,
+                        "residuals": omega - pref * (phi_c - phi) ** expo})
+
+
 def with_goodness_of_fit(fit: FitResult) -> tuple[FitResult, GoodnessOfFit]:
     """The fit with its errors inflated by sqrt(chi^2/dof) where that exceeds 1
     (analysis.weighted_fit.goodness_of_fit), and the goodness of fit.
