@@ -56,6 +56,8 @@ POOLED_FIELDS = {
                      "sqrt(chi^2/(R-1)) of the replicas about their weighted mean"),
     "_dof": ("1", "degrees of freedom of the pooled {q}'s interval",
              "Student-t quantile of its 95 % interval (inf: normal)"),
+    "_max_weight": ("1", "largest replica weight in the pooled {q}",
+                    "the largest replica's share of the value (1/R for equal records)"),
     "_method": ("1", "pooling method of {q}", "analysis.pooling's method text"),
 }
 
@@ -121,6 +123,10 @@ SPONTANEOUS = FileSpec(
             "bulk shear rate; NaN where the lobe is not significant"),
          _e("omega_acf_over_shear_rate_stderr", "run", "1", "standard error of the ACF's "
             f"omega* / gamma_dot ({JACKKNIFE})", "NaN where undefined"),
+         _e("spectrum_error_dof", "run", "1", "degrees of freedom of the run's spectral "
+            "errors (omega_0, Q, FWHM of the oscillator fit)",
+            "its jackknife groups (or blocks) - 1: the dof its errors are pooled and tested "
+            "with"),
          _e("phi_bulk_stderr", "run", "1", "standard error of the record's bulk phi (blocks)",
             "analysis.stationarity"),
          *STATIONARITY,

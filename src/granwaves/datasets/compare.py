@@ -24,6 +24,7 @@ from granwaves.analysis.pooling import pool_replicas
 from granwaves.config import RECORD_KEYS
 from granwaves.continuum.forced import zero_phase_frequency
 from granwaves.datasets.cf import swept_values
+from granwaves.datasets.compare_matched import matched_sections
 from granwaves.datasets.conditions import in_condition_group
 from granwaves.datasets.defaults import DEFAULT_AMPLITUDE_BUDGET, DEFAULT_OMEGA0_BUDGET
 from granwaves.datasets.labels import (
@@ -32,7 +33,13 @@ from granwaves.datasets.labels import (
     dataset_condition_labels,
     number,
 )
-from granwaves.datasets.model import forced_condition, lockin_error_dof, reference_condition
+from granwaves.datasets.model import (
+    forced_condition,
+    forced_series,
+    lockin_error_dof,
+    reference_condition,
+    series_points,
+)
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import LINEARITY_SIGNIFICANCE
 from granwaves.points import point_path
@@ -208,30 +215,13 @@ def variant_rows(spontaneous: xr.Dataset, group: str, reference_condition: str) 
     return rows
 
 
-def _series_points(forced: xr.Dataset) -> list[dict]:
-    """Each forced point's series [point]: its swept values without omega_ratio and the
-    record keys (the runs of one series, one replica, differ only in their tones and in how
-    long each is recorded)."""
-    return [{k: v for k, v in p.items() if k != "omega_ratio" and k not in RECORD_KEYS}
-            for p in swept_values(forced)]
-
-
-def forced_series(forced: xr.Dataset) -> dict[str, list[int]]:
-    """{series: indices of its points} of the forced points (a series: one replica's runs,
-    its path without omega_ratio)."""
-    series: dict[str, list[int]] = {}
-    for j, p in enumerate(_series_points(forced)):
-        series.setdefault(point_path(p), []).append(j)
-    return series
-
-
 def resonance_rows(forced: xr.Dataset, spontaneous: xr.Dataset,
                    rheology: xr.Dataset) -> list[tuple]:
     """Per forced series (one replica) and pooled per forced condition: the phase-zero
     resonance of u_hat_z over gamma_dot, against the pooled spontaneous omega_0 of the
     reference condition and the model's phase zero at the series' own phi_bulk."""
     law = rheology_of(rheology)
-    points = _series_points(forced)
+    points = series_points(forced)
     series = forced_series(forced)
     spont = {str(c): j for j, c in enumerate(spontaneous["condition"].values)}
     names = dataset_condition_labels(spontaneous)
@@ -329,7 +319,7 @@ def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
         rows.append((f"{names[cond['condition'].item()]}: pooled omega_0 relative error",
                      f"{rel:.1%} ({verdict})", f"<= {omega0_budget:.0%}"))
     rel = forced["chi_amplitude_z_stderr"].values / forced["chi_amplitude_z"].values
-    points = _series_points(forced)
+    points = series_points(forced)
     series = np.array([point_path(p) for p in points])
     for name in np.unique(series):
         r = rel[series == name]
@@ -383,10 +373,12 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
                         continuum: xr.Dataset, rheology_group: str, variants_group: str,
                         reference_run: str,
                         omega0_budget: float = DEFAULT_OMEGA0_BUDGET,
-                        amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> str:
+                        amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET,
+                        dispersion: xr.Dataset | None = None) -> str:
     """The comparison tables as Markdown, one section per claim of the paper.
     reference_run: the run path of the Fig. 1 reference (its condition is the variants'
-    reference); the budgets: relative errors."""
+    reference); the budgets: relative errors; dispersion: dispersion.nc (the modes' Q in
+    the kappa_n convergence; None: without them)."""
     runs = spontaneous["run"].values.tolist()
     reference_condition = (str(spontaneous["run_condition"].values[runs.index(reference_run)])
                            if reference_run in runs else reference_run)
@@ -404,6 +396,8 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
         ("Forced resonance (phase of u_hat_z crossing zero) against the spontaneous omega_0",
          ("series", "granwaves", "paper; spontaneous; model"),
          resonance_rows(forced, spontaneous, rheology)),
+        *matched_sections(spontaneous, forced, dispersion, rheology_group,
+                          reference_condition),
         ("Linearity: chi_z at several forcing amplitudes", ("tone", "granwaves", "verdict"),
          linearity_rows(forced)),
         ("Bulk viscosity g (profile likelihood of the forced response's dissipative part)",
@@ -428,13 +422,14 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
 
 
 def write_comparison(datasets: Sequence[xr.Dataset], output: str, rheology_group: str,
-                     variants_group: str, reference_run: str, **budgets: float) -> None:
+                     variants_group: str, reference_run: str,
+                     dispersion: xr.Dataset | None = None, **budgets: float) -> None:
     """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically;
-    budgets: omega0_budget, amplitude_budget (comparison_markdown)."""
+    dispersion and budgets: omega0_budget, amplitude_budget (comparison_markdown)."""
     from granwaves.io import atomic_path
 
     text = comparison_markdown(*datasets, rheology_group, variants_group, reference_run,
-                               **budgets)
+                               dispersion=dispersion, **budgets)
     with atomic_path(output) as tmp:
         tmp.write_text(text)
 

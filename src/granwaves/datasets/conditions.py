@@ -88,7 +88,8 @@ def pool_conditions(runs: Sequence[str], points: Sequence[Mapping], groups: Sequ
             for suffix, value in (("", est.value), ("_stderr", est.stderr),
                                   ("_between_sd", est.between_sd),
                                   ("_birge_ratio", est.birge_ratio),
-                                  ("_dof", est.interval_dof)):
+                                  ("_dof", est.interval_dof),
+                                  ("_max_weight", est.max_weight)):
                 out[f"pooled_{q}{suffix}"][c] = value
             methods[q].append(est.method)
     data = {f"pooled_{q}_method": np.asarray(methods[q]) for q, *_ in POOLED_QUANTITIES}

@@ -39,7 +39,7 @@ from granwaves.datasets.defaults import (
     DEFAULT_OMEGA_RATIO_RANGE,
 )
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.points import REPLICA_KEY, condition_path
+from granwaves.points import REPLICA_KEY, condition_path, point_path
 
 # The Fig. 2a model line: N_PREDICTION phi values over the measured range +- PHI_MARGIN
 # (each needs a root search of the forced problem), kept PHI_MARGIN away from phi_c.
@@ -65,6 +65,23 @@ def reference_condition(point: dict) -> str:
     """The spontaneous condition a forced point is compared with: its swept values without
     the forcing keys (condition_path drops the record keys and the seed)."""
     return condition_path({k: v for k, v in point.items() if k not in FORCING_KEYS})
+
+
+def series_points(forced: xr.Dataset) -> list[dict]:
+    """Each forced point's series [point]: its swept values without omega_ratio and the
+    record keys (the runs of one series, one replica, differ only in their tones and in how
+    long each is recorded)."""
+    return [{k: v for k, v in p.items() if k != "omega_ratio" and k not in RECORD_KEYS}
+            for p in swept_values(forced)]
+
+
+def forced_series(forced: xr.Dataset) -> dict[str, list[int]]:
+    """{series: indices of its points} of the forced points (a series: one replica's runs,
+    its path without omega_ratio)."""
+    series: dict[str, list[int]] = {}
+    for j, p in enumerate(series_points(forced)):
+        series.setdefault(point_path(p), []).append(j)
+    return series
 
 
 def lockin_error_dof(forced: xr.Dataset, mask) -> float:

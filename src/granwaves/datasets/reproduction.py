@@ -21,7 +21,7 @@ import xarray as xr
 
 from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.datasets.cf import open_dataset
-from granwaves.datasets.compare import forced_series
+from granwaves.datasets.model import forced_series
 
 #: A difference within this many combined standard errors agrees.
 AGREE_SIGMAS = 3.0

@@ -138,6 +138,7 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
             **{key: scalar(key) for key in RUN_ATTRS},
             **{key: np.array([float(c[key]) for c in configs]) for key in CONFIG_KEYS},
             "phi_bulk_stderr": scalar("phi_bulk_stderr"),
+            "spectrum_error_dof": scalar.dof("omega0_oscillator"),
             "stationarity_passed": stationary.astype(int),
             "stationarity_failures": np.asarray(failures),
             **_stacked_curves(analyses, scalar("shear_rate_nominal"))}
