@@ -58,6 +58,7 @@ rule compare:
         rheology=f"{ROOT}/datasets/rheology.nc",
         forced=f"{ROOT}/datasets/forced.nc",
         continuum=f"{ROOT}/datasets/continuum.nc",
+        dispersion=f"{ROOT}/datasets/dispersion.nc",
     output:
         report(f"{ROOT}/tables/comparison.md", caption="../report/comparison.rst",
                category="Tables"),
@@ -77,5 +78,6 @@ rule compare:
     shell:
         "granwaves workflow-compare --spontaneous {input.spontaneous}"
         " --rheology {input.rheology} --forced {input.forced} --continuum {input.continuum}"
+        " --dispersion {input.dispersion}"
         " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
         " --reference-run {params.reference} {params.budget} -o {output} 2> {log}"

@@ -40,6 +40,7 @@ from granwaves.datasets.model import (
     reference_condition,
     series_points,
 )
+from granwaves.datasets.power_law import power_law_rows
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import LINEARITY_SIGNIFICANCE
 from granwaves.points import point_path
@@ -388,6 +389,9 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
         ("Rheology fits (Eqs. 2-3) and the omega* power law, on the pooled conditions of "
          f"{rheology_group}", ("quantity", "granwaves", "paper"),
          rheology_rows(rheology, dataset_condition_labels(spontaneous))),
+        ("The omega_0 power law on individual runs (each at its own phi_bulk)",
+         ("quantity", "granwaves", "verdict"),
+         power_law_rows(spontaneous, rheology, rheology_group)),
         ("Conditions: DEM (replicas pooled) against the model at the replicas' own states",
          header, condition_rows(spontaneous, continuum)),
         ("omega_0 over e, kappa_n, kappa_t (Fig. 1c)", ("condition", "omega_0/gamma_dot",

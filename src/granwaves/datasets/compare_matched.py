@@ -85,22 +85,31 @@ class MatchedState:
         self.forced = {"resonance": forced_quantity(self.peaks, "resonance"),
                        "peak": forced_quantity(self.peaks, "peak")}
         # the forced series of the phi scan's reference conditions, by their reference
-        scan_forced = {p["condition"]: phis[p["reference"]] for p in self.peaks
-                       if p["reference"] in self.scan and _default_forcing(p["point"])}
-        self.slopes: dict[str, tuple[LogSlope | None, list[str], str]] = {
-            name: slope_near(q, self.scan, self.phi_at) for name, q in self.quantities.items()}
-        # the resonance follows omega_0 (the same mode); the peak amplitude its own slope
-        self.slopes["resonance"] = self.slopes["omega_0"]
-        self.slopes["peak"] = slope_near(self.forced["peak"], scan_forced, self.phi_at)
+        self.scan_forced = {p["condition"]: phis[p["reference"]] for p in self.peaks
+                            if p["reference"] in self.scan and _default_forcing(p["point"])}
         self.sources = {**self.quantities, **self.forced}
         self.forced_labels = {p["condition"]: condition_label(
             {k: v for k, v in p["point"].items() if k != "seed"}) for p in self.peaks}
+        self.slopes: dict[tuple[str, float], tuple[LogSlope | None, list[str], str]] = {}
 
-    def compare(self, quantity: str, a: str, b: str,
-                quantity_b: str | None = None) -> MatchedRatio | str:
+    def slope(self, quantity: str, phi_at: float) -> tuple[LogSlope | None, list[str], str]:
+        """The local slope of `quantity` at target phi phi_at (slope_near), kept for the
+        slopes' table; the resonance's is omega_0's (the same mode), the peak amplitude's
+        from the forced series of the phi scan."""
+        name = "omega_0" if quantity == "resonance" else quantity
+        if (name, phi_at) not in self.slopes:
+            found = slope_near(self.forced["peak"], self.scan_forced, phi_at) \
+                if name == "peak" else slope_near(self.quantities[name], self.scan, phi_at)
+            self.slopes[(name, phi_at)] = found
+        return self.slopes[(name, phi_at)]
+
+    def compare(self, quantity: str, a: str, b: str, quantity_b: str | None = None,
+                phi_at: float | None = None) -> MatchedRatio | str:
         """quantity of condition a over quantity_b (default: the same) of condition b at
-        the reference phi, both corrected by the slope of `quantity`, or why not."""
-        slope, _, why = self.slopes[quantity]
+        phi_at (default: the reference's target phi), both corrected by the local slope of
+        `quantity` there, or why not."""
+        phi_at = self.phi_at if phi_at is None else phi_at
+        slope, _, why = self.slope(quantity, phi_at)
         if slope is None:
             return f"no local slope ({why})"
         runs_a = self.sources[quantity].get(a)
@@ -108,13 +117,13 @@ class MatchedState:
         missing = [c for c, r in ((a, runs_a), (b, runs_b)) if r is None]
         if missing:
             return f"no runs of {', '.join(missing)}"
-        return matched_ratio(runs_a, runs_b, slope, self.phi_at)
+        return matched_ratio(runs_a, runs_b, slope, phi_at)
 
     def value(self, quantity: str, condition: str) -> str:
         """The condition's quantity at the reference phi (matched), with its error and its
         number of runs."""
         source = self.sources[quantity]
-        slope = self.slopes[quantity][0]
+        slope = self.slope(quantity, self.phi_at)[0]
         if condition not in source or slope is None:
             return "not measured"
         runs: Runs = source[condition]
@@ -131,18 +140,17 @@ def _default_forcing(point: Mapping) -> bool:
 
 
 def slope_rows(state: MatchedState) -> list[tuple]:
-    """(quantity, d ln y / d phi_bulk, runs) of each local slope at the reference phi."""
+    """(quantity, d ln y / d phi_bulk, runs) of each local slope the comparisons used."""
     rows = []
-    for name, (slope, conds, why) in state.slopes.items():
-        if name == "resonance":
-            continue
+    for (name, phi_at), (slope, conds, why) in sorted(state.slopes.items(),
+                                                      key=lambda kv: (kv[0][1], kv[0][0])):
+        what = f"d ln {name} / d phi_bulk at phi {phi_at:g}"
         if slope is None:
-            rows.append((name, why, ""))
+            rows.append((what, why, ""))
             continue
         used = "; ".join(state.label(c) for c in conds)
-        rows.append((f"d ln {name} / d phi_bulk at phi {state.phi_at:g}",
-                     f"{slope.slope:.3g} +- {slope.stderr:.2g} (Student-t {slope.dof:.0f} dof; "
-                     f"{slope.slope * 1e-3:+.1%} per 0.001)",
+        rows.append((what, f"{slope.slope:.3g} +- {slope.stderr:.2g} (Student-t "
+                           f"{slope.dof:.0f} dof; {slope.slope * 1e-3:+.1%} per 0.001)",
                      f"{slope.n_points} runs of {used}, phi_bulk {slope.x_low:.4f}-"
                      f"{slope.x_high:.4f}"))
     return rows
@@ -166,8 +174,8 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
     claims: dict[str, list[tuple]] = {INSENSITIVE: [], COINCIDES: []}
     ref = state.reference
 
-    def add(what, quantity, a, b, claim=None, quantity_b=None):
-        m = state.compare(quantity, a, b, quantity_b)
+    def add(what, quantity, a, b, claim=None, quantity_b=None, phi_at=None):
+        m = state.compare(quantity, a, b, quantity_b, phi_at)
         if isinstance(m, str):
             rows.append((what, m, "", "", ""))
             return
@@ -186,7 +194,7 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
         label = state.label(p)
         add(f"forced resonance / spontaneous omega_0: {label}", "resonance", p,
             peak["reference"], COINCIDES if _default_forcing(peak["point"]) else None,
-            "omega_0")
+            "omega_0", float(peak["point"].get("phi", state.phi_at)))
         if forced_ref and p != forced_ref[0] and peak["reference"] in _at_reference_phi(state):
             claim = INSENSITIVE if _default_forcing(peak["point"]) else None
             add(f"forced peak \\|chi_z\\|: {label} / {state.label(forced_ref[0])}", "peak", p,
@@ -257,11 +265,12 @@ def matched_sections(spontaneous: xr.Dataset, forced: xr.Dataset,
     kn_header, kn = kn_rows(state)
     at = f"phi_bulk = {state.phi_at:g}"
     return [
-        (f"Local slopes at {at} (individual runs of the phi scan's neighbouring conditions, "
-         "each at its own phi_bulk)", ("quantity", "slope", "runs"), slope_rows(state)),
-        (f"Comparisons at matched state: every run corrected to {at} by its quantity's "
-         "local slope", ("comparison (a / b)", "as measured", "phi_bulk offset (a - b)",
-                         "correction (slope x offset)", "at matched phi: ratio; Welch t-test"),
+        ("Local slopes (individual runs of the phi scan's neighbouring conditions, each at "
+         "its own phi_bulk)", ("quantity", "slope", "runs"), slope_rows(state)),
+        ("Comparisons at matched state: every run corrected to the target phi of b (here "
+         f"{at} but where named) by its quantity's local slope",
+         ("comparison (a / b)", "as measured", "phi_bulk offset (a - b)",
+          "correction (slope x offset)", "at matched phi: ratio; Welch t-test"),
          empty_rows(rows, 5, "no comparison")),
         (f"kappa_n convergence at {at} (each quantity at matched phi; ratio to kappa_n x 1)",
          kn_header, kn),

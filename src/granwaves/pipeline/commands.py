@@ -102,6 +102,8 @@ def register(sub) -> None:
                        "(Markdown tables from the datasets)")
     for name in ("spontaneous", "rheology", "forced", "continuum"):
         p.add_argument(f"--{name}", required=True, help=f"{name}.nc")
+    p.add_argument("--dispersion", help="dispersion.nc (the modes' Q in the kappa_n "
+                   "convergence; without it, those rows are left out)")
     p.add_argument("--rheology-group", required=True, help="sweep group of the phi scan")
     p.add_argument("--variants-group", required=True, help="sweep group of Fig. 1c")
     p.add_argument("--reference-run", required=True,
@@ -327,8 +329,10 @@ def _compare(args) -> int:
 
     datasets = [_open(f) for f in (args.spontaneous, args.rheology, args.forced,
                                    args.continuum)]
+    dispersion = _open(args.dispersion) if args.dispersion else None
     write_comparison(datasets, args.output, args.rheology_group, args.variants_group,
-                     args.reference_run, omega0_budget=args.omega0_budget,
+                     args.reference_run, dispersion=dispersion,
+                     omega0_budget=args.omega0_budget,
                      amplitude_budget=args.amplitude_budget)
     return 0
 
