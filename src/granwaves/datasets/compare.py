@@ -139,7 +139,18 @@ def _replicas_cell(cond) -> str:
     return cell if int(cond["condition_stationary"]) else f"{cell} (none stationary)"
 
 
-CONDITION_HEADER = ("condition", "R", "phi_bulk", "omega_0/gd", "Q", "FWHM/omega_0",
+def _pooling_cell(cond, name: str) -> str:
+    """The pooled quantity's largest replica weight and interval dof ("not recorded" in a
+    dataset made before the weights were)."""
+    dof = float(cond[f"pooled_{name}_dof"])
+    dof_text = "normal" if math.isinf(dof) else f"{dof:.3g} dof"
+    key = f"pooled_{name}_max_weight"
+    weight = f"{float(cond[key]):.2f}" if key in cond else "weight not recorded"
+    return f"{weight}; {dof_text}"
+
+
+CONDITION_HEADER = ("condition", "R", "omega_0 pooling: largest replica weight; dof",
+                    "phi_bulk", "omega_0/gd", "Q", "FWHM/omega_0",
                     "ACF omega*/gd", "ACF/omega_0 (expected at Q)", "replica scatter of "
                     "omega_0 (sd; Birge)", "model omega_0/gd (g = {g})", "model Q",
                     "omega_0 DEM vs model", "model phase zero/gd")
@@ -171,6 +182,7 @@ def condition_rows(spontaneous: xr.Dataset, continuum: xr.Dataset) -> list[tuple
                   if np.isfinite(model) else "no model (phi beyond the fitted phi_c)")
         rows.append((
             names[str(cond["condition"].values)], _replicas_cell(cond),
+            _pooling_cell(cond, "omega0_over_shear_rate"),
             _pm(*pooled("phi_bulk"), 4), _pm(omega0, omega0_err), _pm(quality, quality_err),
             _pm(1 / quality, quality_err / quality**2, 2),  # FWHM/omega_0 = 1/Q, one fit
             _pm(*pooled("omega_acf_over_shear_rate")),
