@@ -40,8 +40,14 @@ def _check_verdicts(ds: xr.Dataset, verdicts) -> None:
 
 
 def _pooled_value(values, stderrs, dof) -> float:
-    ok = np.isfinite(values) & np.isfinite(stderrs) & (stderrs > 0)
-    return pool_replicas(values[ok], stderrs[ok], dof[ok]).value if ok.any() else np.nan
+    """The replicas with a value pooled: by their errors where each has one, else their
+    mean (docs/analysis.md, "Replicas and conditions")."""
+    ok = np.isfinite(values)
+    if not ok.any():
+        return np.nan
+    if np.all(np.isfinite(stderrs[ok]) & (stderrs[ok] > 0)):
+        return pool_replicas(values[ok], stderrs[ok], dof[ok]).value
+    return float(values[ok].mean())
 
 
 # The methods of the current pooling: a dataset made with an earlier one (the published
@@ -107,3 +113,83 @@ def test_dispersion_nc_pools_the_selected_replicas():
     for c, rep in enumerate(selection.values()):
         assert ds["condition_phi_bulk"].values[c] == pytest.approx(
             ds["phi_bulk"].values[list(rep.pooled)].mean(), rel=1e-12)
+
+
+#: Each pooled quantity of spontaneous.nc with a per-run value: the analysis estimate whose
+#: blocks give its errors' dof (None: no within-run error, pooled as the replica mean).
+PER_RUN_SOURCES = {"omega0_over_shear_rate": "omega0_oscillator",
+                   "quality_oscillator": "quality_oscillator",
+                   "fwhm_over_shear_rate": "fwhm_oscillator",
+                   "omega_acf_over_shear_rate": "omega_star_autocorrelation",
+                   "pressure": "pressure", "reduced_pressure": "pressure", "mu": "mu",
+                   "phi_bulk": "phi_bulk", "shear_rate_bulk": None}
+
+
+@pytest.mark.parametrize("name", list(PER_RUN_SOURCES))
+def test_every_pooled_quantity_of_spontaneous_nc_pools_the_selected_replicas(name):
+    """Not only omega_0: each pooled quantity with a per-run value (a dataset made before a
+    quantity was kept per run skips it) pools the policy's replicas."""
+    ds = xr.load_dataset(RESULTS / "datasets" / "spontaneous.nc")
+    if name not in ds:
+        pytest.skip(f"{name}: not kept per run in this dataset")
+    selection, _ = _selection(ds)
+    source = PER_RUN_SOURCES[name]
+    runs = [str(r) for r in ds["run"].values]
+    values = ds[name].values
+    if source is None:
+        for c, rep in enumerate(selection.values()):
+            sel = list(rep.pooled)
+            np.testing.assert_allclose(ds[f"pooled_{name}"].values[c], values[sel].mean(),
+                                       rtol=1e-12)
+        return
+    dof = np.array([_analysis(r)[f"{source}_n_blocks"] - 1.0 for r in runs])
+    _check(ds, selection, values, ds[f"{name}_stderr"].values, ds[f"pooled_{name}"].values,
+           dof, "condition_stationary", "n_pooled", ds[f"pooled_{name}_method"].values)
+
+
+def test_continuum_nc_pools_the_selected_replicas():
+    """The model at each run's own state, pooled per condition over the policy's replicas:
+    within their values (the published continuum.nc predates the current pooling)."""
+    sp = xr.load_dataset(RESULTS / "datasets" / "spontaneous.nc")
+    model = xr.load_dataset(RESULTS / "datasets" / "continuum.nc")
+    selection, _ = _selection(sp)
+    assert model.sizes["condition"] == len(selection)
+    for name in ("model_omega0", "model_quality", "model_omega_phase_zero"):
+        for c, rep in enumerate(selection.values()):
+            values = model[name].values[list(rep.pooled)]
+            pooled = model[f"{name}_pooled"].values[c]
+            ok = np.isfinite(values)
+            if ok.any():
+                assert values[ok].min() - 1e-12 <= pooled <= values[ok].max() + 1e-12, \
+                    f"{name}, condition {c}: {pooled} outside {values[ok]}"
+
+
+def test_rheology_nc_fits_the_conditions_with_a_stationary_replica():
+    """The fits' points: the scan's conditions the rule leaves a stationary replica, each at
+    its pooled phi_bulk."""
+    sp = xr.load_dataset(RESULTS / "datasets" / "spontaneous.nc")
+    rheology = xr.load_dataset(RESULTS / "datasets" / "rheology.nc")
+    selection, _ = _selection(sp)
+    group = rheology.attrs["fitted_group"]
+    in_group = [str(c) for c, g in zip(sp["condition"].values, sp["condition_group"].values,
+                                       strict=True) if group in str(g).split(",")]
+    expected = [c for c in in_group if selection[c].stationary]
+    assert sorted(map(str, rheology["fitted_condition"].values)) == sorted(expected)
+    phi = dict(zip(map(str, sp["condition"].values), sp["pooled_phi_bulk"].values,
+                   strict=True))
+    np.testing.assert_allclose(rheology["phi_fitted"].values,
+                               [phi[str(c)] for c in rheology["fitted_condition"].values])
+
+
+def test_the_matched_comparisons_use_the_selected_replicas():
+    """comparison.md's matched-state sections read each condition's runs through the same
+    rule: the same replicas as the policy's, every one with a value."""
+    from granwaves.datasets.matched import selected_runs, spontaneous_quantity
+
+    ds = xr.load_dataset(RESULTS / "datasets" / "spontaneous.nc")
+    selection, _ = _selection(ds)
+    assert selected_runs(ds) == {c: rep.pooled for c, rep in selection.items()}
+    runs = spontaneous_quantity(ds, "omega0_over_shear_rate")
+    for c, rep in selection.items():
+        phi = ds["phi_bulk"].values[list(rep.pooled)]
+        np.testing.assert_array_equal(np.sort(runs[c].x), np.sort(phi))
