@@ -154,7 +154,8 @@ def test_the_rows_hold_every_comparison_and_the_claims(state):
     assert any(n.startswith("forced peak") and "k_n = 5 x 10^5" in n for n in names)
     verdicts = {r[0]: r[2] for r in claims[INSENSITIVE]}
     assert verdicts["omega_0: phi = 0.78, e = 0.9 / phi = 0.78"].startswith("rejected")
-    assert verdicts["omega_0: phi = 0.78, k_n = 5 x 10^5 / phi = 0.78"] == "consistent"
+    assert verdicts["omega_0: phi = 0.78, k_n = 5 x 10^5 / phi = 0.78"] == \
+        "not rejected at p < 0.01"
     assert claims[COINCIDES]
 
 

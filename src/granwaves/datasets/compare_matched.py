@@ -27,6 +27,7 @@ from granwaves.datasets.matched import (
     forced_peaks,
     forced_quantity,
     mode_quantity,
+    model_quantity,
     nominal_phi,
     slope_near,
     spontaneous_quantity,
@@ -37,6 +38,7 @@ CLAIM_SIGNIFICANCE = 0.01
 #: The paper's claims, as comparison.md's claims section names them.
 INSENSITIVE = "insensitive to e and to the spring constants"
 COINCIDES = "resonance coincides with omega*"
+PREDICTED = "omega* coincides with the model's mode 2 pi c / H (no adjustable parameter)"
 #: Swept keys of the kappa_n convergence (the normal stiffness; the tangential follows it).
 KN_KEY = "kn"
 
@@ -66,7 +68,8 @@ class MatchedState:
     """
 
     def __init__(self, spontaneous: xr.Dataset, forced: xr.Dataset,
-                 dispersion: xr.Dataset | None, scan_group: str, reference: str):
+                 dispersion: xr.Dataset | None, scan_group: str, reference: str,
+                 continuum: xr.Dataset | None = None):
         self.spontaneous, self.dispersion = spontaneous, dispersion
         self.labels = dataset_condition_labels(spontaneous)
         self.reference = reference
@@ -78,6 +81,9 @@ class MatchedState:
         self.quantities = {"omega_0": spontaneous_quantity(spontaneous,
                                                            "omega0_over_shear_rate"),
                            "Q": spontaneous_quantity(spontaneous, "quality")}
+        self.model = {} if continuum is None else model_quantity(continuum, spontaneous)
+        self.model_g = math.nan if continuum is None else float(
+            continuum.attrs.get("model_g", math.nan))
         self.modes = [] if dispersion is None else [int(m) for m in dispersion["mode"].values]
         for n in self.modes:
             self.quantities[f"Q of mode {n}"] = mode_quantity(dispersion, spontaneous, n)
@@ -87,7 +93,7 @@ class MatchedState:
         # the forced series of the phi scan's reference conditions, by their reference
         self.scan_forced = {p["condition"]: phis[p["reference"]] for p in self.peaks
                             if p["reference"] in self.scan and _default_forcing(p["point"])}
-        self.sources = {**self.quantities, **self.forced}
+        self.sources = {**self.quantities, **self.forced, "model omega_0": self.model}
         self.forced_labels = {p["condition"]: condition_label(
             {k: v for k, v in p["point"].items() if k != "seed"}) for p in self.peaks}
         self.slopes: dict[tuple[str, float], tuple[LogSlope | None, list[str], str]] = {}
@@ -96,7 +102,7 @@ class MatchedState:
         """The local slope of `quantity` at target phi phi_at (slope_near), kept for the
         slopes' table; the resonance's is omega_0's (the same mode), the peak amplitude's
         from the forced series of the phi scan."""
-        name = "omega_0" if quantity == "resonance" else quantity
+        name = "omega_0" if quantity in ("resonance", "model omega_0") else quantity
         if (name, phi_at) not in self.slopes:
             found = slope_near(self.forced["peak"], self.scan_forced, phi_at) \
                 if name == "peak" else slope_near(self.quantities[name], self.scan, phi_at)
@@ -171,7 +177,7 @@ def _at_reference_phi(state: MatchedState) -> list[str]:
 def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tuple]]]:
     """The rows of the matched comparisons, and {claim: its rows} for the claims section."""
     rows: list[tuple] = []
-    claims: dict[str, list[tuple]] = {INSENSITIVE: [], COINCIDES: []}
+    claims: dict[str, list[tuple]] = {INSENSITIVE: [], COINCIDES: [], PREDICTED: []}
     ref = state.reference
 
     def add(what, quantity, a, b, claim=None, quantity_b=None, phi_at=None):
@@ -181,8 +187,8 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
             return
         rows.append((what, *_matched_cells(m)))
         if claim:
-            verdict = ("consistent" if m.p_value >= CLAIM_SIGNIFICANCE
-                       else f"rejected at p < {CLAIM_SIGNIFICANCE:g}")
+            verdict = ("not rejected" if m.p_value >= CLAIM_SIGNIFICANCE
+                       else "rejected") + f" at p < {CLAIM_SIGNIFICANCE:g}"
             claims[claim].append((what, _matched_cells(m)[3], verdict))
 
     for c in _at_reference_phi(state)[1:]:
@@ -202,6 +208,11 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
             if not _default_forcing(peak["point"]):
                 add(f"forced resonance: {label} / {state.label(forced_ref[0])}", "resonance",
                     p, forced_ref[0])
+    for c in sorted(state.scan, key=state.scan.get):
+        if c in state.model:
+            add(f"DEM omega_0 / model omega_0 (g = {state.model_g:g}, each run's state): "
+                f"{state.label(c)}", "omega_0", c, c, PREDICTED, "model omega_0",
+                state.scan[c])
     return rows, claims
 
 
@@ -257,10 +268,11 @@ def empty_rows(rows: list[tuple], width: int, what: str) -> list[tuple]:
 
 
 def matched_sections(spontaneous: xr.Dataset, forced: xr.Dataset,
-                     dispersion: xr.Dataset | None, scan_group: str,
-                     reference: str) -> list[tuple[str, tuple, list[tuple]]]:
+                     dispersion: xr.Dataset | None, scan_group: str, reference: str,
+                     continuum: xr.Dataset | None = None
+                     ) -> list[tuple[str, tuple, list[tuple]]]:
     """comparison.md's matched-state sections: (title, header, rows) each."""
-    state = MatchedState(spontaneous, forced, dispersion, scan_group, reference)
+    state = MatchedState(spontaneous, forced, dispersion, scan_group, reference, continuum)
     rows, claims = comparison_rows(state)
     kn_header, kn = kn_rows(state)
     at = f"phi_bulk = {state.phi_at:g}"

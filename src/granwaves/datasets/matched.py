@@ -103,6 +103,23 @@ def spontaneous_quantity(spontaneous: xr.Dataset, name: str) -> dict[str, Runs]:
     return out
 
 
+def model_quantity(continuum: xr.Dataset, spontaneous: xr.Dataset,
+                   name: str = "model_omega0") -> dict[str, Runs]:
+    """{condition: Runs} of the model at each selected run's own state (continuum.nc,
+    per run, in the runs' order of spontaneous.nc) against the run's phi_bulk; its error
+    (from the run's phi_bulk error) with FEWEST_DOF (the phi error's dof is not kept)."""
+    x = spontaneous["phi_bulk"].values
+    y, err = continuum[name].values, continuum[f"{name}_stderr"].values
+    dof = np.full(x.size, FEWEST_DOF)
+    out = {}
+    for cond, sel in selected_runs(spontaneous).items():
+        i = list(sel)
+        runs = _runs(x[i], y[i], err[i], dof[i])
+        if runs is not None:
+            out[cond] = runs
+    return out
+
+
 def mode_quantity(dispersion: xr.Dataset, spontaneous: xr.Dataset, mode: int,
                   name: str = "quality", component: str = "z") -> dict[str, Runs]:
     """{condition: Runs} of a mode's fit (dispersion.nc: quality or omega0 of mode `mode`,
