@@ -9,6 +9,7 @@ docs/run-file.md; nothing here knows the engine's internals.
     spectra.py   autocorrelation, Welch PSD, Gaussian and damped-oscillator peak fits
     lockin.py    lock-in amplifier at one or several forcing tones, linearity check
     rheology.py  fits of f(phi), mu(phi) and of the omega* exponent, identifiability
+    matched.py   comparisons at a matched phi: local log slopes, corrected ratios, Welch t
     summary.py   the same on run Datasets: steady_state, spontaneous_spectrum, forced_response,
                  forced_linearity
     per_run.py   the one analysis of a run file (granwaves analyse, the workflow's analyse

@@ -8,5 +8,8 @@ paper. Pure functions of Datasets and files; no Snakemake.
     model.py         continuum.nc: the model at the fitted rheology, the fitted g
     signals.py       signals.nc: what Fig. 1 and the Fig. 2 insets draw
     compare.py       comparison.md: the study beside the paper's claims, the error budget
+    matched.py       each compared quantity's runs at their own phi_bulk, the local slopes
+    compare_matched.py  comparison.md's sections at matched phi, kappa_n, the claims
+    power_law.py     the omega_0 power law on individual runs, local exponents
     defaults.py      the configurable defaults (no imports)
 """
