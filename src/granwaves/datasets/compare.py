@@ -413,7 +413,7 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
          ("series", "granwaves", "paper; spontaneous; model"),
          resonance_rows(forced, spontaneous, rheology)),
         *matched_sections(spontaneous, forced, dispersion, rheology_group,
-                          reference_condition, continuum),
+                          reference_condition, continuum, variants_group),
         ("Linearity: chi_z at several forcing amplitudes", ("tone", "granwaves", "verdict"),
          linearity_rows(forced)),
         ("Bulk viscosity g (profile likelihood of the forced response's dissipative part)",

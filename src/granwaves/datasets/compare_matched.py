@@ -63,13 +63,15 @@ def _matched_cells(m: MatchedRatio) -> tuple[str, str, str, str]:
 class MatchedState:
     """The runs of every compared quantity and their local slopes at the reference phi.
 
-    spontaneous, forced, dispersion (None: no mode rows): the datasets; scan_group: the phi
-    scan whose neighbouring conditions give the slopes; reference: the reference condition.
+    spontaneous, forced, dispersion (None: no mode rows), continuum (None: no model rows):
+    the datasets; scan_group: the phi scan whose neighbouring conditions give the slopes;
+    reference: the reference condition; variants_group: the conditions compared with it.
     """
 
     def __init__(self, spontaneous: xr.Dataset, forced: xr.Dataset,
                  dispersion: xr.Dataset | None, scan_group: str, reference: str,
-                 continuum: xr.Dataset | None = None):
+                 continuum: xr.Dataset | None = None, variants_group: str = "variants"):
+        self.variants_group = variants_group
         self.spontaneous, self.dispersion = spontaneous, dispersion
         self.labels = dataset_condition_labels(spontaneous)
         self.reference = reference
@@ -162,16 +164,33 @@ def slope_rows(state: MatchedState) -> list[tuple]:
     return rows
 
 
-def _at_reference_phi(state: MatchedState) -> list[str]:
-    """The spontaneous conditions at the reference's target phi with the reference's gap
-    (the variants), the reference first."""
-    values = {str(c): v for c, v in zip(state.spontaneous["condition"].values,
-                                         condition_values(state.spontaneous), strict=True)}
+def _condition_values(state: MatchedState) -> dict[str, dict]:
+    return {str(c): v for c, v in zip(state.spontaneous["condition"].values,
+                                      condition_values(state.spontaneous), strict=True)}
+
+
+def kn_conditions(state: MatchedState) -> list[str]:
+    """The conditions that differ from the reference only by kn, stiffest last."""
+    values = _condition_values(state)
     ref = values.get(state.reference, {})
-    same = [c for c, v in values.items() if c != state.reference
+    found = [c for c, v in values.items() if c != state.reference and KN_KEY in v
+             and set(v) - {KN_KEY} == set(ref) - {KN_KEY}
+             and all(v[k] == ref[k] for k in ref if k != KN_KEY)]
+    return sorted(found, key=lambda c: values[c][KN_KEY])
+
+
+def variants(state: MatchedState) -> list[str]:
+    """The conditions compared with the reference at its phi: the variants group's at the
+    reference's target phi and geometry, and the kn conditions."""
+    values = _condition_values(state)
+    ref = values.get(state.reference, {})
+    in_group = dict(zip(map(str, state.spontaneous["condition"].values),
+                        in_condition_group(state.spontaneous, state.variants_group),
+                        strict=True))
+    same = [c for c, v in values.items() if c != state.reference and in_group[c]
             and v.get("phi") == ref.get("phi")
-            and all(v.get(k) == ref.get(k) for k in ("gap_height", "n_grains"))]
-    return [state.reference, *same] if state.reference in values else same
+            and all(v.get(k) == ref.get(k) for k in ("gap_height", "n_grains", "cell"))]
+    return list(dict.fromkeys(same + kn_conditions(state)))
 
 
 def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tuple]]]:
@@ -191,7 +210,8 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
                        else "rejected") + f" at p < {CLAIM_SIGNIFICANCE:g}"
             claims[claim].append((what, _matched_cells(m)[3], verdict))
 
-    for c in _at_reference_phi(state)[1:]:
+    compared = variants(state)
+    for c in compared:
         add(f"omega_0: {state.label(c)} / {state.label(ref)}", "omega_0", c, ref, INSENSITIVE)
     forced_ref = [p["condition"] for p in state.peaks if p["reference"] == ref
                   and _default_forcing(p["point"])]
@@ -201,7 +221,7 @@ def comparison_rows(state: MatchedState) -> tuple[list[tuple], dict[str, list[tu
         add(f"forced resonance / spontaneous omega_0: {label}", "resonance", p,
             peak["reference"], COINCIDES if _default_forcing(peak["point"]) else None,
             "omega_0", float(peak["point"].get("phi", state.phi_at)))
-        if forced_ref and p != forced_ref[0] and peak["reference"] in _at_reference_phi(state):
+        if forced_ref and p != forced_ref[0] and peak["reference"] in (ref, *compared):
             claim = INSENSITIVE if _default_forcing(peak["point"]) else None
             add(f"forced peak \\|chi_z\\|: {label} / {state.label(forced_ref[0])}", "peak", p,
                 forced_ref[0], claim)
@@ -220,17 +240,12 @@ def kn_rows(state: MatchedState) -> tuple[tuple, list[tuple]]:
     """The kappa_n convergence at the reference phi: (header, rows), one column per
     stiffness (the reference's and each condition that differs from it only by kn), each
     quantity at the reference phi and its ratio to the reference's."""
-    values = {str(c): v for c, v in zip(state.spontaneous["condition"].values,
-                                         condition_values(state.spontaneous), strict=True)}
-    ref = values.get(state.reference, {})
-    others = [c for c, v in values.items() if c != state.reference and set(v) - {KN_KEY}
-              == set(ref) - {KN_KEY} and KN_KEY in v
-              and all(v[k] == ref[k] for k in ref if k != KN_KEY)]
+    values = _condition_values(state)
+    others = kn_conditions(state)
     kn = state.spontaneous["kn"].values
     run_cond = [str(c) for c in state.spontaneous["run_condition"].values]
     ref_kn = float(kn[run_cond.index(state.reference)]) if state.reference in run_cond \
         else math.nan
-    others.sort(key=lambda c: values[c][KN_KEY])
     columns = [state.reference, *others]
     header = ("quantity at phi_bulk = " + f"{state.phi_at:g}", *(
         f"kappa_n x {float(values[c].get(KN_KEY, ref_kn)) / ref_kn:g} "
@@ -269,10 +284,11 @@ def empty_rows(rows: list[tuple], width: int, what: str) -> list[tuple]:
 
 def matched_sections(spontaneous: xr.Dataset, forced: xr.Dataset,
                      dispersion: xr.Dataset | None, scan_group: str, reference: str,
-                     continuum: xr.Dataset | None = None
+                     continuum: xr.Dataset | None = None, variants_group: str = "variants"
                      ) -> list[tuple[str, tuple, list[tuple]]]:
     """comparison.md's matched-state sections: (title, header, rows) each."""
-    state = MatchedState(spontaneous, forced, dispersion, scan_group, reference, continuum)
+    state = MatchedState(spontaneous, forced, dispersion, scan_group, reference, continuum,
+                         variants_group)
     rows, claims = comparison_rows(state)
     kn_header, kn = kn_rows(state)
     at = f"phi_bulk = {state.phi_at:g}"
