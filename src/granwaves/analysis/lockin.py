@@ -160,6 +160,23 @@ def linearity_check(forcing_density, chi, chi_stderr_real, chi_stderr_imag,
             "linear": p_value >= significance, "significance": significance}
 
 
+def _tones_in_order(omega, values, stderr, name: str):
+    """A forced response's tones checked (finite, 1-D, one length, errors > 0, distinct
+    frequencies) and sorted by omega: (omega, values, stderr)."""
+    omega = check_finite("omega", omega)
+    y = check_finite(name, values)
+    err = check_finite(f"{name}_stderr", stderr)
+    if not (omega.shape == y.shape == err.shape) or omega.ndim != 1:
+        raise AnalysisError(f"omega, {name}, {name}_stderr: shapes {omega.shape}, {y.shape}, "
+                            f"{err.shape}; allowed: three 1-D arrays of one length")
+    if np.any(err <= 0):
+        raise AnalysisError(f"{name}_stderr: allowed: > 0 for every point")
+    order = np.argsort(omega)
+    if np.unique(omega).size != omega.size:
+        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    return omega[order], y[order], err[order]
+
+
 def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -> dict:
     """The resonance of a forced response: where its phase crosses zero from above.
 
@@ -172,18 +189,7 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     analysis.weighted_fit.goodness_of_fit) are returned with the points used and chi^2/dof.
     NaN, with the reason, where the phase does not cross zero inside the sampled range.
     """
-    omega = check_finite("omega", omega)
-    phase = check_finite("phase", phase)
-    err = check_finite("phase_stderr", phase_stderr)
-    if not (omega.shape == phase.shape == err.shape) or omega.ndim != 1:
-        raise AnalysisError(f"omega, phase, phase_stderr: shapes {omega.shape}, {phase.shape}, "
-                            f"{err.shape}; allowed: three 1-D arrays of one length")
-    if np.any(err <= 0):
-        raise AnalysisError("phase_stderr: allowed: > 0 for every point")
-    order = np.argsort(omega)
-    w, a, s = omega[order], phase[order], err[order]
-    if np.unique(w).size != w.size:
-        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    w, a, s = _tones_in_order(omega, phase, phase_stderr, "phase")
     down = np.flatnonzero((a[:-1] > 0) & (a[1:] <= 0))
     if down.size == 0:
         return {"omega": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan,
@@ -218,18 +224,7 @@ def amplitude_at(omega, amplitude, amplitude_stderr, omega_at: float,
     slope. Returns {amplitude, stderr, n_points, chi2_per_dof, status}: NaN, with the
     reason, where omega_at is outside the tones or fewer than 3 tones are around it.
     """
-    omega = check_finite("omega", omega)
-    amp = check_finite("amplitude", amplitude)
-    err = check_finite("amplitude_stderr", amplitude_stderr)
-    if not (omega.shape == amp.shape == err.shape) or omega.ndim != 1:
-        raise AnalysisError(f"omega, amplitude, amplitude_stderr: shapes {omega.shape}, "
-                            f"{amp.shape}, {err.shape}; allowed: three 1-D arrays of one length")
-    if np.any(err <= 0):
-        raise AnalysisError("amplitude_stderr: allowed: > 0 for every point")
-    order = np.argsort(omega)
-    w, a, s = omega[order], amp[order], err[order]
-    if np.unique(w).size != w.size:
-        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    w, a, s = _tones_in_order(omega, amplitude, amplitude_stderr, "amplitude")
     nan = {"amplitude": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan}
     if not (np.isfinite(omega_at) and w[0] <= omega_at <= w[-1]):
         return {**nan, "status": f"omega {omega_at:.4g} outside the tones {w[0]:.4g}-"

@@ -66,6 +66,19 @@ def _runs(x, y, err, dof) -> Runs | None:
     return Runs(x[ok], y[ok], err[ok], dof[ok]) if ok.any() else None
 
 
+def _by_condition(spontaneous: xr.Dataset, y, err, dof) -> dict[str, Runs]:
+    """{condition: Runs} of per-run values y, err, dof [run] against phi_bulk, over each
+    condition's selected replicas with a value."""
+    x = spontaneous["phi_bulk"].values
+    out = {}
+    for cond, sel in selected_runs(spontaneous).items():
+        i = list(sel)
+        runs = _runs(x[i], y[i], err[i], dof[i])
+        if runs is not None:
+            out[cond] = runs
+    return out
+
+
 def spectrum_dof(spontaneous: xr.Dataset) -> np.ndarray:
     """Each run's dof of its spectral errors [run] (FEWEST_DOF where not recorded)."""
     if "spectrum_error_dof" in spontaneous:
@@ -93,14 +106,7 @@ def spontaneous_quantity(spontaneous: xr.Dataset, name: str) -> dict[str, Runs]:
         y, err = run_quality(spontaneous)
     else:
         y, err = spontaneous[name].values, spontaneous[f"{name}_stderr"].values
-    x, dof = spontaneous["phi_bulk"].values, spectrum_dof(spontaneous)
-    out = {}
-    for cond, sel in selected_runs(spontaneous).items():
-        i = list(sel)
-        runs = _runs(x[i], y[i], err[i], dof[i])
-        if runs is not None:
-            out[cond] = runs
-    return out
+    return _by_condition(spontaneous, y, err, spectrum_dof(spontaneous))
 
 
 def model_quantity(continuum: xr.Dataset, spontaneous: xr.Dataset,
@@ -108,16 +114,9 @@ def model_quantity(continuum: xr.Dataset, spontaneous: xr.Dataset,
     """{condition: Runs} of the model at each selected run's own state (continuum.nc,
     per run, in the runs' order of spontaneous.nc) against the run's phi_bulk; its error
     (from the run's phi_bulk error) with FEWEST_DOF (the phi error's dof is not kept)."""
-    x = spontaneous["phi_bulk"].values
-    y, err = continuum[name].values, continuum[f"{name}_stderr"].values
-    dof = np.full(x.size, FEWEST_DOF)
-    out = {}
-    for cond, sel in selected_runs(spontaneous).items():
-        i = list(sel)
-        runs = _runs(x[i], y[i], err[i], dof[i])
-        if runs is not None:
-            out[cond] = runs
-    return out
+    return _by_condition(spontaneous, continuum[name].values,
+                         continuum[f"{name}_stderr"].values,
+                         np.full(spontaneous.sizes["run"], FEWEST_DOF))
 
 
 def mode_quantity(dispersion: xr.Dataset, spontaneous: xr.Dataset, mode: int,
