@@ -406,10 +406,12 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
          power_law_rows(spontaneous, rheology, rheology_group)),
         ("Conditions: DEM (replicas pooled) against the model at the replicas' own states",
          header, condition_rows(spontaneous, continuum)),
-        ("omega_0 over e, kappa_n, kappa_t (Fig. 1c)", ("condition", "omega_0/gamma_dot",
+        ("omega_0 over e, kappa_n, kappa_t (Fig. 1c), as measured (each at its own bulk phi; "
+         "at matched phi: \"Comparisons at matched state\")", ("condition", "omega_0/gamma_dot",
                                                          "against the reference"),
          variant_rows(spontaneous, variants_group, reference_condition)),
-        ("Forced resonance (phase of u_hat_z crossing zero) against the spontaneous omega_0",
+        ("Forced resonance (phase of u_hat_z crossing zero) against the spontaneous omega_0, "
+         "as measured (at matched phi: \"Comparisons at matched state\")",
          ("series", "granwaves", "paper; spontaneous; model"),
          resonance_rows(forced, spontaneous, rheology)),
         *matched_sections(spontaneous, forced, dispersion, rheology_group,
