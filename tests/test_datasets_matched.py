@@ -15,6 +15,7 @@ from granwaves.datasets.cf import swept_json
 from granwaves.datasets.compare_matched import (
     COINCIDES,
     INSENSITIVE,
+    PREDICTED,
     MatchedState,
     comparison_rows,
     kn_rows,
@@ -44,7 +45,8 @@ def _spontaneous(rng, unstationary=("phi~0.77/seed~2",)) -> xr.Dataset:
     conditions = [({"phi": p}, "phi_scan", 1.0, 0.0) for p in (0.74, 0.76, 0.77, 0.79, 0.80)]
     conditions += [({"phi": 0.78}, "phi_scan", 1.0, REF_OFFSET),
                    ({"phi": 0.78, "restitution": 0.9}, "variants", E09_RATIO, 0.0),
-                   ({"phi": 0.78, "kn": 5e5}, "variants", 1.0, 0.0)]
+                   ({"phi": 0.78, "kn": 5e5}, "variants", 1.0, 0.0),
+                   ({"phi": 0.78, "kn": 2.5e6}, "kappa_n", 1.0, 0.0)]
     for cond, group, ratio, offset in conditions:
         for seed in SEEDS:
             points.append({**cond, "seed": seed})
@@ -160,10 +162,33 @@ def test_the_rows_hold_every_comparison_and_the_claims(state):
 
 
 def test_the_kn_table_has_one_column_per_stiffness(state):
+    """x 1, x 5 and x 25 (a condition outside the variants group: it differs from the
+    reference only by kn), softest first."""
     header, rows = kn_rows(state)
-    assert header[1].startswith("kappa_n x 1") and header[2].startswith("kappa_n x 5")
+    assert [h.split(" (")[0] for h in header[1:]] == ["kappa_n x 1", "kappa_n x 5",
+                                                      "kappa_n x 25"]
     assert [r[0] for r in rows][:2] == ["omega_0", "Q"]
     assert "ratio" in rows[0][2] and "p = " in rows[0][2]
+    assert rows[0][3].startswith("2.3") and "ratio 1.0" in rows[0][3]
+    # x 25 has no forced series: said so, not left blank
+    assert rows[-1][3] == "not measured"
+
+
+def test_dem_against_the_model_at_each_runs_state():
+    """A model 25 % above every run (continuum.nc per run): the ratio is 0.8 with no
+    correction (the same runs), and the claim is rejected."""
+    rng = np.random.default_rng(16)
+    sp = _spontaneous(rng)
+    omega = sp["omega0_over_shear_rate"].values
+    continuum = xr.Dataset({"model_omega0": ("run", omega / 0.8),
+                            "model_omega0_stderr": ("run", 0.005 * omega)},
+                           attrs={"model_g": 2.0})
+    state = MatchedState(sp, _forced(rng), None, "phi_scan", "phi~0.78", continuum)
+    m = state.compare("omega_0", "phi~0.78", "phi~0.78", "model omega_0")
+    assert m.ratio == pytest.approx(0.8, rel=1e-6) and m.correction == 0.0
+    _, claims = comparison_rows(state)
+    (row,) = [r for r in claims[PREDICTED] if r[0].endswith(": phi = 0.78")]
+    assert row[2] == "rejected at p < 0.01"
 
 
 def test_the_sections_render_without_dispersion():
