@@ -1,9 +1,9 @@
 """comparison.md's sections at matched state (docs/analysis.md, "Comparisons at matched
-phi"): every comparison between conditions made at one bulk phi (the reference's target
-phi), each run corrected to it by the local slope of its quantity against the runs' own
-phi_bulk (datasets.matched, analysis.matched); the correction and its error shown, the
-p-value a Welch t-test; the kappa_n convergence; the omega_0 power law on individual runs;
-the paper's "insensitive" and "coincides" restated as those tests (the README quotes that
+phi"): every comparison between two conditions made at one bulk phi (the target phi of the
+condition compared with), each run corrected to it by the local slope of its quantity
+against the runs' own phi_bulk (datasets.matched, analysis.matched); the slopes, the
+correction and its error shown, the p-value a Welch t-test; the kappa_n convergence; the
+paper's "insensitive" and "coincides" restated as those tests (the README quotes that
 section's rows as they are: tests/test_readme_claims.py).
 """
 
@@ -61,7 +61,7 @@ def _matched_cells(m: MatchedRatio) -> tuple[str, str, str, str]:
 
 
 class MatchedState:
-    """The runs of every compared quantity and their local slopes at the reference phi.
+    """The runs of every compared quantity, and their local slopes at each phi compared at.
 
     spontaneous, forced, dispersion (None: no mode rows), continuum (None: no model rows):
     the datasets; scan_group: the phi scan whose neighbouring conditions give the slopes;
@@ -72,7 +72,7 @@ class MatchedState:
                  dispersion: xr.Dataset | None, scan_group: str, reference: str,
                  continuum: xr.Dataset | None = None, variants_group: str = "variants"):
         self.variants_group = variants_group
-        self.spontaneous, self.dispersion = spontaneous, dispersion
+        self.spontaneous = spontaneous
         self.labels = dataset_condition_labels(spontaneous)
         self.reference = reference
         phis = nominal_phi(spontaneous)
