@@ -160,6 +160,23 @@ def linearity_check(forcing_density, chi, chi_stderr_real, chi_stderr_imag,
             "linear": p_value >= significance, "significance": significance}
 
 
+def _tones_in_order(omega, values, stderr, name: str):
+    """A forced response's tones checked (finite, 1-D, one length, errors > 0, distinct
+    frequencies) and sorted by omega: (omega, values, stderr)."""
+    omega = check_finite("omega", omega)
+    y = check_finite(name, values)
+    err = check_finite(f"{name}_stderr", stderr)
+    if not (omega.shape == y.shape == err.shape) or omega.ndim != 1:
+        raise AnalysisError(f"omega, {name}, {name}_stderr: shapes {omega.shape}, {y.shape}, "
+                            f"{err.shape}; allowed: three 1-D arrays of one length")
+    if np.any(err <= 0):
+        raise AnalysisError(f"{name}_stderr: allowed: > 0 for every point")
+    order = np.argsort(omega)
+    if np.unique(omega).size != omega.size:
+        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    return omega[order], y[order], err[order]
+
+
 def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -> dict:
     """The resonance of a forced response: where its phase crosses zero from above.
 
@@ -172,18 +189,7 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     analysis.weighted_fit.goodness_of_fit) are returned with the points used and chi^2/dof.
     NaN, with the reason, where the phase does not cross zero inside the sampled range.
     """
-    omega = check_finite("omega", omega)
-    phase = check_finite("phase", phase)
-    err = check_finite("phase_stderr", phase_stderr)
-    if not (omega.shape == phase.shape == err.shape) or omega.ndim != 1:
-        raise AnalysisError(f"omega, phase, phase_stderr: shapes {omega.shape}, {phase.shape}, "
-                            f"{err.shape}; allowed: three 1-D arrays of one length")
-    if np.any(err <= 0):
-        raise AnalysisError("phase_stderr: allowed: > 0 for every point")
-    order = np.argsort(omega)
-    w, a, s = omega[order], phase[order], err[order]
-    if np.unique(w).size != w.size:
-        raise AnalysisError("omega: repeated values; allowed: distinct frequencies")
+    w, a, s = _tones_in_order(omega, phase, phase_stderr, "phase")
     down = np.flatnonzero((a[:-1] > 0) & (a[1:] <= 0))
     if down.size == 0:
         return {"omega": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan,
@@ -202,4 +208,37 @@ def phase_zero_resonance(omega, phase, phase_stderr, points_per_side: int = 2) -
     var = (1.0 / wt.sum()) / c1**2 + (c0 / c1**2) ** 2 / sxx
     goodness = goodness_of_fit(float(np.sum(wt * (y - c0 - c1 * (x - x0)) ** 2)), x.size - 2)
     return {"omega": float(zero), "stderr": float(np.sqrt(var)) * goodness.error_scale,
+            "n_points": int(x.size), "chi2_per_dof": goodness.chi2_per_dof, "status": "ok"}
+
+
+def amplitude_at(omega, amplitude, amplitude_stderr, omega_at: float,
+                 omega_at_stderr: float = 0.0, points_per_side: int = 2) -> dict:
+    """A forced response's amplitude at one frequency between its tones (the peak: at the
+    phase zero, where a driven oscillator's velocity response is largest).
+
+    omega [n] (distinct), amplitude [n] and amplitude_stderr [n] (> 0), omega_at inside
+    the sampled range, omega_at_stderr its error (units of omega). A parabola is fitted
+    (weighted least squares) to the points_per_side tones on each side of omega_at and
+    evaluated there; the error from the fit's covariance (inflated by sqrt(chi^2/dof) where
+    the tones scatter beyond their errors) and from omega_at's error through the parabola's
+    slope. Returns {amplitude, stderr, n_points, chi2_per_dof, status}: NaN, with the
+    reason, where omega_at is outside the tones or fewer than 3 tones are around it.
+    """
+    w, a, s = _tones_in_order(omega, amplitude, amplitude_stderr, "amplitude")
+    nan = {"amplitude": np.nan, "stderr": np.nan, "n_points": 0, "chi2_per_dof": np.nan}
+    if not (np.isfinite(omega_at) and w[0] <= omega_at <= w[-1]):
+        return {**nan, "status": f"omega {omega_at:.4g} outside the tones {w[0]:.4g}-"
+                                 f"{w[-1]:.4g}"}
+    i = int(np.searchsorted(w, omega_at))  # w[i-1] < omega_at <= w[i]
+    sel = slice(max(i - points_per_side, 0), min(i + points_per_side, w.size))
+    x, y, wt = w[sel] - omega_at, a[sel], 1.0 / s[sel] ** 2
+    if x.size < 3:
+        return {**nan, "status": f"{x.size} tones around omega {omega_at:.4g}; allowed: >= 3"}
+    design = np.column_stack([np.ones_like(x), x, x**2])
+    cov = np.linalg.inv(design.T @ (design * wt[:, None]))
+    coef = cov @ (design.T @ (wt * y))
+    goodness = goodness_of_fit(float(np.sum(wt * (y - design @ coef) ** 2)), x.size - 3)
+    # at x = 0 the value is coef[0] and the slope coef[1]
+    var = cov[0, 0] * goodness.error_scale**2 + (coef[1] * omega_at_stderr) ** 2
+    return {"amplitude": float(coef[0]), "stderr": float(np.sqrt(var)),
             "n_points": int(x.size), "chi2_per_dof": goodness.chi2_per_dof, "status": "ok"}
