@@ -134,6 +134,39 @@ class ProfileGFit:
     message: str
 
 
+def profile_interval(profile, g_best: float, chi2_min: float, goodness: GoodnessOfFit,
+                     curvature_sd: float, confidence: float, g_max: float = G_MAX):
+    """(low, high) of g where profile(g) - chi2_min <= c q^2 (module docstring): c =
+    goodness.error_scale^2, q = goodness.quantile(confidence); low = 0 where the bound g = 0
+    is inside, high = inf where the interval reaches g_max. profile: g -> chi^2 minimised
+    over the other parameters; curvature_sd: the standard error of g from the curvature at
+    the best fit (sets the first steps and the ends' tolerance)."""
+    root = goodness.error_scale * goodness.quantile(confidence)
+    tolerance = END_TOLERANCE * curvature_sd
+
+    # sqrt(Delta chi^2) - sqrt(threshold) is nearly linear in |g - g_best| (the profile is
+    # nearly a parabola): a first step to the parabola's edge brackets the root, and brentq
+    # then needs few profile evaluations.
+    def excess(g):
+        return math.sqrt(max(profile(g) - chi2_min, 0.0)) - root
+
+    edge = 1.05 * curvature_sd * root
+    low = 0.0
+    if g_best > 0 and excess(0.0) > 0:
+        trial = max(0.0, g_best - edge)
+        inner = g_best if trial == 0.0 or excess(trial) > 0 else trial
+        outer = trial if inner == g_best else 0.0
+        low = optimize.brentq(excess, outer, inner, xtol=tolerance)
+    high, previous, step = math.inf, g_best, edge
+    while previous < g_max:  # upwards in doubling steps until the profile crosses
+        trial = min(g_max, previous + step)
+        if excess(trial) > 0:
+            high = optimize.brentq(excess, previous, trial, xtol=tolerance)
+            break
+        previous, step = trial, 2 * step
+    return float(low), float(high)
+
+
 def _wrap(angle):
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
@@ -158,15 +191,19 @@ def _check_data(omega, amplitude, amplitude_stderr, phase, phase_stderr):
 
 def fit_g(response: InverseResponse, omega, amplitude, amplitude_stderr, phase, phase_stderr,
           frequency_scale_bounds=FREQUENCY_SCALE_BOUNDS, g_max: float = G_MAX,
-          sigma_dof: float = math.inf) -> ProfileGFit:
+          sigma_dof: float = math.inf, rescale: bool = True) -> ProfileGFit:
     """Profile-likelihood fit of g to a measured response (module docstring).
 
     response: the model at the data's base state (inverse_response); omega, amplitude |chi|,
     amplitude_stderr, phase alpha, phase_stderr: [n_points] in model units (omega in
     gamma_dot, |chi| in 1/(rho gamma_dot), alpha in rad). frequency_scale_bounds: the range
     of s; the table must cover omega / s over it. sigma_dof: dof of the data's errors (e.g.
-    lock-in blocks - 1), see goodness_of_fit.
+    lock-in blocks - 1), see goodness_of_fit. rescale: False fixes s = B = 1 (the model as it
+    is, g its only parameter: dof = 2 N - 1).
     """
+    if not rescale:
+        return _fit_g_unscaled(response, omega, amplitude, amplitude_stderr, phase,
+                               phase_stderr, g_max, sigma_dof)
     d = _check_data(omega, amplitude, amplitude_stderr, phase, phase_stderr)
     s_lo, s_hi = (float(v) for v in frequency_scale_bounds)
     require("frequency_scale_bounds", frequency_scale_bounds, "0 < low < 1 < high",
@@ -220,36 +257,12 @@ def fit_g(response: InverseResponse, omega, amplitude, amplitude_stderr, phase, 
         return float(np.sum(sol.fun**2))
 
     goodness = goodness_of_fit(chi2_min, 2 * w.size - 3, sigma_dof)
-    scale = goodness.error_scale**2
     jtj = best.jac.T @ best.jac
     curvature_sd = math.sqrt(max(np.linalg.pinv(jtj)[0, 0], 1e-12))
 
-    tolerance = END_TOLERANCE * curvature_sd
-
     def interval(confidence):
-        # sqrt(Delta chi^2) - sqrt(threshold) is nearly linear in |g - g_best| (the profile
-        # is nearly a parabola): a first step to the parabola's edge brackets the root, and
-        # brentq then needs few profile evaluations.
-        root = math.sqrt(scale) * goodness.quantile(confidence)
-
-        def excess(g):
-            return math.sqrt(max(profile(g) - chi2_min, 0.0)) - root
-
-        edge = 1.05 * curvature_sd * root
-        low = 0.0
-        if g_best > 0 and excess(0.0) > 0:
-            trial = max(0.0, g_best - edge)
-            inner = g_best if trial == 0.0 or excess(trial) > 0 else trial
-            outer = trial if inner == g_best else 0.0
-            low = optimize.brentq(excess, outer, inner, xtol=tolerance)
-        high, previous, step = math.inf, g_best, edge
-        while previous < g_max:  # upwards in doubling steps until the profile crosses
-            trial = min(g_max, previous + step)
-            if excess(trial) > 0:
-                high = optimize.brentq(excess, previous, trial, xtol=tolerance)
-                break
-            previous, step = trial, 2 * step
-        return float(low), float(high)
+        return profile_interval(profile, g_best, chi2_min, goodness, curvature_sd,
+                                confidence, g_max)
 
     flags = [goodness.message]
     if g_best <= 1e-9:
@@ -267,12 +280,51 @@ def fit_g(response: InverseResponse, omega, amplitude, amplitude_stderr, phase, 
                        goodness=goodness, n_points=int(w.size), message="; ".join(flags))
 
 
+def _fit_g_unscaled(response: InverseResponse, omega, amplitude, amplitude_stderr, phase,
+                    phase_stderr, g_max: float, sigma_dof: float) -> ProfileGFit:
+    """fit_g with s = B = 1: chi^2(g) of the model as it is, 2 N - 1 dof."""
+    d = _check_data(omega, amplitude, amplitude_stderr, phase, phase_stderr)
+    require("g_max", g_max, "> 0", g_max > 0)
+    w = d["omega"]
+    require("response", f"table {response.omega[0]:.4g}-{response.omega[-1]:.4g} gamma_dot",
+            f"a table covering omega = {w.min():.4g}-{w.max():.4g}",
+            response.covers(w.min(), w.max()))
+    log_amp = np.log(d["amplitude"])
+    rel_err = d["amplitude_stderr"] / d["amplitude"]
+
+    def residuals(p):
+        chi = 1.0 / response(w, p[0])
+        return np.concatenate([(np.log(np.abs(chi)) - log_amp) / rel_err,
+                               _wrap(np.angle(chi) - d["phase"]) / d["phase_stderr"]])
+
+    def chi2(g):
+        return float(np.sum(residuals([g]) ** 2))
+
+    grid = np.concatenate([[0.0], np.geomspace(1e-2, g_max, 60)])
+    g0 = float(min(grid, key=chi2))
+    best = optimize.least_squares(residuals, [g0], bounds=([0.0], [g_max]))
+    g_best, chi2_min = float(best.x[0]), float(np.sum(best.fun**2))
+    goodness = goodness_of_fit(chi2_min, 2 * w.size - 1, sigma_dof)
+    jtj = float(best.jac[:, 0] @ best.jac[:, 0])
+    curvature_sd = math.sqrt(1.0 / max(jtj, 1e-12))
+    one_sigma, wide = (profile_interval(chi2, g_best, chi2_min, goodness, curvature_sd, c,
+                                        g_max) for c in (ONE_SIGMA, CONFIDENCE))
+    flags = [goodness.message, "no rescaling (s = B = 1)"]
+    if g_best <= 1e-9:
+        flags.append("g at its bound 0")
+    if math.isinf(wide[1]):
+        flags.append(f"the 95 % interval reaches g_max = {g_max:g}: no upper limit")
+    return ProfileGFit(g=g_best, interval_one_sigma=one_sigma, interval_95=wide,
+                       frequency_scale=1.0, reactive_scale=1.0, goodness=goodness,
+                       n_points=int(w.size), message="; ".join(flags))
+
+
 def fit_g_at_state(rheology: Rheology, phi: float, gap: float, omega, amplitude,
                    amplitude_stderr, phase, phase_stderr,
                    frequency_scale_bounds=FREQUENCY_SCALE_BOUNDS, **kwargs) -> ProfileGFit:
     """fit_g with the model tabulated at (rheology, phi, gap) over the data's omega / s."""
     w = np.asarray(omega, dtype=float)
-    s_lo, s_hi = frequency_scale_bounds
+    s_lo, s_hi = frequency_scale_bounds if kwargs.get("rescale", True) else (1.0, 1.0)
     table = inverse_response(rheology, phi, gap, (0.99 * w.min() / s_hi,
                                                   1.01 * w.max() / s_lo))
     return fit_g(table, omega, amplitude, amplitude_stderr, phase, phase_stderr,

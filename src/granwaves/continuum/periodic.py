@@ -143,7 +143,12 @@ def _modes_at(local: LocalRheology, k: float, shear_rate: float):
 def periodic_modes(rheology: Rheology, phi: float, k, shear_rate: float = 1.0) -> PeriodicModes:
     """The free modes at wavenumbers k [1/d] (scalar or array, > 0) of homogeneous simple
     shear at phi and shear_rate [1/time], with the rheology's g (its only free parameter)."""
-    local = rheology.at(phi)
+    return periodic_modes_at(rheology.at(phi), k, shear_rate)
+
+
+def periodic_modes_at(local: LocalRheology, k, shear_rate: float = 1.0) -> PeriodicModes:
+    """periodic_modes at a given local state (f, f', mu, mu', g at the base phi: e.g. one
+    anchored to a run's measured P and mu, g_bulk.bulk_state)."""
     shear_rate = require_positive("shear_rate", shear_rate)
     ks = _wavenumbers(k)
     eig = np.empty((*ks.shape, 3), complex)
@@ -155,6 +160,11 @@ def periodic_modes(rheology: Rheology, phi: float, k, shear_rate: float = 1.0) -
     return PeriodicModes(k=ks[()], eigenvalues=eig, omega=pole[()], omega0=np.abs(pole)[()],
                          quality=(np.abs(pole) / (2.0 * pole.imag))[()],
                          omega_diffusive=diffusive[()], polarisation=pol)
+
+
+def sound_speed(local: LocalRheology, shear_rate: float = 1.0) -> float:
+    """The long-wave sound speed c = s sqrt(f' + 2 f / phi) [d s] (long_wave_limit)."""
+    return shear_rate * math.sqrt(local.f_prime + 2.0 * local.f / local.phi)
 
 
 def long_wave_limit(rheology: Rheology, phi: float, shear_rate: float = 1.0) -> dict:
@@ -170,7 +180,7 @@ def long_wave_limit(rheology: Rheology, phi: float, shear_rate: float = 1.0) -> 
     loc = rheology.at(phi)
     s = require_positive("shear_rate", shear_rate)
     c2 = loc.f_prime + 2.0 * loc.f / loc.phi
-    return {"sound_speed": s * math.sqrt(c2),
+    return {"sound_speed": sound_speed(loc, s),
             "damping": s * loc.f / loc.phi * (2 * loc.mu + loc.g + loc.f * loc.mu_prime / c2),
             "diffusivity": -2.0 * s * loc.f**2 * loc.mu_prime / (loc.phi * c2)}
 
@@ -206,7 +216,12 @@ def periodic_chi(rheology: Rheology, phi: float, k: float, omega, direction: str
     cos(k z). With u_hat(t) = Re[chi F exp(i omega t)]; |chi| and the phase of
     granwaves.response.response_from_complex_amplitude follow. omega > 0 [rad per time unit
     of shear_rate], shape [n_omega]."""
-    local = rheology.at(phi)
+    return periodic_chi_at(rheology.at(phi), k, omega, direction, shear_rate)
+
+
+def periodic_chi_at(local: LocalRheology, k: float, omega, direction: str = "z",
+                    shear_rate: float = 1.0) -> np.ndarray:
+    """periodic_chi at a given local state (as periodic_modes_at)."""
     shear_rate = require_positive("shear_rate", shear_rate)
     k = require_positive("k", k)
     row = _require_direction(direction)
@@ -270,9 +285,15 @@ def periodic_mode_model(rheology: Rheology, phi: float, k: float,
     overdamped free mode, no phase zero within PHASE_ZERO_SEARCH c k, a failed fit) is NaN,
     its reason in status ("ok" if none).
     """
-    modes = periodic_modes(rheology, phi, k, shear_rate)
+    return periodic_mode_model_at(rheology.at(phi), k, shear_rate)
+
+
+def periodic_mode_model_at(local: LocalRheology, k: float,
+                           shear_rate: float = 1.0) -> tuple[dict, str]:
+    """periodic_mode_model at a given local state (as periodic_modes_at)."""
+    modes = periodic_modes_at(local, k, shear_rate)
     pole, pol = complex(modes.omega), modes.polarisation
-    omega_sound = long_wave_limit(rheology, phi, shear_rate)["sound_speed"] * k
+    omega_sound = sound_speed(local, require_positive("shear_rate", shear_rate)) * k
     out = {"omega_sound": omega_sound, "omega_real": pole.real, "omega_imag": pole.imag,
            "omega0_free": float(modes.omega0), "quality_free": float(modes.quality),
            "polarisation_x_real": pol[0].real, "polarisation_x_imag": pol[0].imag,
@@ -280,13 +301,13 @@ def periodic_mode_model(rheology: Rheology, phi: float, k: float,
     problems = [] if math.isfinite(pole.real) else ["free mode overdamped at k"]
 
     def phase(w):
-        chi = periodic_chi(rheology, phi, k, [w], "z", shear_rate)[1]
+        chi = periodic_chi_at(local, k, [w], "z", shear_rate)[1]
         return float(response_from_complex_amplitude(chi, 1.0)[1][0])
 
     try:
         zero = phase_zero_crossing(phase, omega_sound, PHASE_ZERO_SEARCH,
                                    "phase_z: no zero crossing within")
-        chi_z = periodic_chi(rheology, phi, k, spectrum_frequencies(zero), "z", shear_rate)[1]
+        chi_z = periodic_chi_at(local, k, spectrum_frequencies(zero), "z", shear_rate)[1]
         with np.errstate(over="ignore", invalid="ignore"):  # a line without a peak
             fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
         # an overdamped line has no peak: the fit then runs off the window it was given
