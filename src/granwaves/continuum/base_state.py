@@ -330,6 +330,56 @@ def projected_amplitude(rheology: Rheology, base: BaseState, omega: float, mode:
                                                             direction))
 
 
+# The expansion's check against a direct solve at g = 1 (relative): it is exact to rounding
+# (1e-12 measured) whatever the conditioning of the eigenvectors (the rank-deficient g term
+# leaves many zero rates, which 1 / (1 - g * 0) carries exactly).
+G_EXPANSION_TOLERANCE = 1e-8
+
+
+def projections_in_g(rheology: Rheology, base: BaseState, omega, mode: int = 1,
+                     direction: str = "z", resolution: int = DEFAULT_RESOLUTION,
+                     slip_model: str = "navier") -> tuple[np.ndarray, np.ndarray]:
+    """projected_amplitude at each omega [gamma_ref] (shape [n_omega], > 0) as an exact
+    function of the bulk viscosity g (the rheology's g is not used).
+
+    g enters the discrete operator linearly, A(g) = A0 + g A1 (the term 2 g eta u_z' of
+    sigma_zz; not the boundary rows), so with C = i omega B - A0 and C^-1 A1 = V diag(r) V^-1,
+
+        u_hat(g) = sum_j residues_j / (1 - g r_j).
+
+    Returns (residues [2, n_omega, m] complex: for u_hat_x, u_hat_z; rates [n_omega, m]
+    complex), m = 3 (resolution + 1). Checked against a direct solve at g = 1 per omega.
+    """
+    omegas = np.atleast_1d(np.asarray(omega, dtype=float))
+    for w in omegas:
+        require_positive("omega", w)
+    require("direction", direction, f"one of {list(DIRECTIONS)}", direction in DIRECTIONS)
+    mode = _require_mode(mode)
+    at_zero, at_one = (_collocation(rheology.replace(g=g), base, resolution, slip_model, 1.0)
+                       for g in (0.0, 1.0))
+    per_g = at_one.a - at_zero.a
+    n1 = at_zero.z.size
+    weights = at_zero.weights * _sine(at_zero, base.gap, mode)
+    project = np.zeros((2, 3 * n1))
+    project[0, :n1], project[1, n1:2 * n1] = weights, weights
+    residues = np.empty((2, omegas.size, 3 * n1), complex)
+    rates = np.empty((omegas.size, 3 * n1), complex)
+    for j, w in enumerate(omegas):
+        system = 1j * w * at_zero.b - at_zero.a
+        response = _forced_solution(at_zero, base, w, mode, direction).ravel()
+        rates[j], vectors = np.linalg.eig(np.linalg.solve(system, per_g))
+        residues[:, j] = (project @ vectors) * np.linalg.solve(vectors, response)
+        direct = _projection(at_one, base, mode, _forced_solution(at_one, base, w, mode,
+                                                                  direction))
+        expanded = np.sum(residues[:, j] / (1.0 - rates[j]), axis=1)
+        change = float(np.max(np.abs(expanded - direct) / np.abs(direct)))
+        if not change < G_EXPANSION_TOLERANCE:
+            raise ModelInputError([f"omega {w:.4g}: the expansion in g is {change:.3g} off "
+                                   f"the direct solve at g = 1; allowed: below "
+                                   f"{G_EXPANSION_TOLERANCE:g}"])
+    return residues, rates
+
+
 def _rayleigh_quotient(a: np.ndarray, b: np.ndarray, lam: complex, right: np.ndarray,
                        left: np.ndarray, iterations: int = 4):
     """Two-sided Rayleigh-quotient iteration for A x = lambda B x from (lam, right, left):
