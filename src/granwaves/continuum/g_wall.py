@@ -69,10 +69,19 @@ class Choice:
     decay_length: float | None = None
 
     @property
-    def label(self) -> str:
-        width = "" if self.decay_length is None else f", layer {self.decay_length:g} d"
-        return (f"walls at the {self.wall_position}, {self.slip_model} slip, phi "
-                f"{self.phi_shift:+.4f}{width}")
+    def key(self) -> str:
+        """What differs from the nominal choice: "nominal", or e.g. "walls_surface",
+        "slip_effective_gap", "phi_minus", "phi_plus", "layer_2d" joined by "+"."""
+        parts = []
+        if self.wall_position != "line":
+            parts.append(f"walls_{self.wall_position}")
+        if self.slip_model != "navier":
+            parts.append(f"slip_{self.slip_model}")
+        if self.phi_shift:
+            parts.append("phi_minus" if self.phi_shift < 0 else "phi_plus")
+        if self.decay_length not in (None, TEMPLATE_DECAY_LENGTH):
+            parts.append(f"layer_{self.decay_length:g}d")
+        return "+".join(parts) or "nominal"
 
 
 def layered_state(rheology: Rheology, phi_bulk: float, gap: float, depth: float,
@@ -281,10 +290,10 @@ class WallCellG:
     """g of one condition in the wall cell, with its parts.
 
     nominal: the fit at the nominal choice (WallGFit, A fixed); free_amplitude: the same with A
-    free (a check, not in the interval); by_choice: {label: g} of every alternative choice;
+    free (a check, not in the interval); by_choice: {Choice.key: g} of every alternative;
     systematic_low, systematic_high: the largest deviation of those below and above nominal.g
     (>= 0); interval_95: the statistical 95 % interval widened by them (low clipped at 0);
-    chi2_per_dof: the nominal fit's.
+    choices: the choices fitted, the nominal one first.
     """
 
     nominal: WallGFit
@@ -327,7 +336,7 @@ def fit_g_wall_cell(rheology: Rheology, series: RunSeries, base_of, choices,
     nominal_model = fits[choices[0]]
     nominal = fit_g_wall(nominal_model, *data, sigma_dof=series.sigma_dof)
     free = fit_g_wall(nominal_model, *data, "free", sigma_dof=series.sigma_dof)
-    by_choice = {c.label: fit_g_wall(m, *data, sigma_dof=series.sigma_dof).g
+    by_choice = {c.key: fit_g_wall(m, *data, sigma_dof=series.sigma_dof).g
                  for c, m in fits.items() if c != choices[0]}
     deviations = np.array([g - nominal.g for g in by_choice.values()] or [0.0])
     low_sys = float(max(0.0, -deviations.min()))

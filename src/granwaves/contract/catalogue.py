@@ -1,9 +1,10 @@
-"""Every file the stages exchange, by name: the run file, the analysis file and the six
+"""Every file the stages exchange, by name: the run file, the analysis file and the seven
 datasets, each with its spec."""
 
 from __future__ import annotations
 
 from granwaves.contract.analysis_file import FORCED_ANALYSIS, SPONTANEOUS_ANALYSIS
+from granwaves.contract.bulk_viscosity import G
 from granwaves.contract.continuum import CONTINUUM
 from granwaves.contract.dispersion import DISPERSION
 from granwaves.contract.estimators import (
@@ -26,7 +27,7 @@ from granwaves.contract.spontaneous import SPONTANEOUS
 
 #: The datasets under results/datasets/, by kind (`granwaves workflow-reduce KIND`).
 DATASETS = {"spontaneous": SPONTANEOUS, "forced": FORCED, "rheology": RHEOLOGY,
-            "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION}
+            "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION, "g": G}
 #: Every spec, by the file it declares.
 FILES = {"run.nc": RUN_FILE, "analysis.nc (spontaneous)": SPONTANEOUS_ANALYSIS,
          "analysis.nc (forced)": FORCED_ANALYSIS,

@@ -3,7 +3,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
 `granwaves analyse` itself (granwaves.analysis.commands).
 
     workflow-config    resolved run config (YAML) of one job; forced tones from the reference
-    workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion
+    workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion | g
     workflow-figure    Fig. 1, 2, 3 or 4 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
@@ -45,7 +45,8 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
-                                    "continuum", "dispersion"], help="the dataset to assemble")
+                                    "continuum", "dispersion", "g"],
+                   help="the dataset to assemble")
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced, "
                    "dispersion)")
     p.add_argument("--manifest", help="JSON list of {path, groups, point[, forcing]}, one per "
@@ -53,6 +54,7 @@ def register(sub) -> None:
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")
     p.add_argument("--rheology", help="rheology.nc")
+    p.add_argument("--dispersion", help="dispersion.nc, whose base states the runs' carry (g)")
     p.add_argument("--reference", help="reference run file (signals)")
     p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
     p.add_argument("--group", help="sweep group (rheology, signals; dispersion: the phi scan)")
@@ -192,7 +194,7 @@ def _needs(args, *names) -> None:
 
 
 def _reduce(args) -> int:
-    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets import bulk_viscosity, dispersion, model, rheology_fit, runs, signals
     from granwaves.io import write_netcdf
 
     if args.kind in ("spontaneous", "forced"):
@@ -210,6 +212,10 @@ def _reduce(args) -> int:
                                           workers=max(1, args.workers),
                                           carried=_open(args.carried) if args.carried
                                           else None)
+    elif args.kind == "g":
+        _needs(args, "forced", "rheology", "dispersion")
+        ds = bulk_viscosity.reduce_g(_open(args.forced), _open(args.rheology),
+                                     _open(args.dispersion))
     elif args.kind == "signals":
         _needs(args, "reference_path", "spontaneous", "group")
         if (args.reference is None) == (args.carried is None):

@@ -1,0 +1,127 @@
+"""g.nc's spec: the bulk viscosity g per forced condition, in the wall cell on the base-state
+model with its systematics, and in the Lees-Edwards cell on the periodic model."""
+
+from __future__ import annotations
+
+from granwaves.contract import units as U
+from granwaves.contract.common import DATASET_ATTRS
+from granwaves.contract.records import Entry, FileSpec, Section
+from granwaves.contract.records import attribute as _attr
+from granwaves.contract.records import entry as _e
+
+#: The alternative base-state choices of the wall-cell fit (continuum.g_wall.Choice.key).
+WALL_CHOICES = ("walls_surface", "slip_effective_gap", "phi_minus", "phi_plus", "layer_2d",
+                "layer_5d")
+
+
+def _interval(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
+    return tuple(_e(f"{prefix}_{level}_{end}", dim, "1", f"{end}er end of the {pct} "
+                    f"interval of {what}", how, family=f"{prefix}_<level>_<end>")
+                 for level, pct in (("one_sigma", "68.27 %"), ("95", "95 %"))
+                 for end in ("low", "high"))
+
+
+def _fit(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
+    return (_e(prefix, dim, "1", what, how),
+            *_interval(prefix, dim, what, "profile likelihood, inflated by chi^2/dof where "
+                       "> 1; low 0 where g = 0 is inside, inf where it has no upper end"),
+            _e(f"{prefix}_chi2_per_dof", dim, "1", f"chi^2 per degree of freedom of {what}",
+               "against the lock-in's errors, before any inflation"),
+            _e(f"{prefix}_message", dim, "1", f"flags of {what}", "goodness of fit, bounds "
+               "reached, or why no fit"))
+
+
+G = FileSpec(
+    "g.nc",
+    "The bulk viscosity g per forced condition: in the wall cell on the continuum model on "
+    "each run's base state (amplitude scale fixed), with its systematic parts (wall "
+    "position, slip model, phi, layer template) added to the statistical interval, beside "
+    "the uniform model's fit with and without its frequency and reactive scales; in the "
+    "Lees-Edwards cell on the periodic model (empty without Lees-Edwards forced runs).",
+    (Section("Coordinates", (
+        _e("condition", "condition", "1", "forced condition (wall cell)",
+           "its swept values without the tones and the seed"),
+        _e("reference_condition", "condition", "1", "its spontaneous reference condition",
+           "whose base state (dispersion.nc) the runs' base states carry"),
+        _e("choice", "choice", "1", "alternative base-state choice",
+           "continuum.g_wall.Choice.key: one change from the nominal choice"),
+        _e("bulk_condition", "bulk_condition", "1", "forced condition (Lees-Edwards cell)",
+           "its swept values without the tones and the seed"),
+    )),
+     Section("Wall cell", (
+         _e("phi", "condition", "1", "target phi of the condition", "param_phi"),
+         _e("phi_bulk", "condition", "1", "mean measured bulk phi of the condition's runs",
+            "each run is fitted at its own"),
+         _e("phi_error", "condition", "1", "phi shift of the phi systematic",
+            "standard deviation of the runs' bulk phi (0 for one run: no phi choice)"),
+         _e("gap_height", "condition", U.LENGTH, "H of the runs", "dispersion.nc"),
+         _e("n_runs", "condition", "1", "forced runs fitted", "each on its own base state"),
+         _e("n_tones", "condition", "1", "tones fitted", "3 per run in the study"),
+         *_fit("g_wall", "condition", "g on the base-state model (statistical)",
+               "continuum.g_wall.fit_g_wall: amplitude scale fixed, walls at the wall "
+               "lines, Navier slip, each run's own bulk phi"),
+         _e("g_wall_systematic_low", "condition", "1", "largest fall of g over the other "
+            "base-state choices", "max(0, g - min over choices)"),
+         _e("g_wall_systematic_high", "condition", "1", "largest rise of g over the other "
+            "base-state choices", "max(0, max over choices - g)"),
+         _e("g_wall_total_95_low", "condition", "1", "lower end of g's 95 % interval with "
+            "its systematics", "g_wall_95_low - g_wall_systematic_low, clipped at 0"),
+         _e("g_wall_total_95_high", "condition", "1", "upper end of g's 95 % interval with "
+            "its systematics", "g_wall_95_high + g_wall_systematic_high"),
+         _e("g_wall_choice", ("condition", "choice"), "1", "g on the base-state model under "
+            "each alternative choice", "NaN where the choice does not apply"),
+         _e("g_wall_free_amplitude", "condition", "1", "g with the amplitude scale free",
+            "a check, not in the interval"),
+         _e("g_wall_free_amplitude_95_low", "condition", "1", "lower end of its 95 % "
+            "interval", "profile likelihood"),
+         _e("g_wall_free_amplitude_95_high", "condition", "1", "upper end of its 95 % "
+            "interval", "profile likelihood"),
+         _e("amplitude_scale_free", "condition", "1", "the free amplitude scale A at that "
+            "fit", "1: the model's absolute response"),
+         _e("base_state_omega0_carried", "condition", "1", "|omega| / gamma_dot (bulk) of "
+            "mode 1 on the reference runs' measured base states", "dispersion.nc "
+            "condition_base_state_omega0 at base_state_g: the template's target"),
+         _e("base_state_quality_carried", "condition", "1", "Q of that mode",
+            "dispersion.nc condition_base_state_quality"),
+         _e("template_quality", "condition", "1", "Q of mode 1 on the calibrated template",
+            "a check of the template against the measured state's Q"),
+         _e("template_depth", "condition", "1", "phi drop at the walls of the layered "
+            "template", "continuum.g_wall.calibrate_depth at the nominal layer width"),
+         *_fit("g_uniform_rescaled", "condition", "g on the uniform model with its frequency "
+               "and reactive scales", "continuum.g_fit.fit_g_at_state at phi_bulk (the "
+               "present fit, continuum.nc)"),
+         _e("g_uniform_frequency_scale", "condition", "1", "frequency scale s of that fit",
+            "the model read at omega / s"),
+         _e("g_uniform_reactive_scale", "condition", "1", "reactive scale B of that fit",
+            "multiplies the model's reactance"),
+         *_fit("g_uniform", "condition", "g on the uniform model without rescaling",
+               "continuum.g_fit.fit_g_at_state(rescale=False) at phi_bulk"),
+     )),
+     Section("Lees-Edwards cell", (
+         _e("bulk_phi_bulk", "bulk_condition", "1", "mean bulk phi of the runs",
+            "the imposed global phi"),
+         _e("bulk_length_z", "bulk_condition", U.LENGTH, "L_z, the period along z",
+            "param_gap_height; k_1 = 2 pi / L_z"),
+         _e("bulk_n_tones", "bulk_condition", "1", "tones fitted", "all runs of the "
+            "condition"),
+         *_fit("g_bulk", "bulk_condition", "g on the periodic model without rescaling",
+               "continuum.g_bulk.fit_g_bulk_response at the law's state at phi"),
+         *_fit("g_bulk_rescaled", "bulk_condition", "g on the periodic model with the "
+               "frequency and reactive scales", "continuum.g_bulk.fit_g_bulk_response"),
+         _e("g_bulk_frequency_scale", "bulk_condition", "1", "frequency scale s of that fit",
+            "1 where none is needed"),
+         _e("g_bulk_reactive_scale", "bulk_condition", "1", "reactive scale B of that fit",
+            "1 where none is needed"),
+     ))),
+    (Section("Attributes", (
+        *DATASET_ATTRS,
+        _attr("base_state_g", "1", "g at which the template is calibrated to the carried "
+              "base state", "dispersion.nc's first numeric g"),
+        _attr("template_decay_length", U.LENGTH, "layer width of the nominal template",
+              "continuum.g_wall.TEMPLATE_DECAY_LENGTH"),
+        _attr("base_state_source", "", "where the runs' base states come from",
+              "the layered template calibrated to the reference condition's mode 1"),
+        *(_attr(f"rheology_{k}", "1", f"fitted {k} the model uses", "from rheology.nc")
+          for k in ("phi_c", "a", "b", "mu_c", "delta_mu")),
+    )),),
+)
