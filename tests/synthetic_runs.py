@@ -189,12 +189,12 @@ SYNTHETIC_CONFIG = {
 
 def build_datasets(root, estimator: str = "gaussian_peak"):
     """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses (omega* by `estimator`),
-    reduce: the six datasets.
+    reduce: the seven datasets.
 
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
-    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets import bulk_viscosity, dispersion, model, rheology_fit, runs, signals
     from granwaves.datasets.cf import open_dataset
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
@@ -237,6 +237,7 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
         files("spontaneous"), manifest("spontaneous"), out["rheology"], [2.0, 0.0],
         fitted_g=f"{root / 'datasets' / 'continuum.nc'}:g_fitted", scan_group="phi_scan",
         runs=[f.parent / "run.nc" for f in files("spontaneous")])
+    out["g"] = bulk_viscosity.reduce_g(out["forced"], out["rheology"], out["dispersion"])
     ref_path = reference_path(SYNTHETIC_CONFIG, {"phi": 0.78})
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
         out["signals"] = signals.reduce_signals(signals.run_reference(ref.load()), ref_path,

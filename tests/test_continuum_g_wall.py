@@ -61,9 +61,18 @@ def test_the_layered_template_is_flat_without_layers_and_follows_the_wall_positi
         g_wall.layered_state(LAW, PHI, GAP, 0.9)
 
 
-def test_calibrated_depth_returns_the_depth_that_made_the_mode(layered):
-    _, _, omega0, _, _ = layered
-    assert g_wall.calibrate_depth(LAW, PHI, GAP, omega0) == pytest.approx(DEPTH, abs=2e-4)
+def test_calibrated_template_returns_the_state_that_made_the_mode():
+    """Depth and shear-rate rise from the mode's |omega| and Q (the carried base state's
+    two numbers): those of the state that made them."""
+    state = g_wall.layered_state(LAW, PHI, GAP, 0.04, rate_per_phi=14.0)
+    omega0, quality = g_wall.mode1(LAW, state)
+    template = g_wall.calibrate_template(LAW, PHI, GAP, omega0, quality)
+    assert template.depth == pytest.approx(0.04, abs=2e-4)
+    assert template.rate_per_phi == pytest.approx(14.0, rel=1e-2)
+    assert template.mismatch < 1e-4
+    alone = g_wall.calibrate_template(LAW, PHI, GAP, omega0)
+    assert alone.rate_per_phi == g_wall.TEMPLATE_RATE_PER_PHI
+    assert alone.omega0 == pytest.approx(omega0, rel=1e-4)
     with pytest.raises(ModelInputError, match="flat state"):
         g_wall.calibrate_depth(LAW, PHI, GAP, 2 * omega0)
 

@@ -28,3 +28,27 @@ rule continuum:
         "granwaves workflow-reduce continuum --rheology {input.rheology}"
         " --spontaneous {input.spontaneous} --forced {input.forced}"
         " {params.options} -o {output} 2> {log}"
+
+
+# g per forced condition (docs/continuum.md, "g in the wall cell"): the wall cell on the
+# base-state model, each run's base state carrying its reference condition's measured base
+# state (dispersion.nc), with the systematics of the base-state choices; Lees-Edwards forced
+# conditions on the periodic model.
+rule g:
+    input:
+        code=CODE_STAMPS["reduction"],
+        forced=f"{ROOT}/datasets/forced.nc",
+        rheology=f"{ROOT}/datasets/rheology.nc",
+        dispersion=f"{ROOT}/datasets/dispersion.nc",
+    output:
+        f"{ROOT}/datasets/g.nc",
+    log:
+        f"{ROOT}/logs/continuum/g.log",
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        "../envs/granwaves.yaml"
+    shell:
+        "granwaves workflow-reduce g --forced {input.forced} --rheology {input.rheology}"
+        " --dispersion {input.dispersion} -o {output} 2> {log}"

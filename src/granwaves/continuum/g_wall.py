@@ -55,6 +55,10 @@ TEMPLATE_RATE_PER_PHI = 8.0
 TEMPLATE_SLIP_LENGTH = 1.0
 TEMPLATE_WALL_RADIUS = 0.5
 TEMPLATE_SAMPLES = 161
+RATE_PER_PHI_MAX = 200.0
+# The calibration's degree: mode 1 of the smooth template is converged to 1e-5 at 48 (64 and
+# 96 agree to 3e-5), far below the targets' own errors.
+CALIBRATION_RESOLUTION = 48
 
 
 @dataclass(frozen=True)
@@ -113,28 +117,35 @@ def layered_state(rheology: Rheology, phi_bulk: float, gap: float, depth: float,
                         wall_top=gap - inset)
 
 
+def mode1(rheology: Rheology, base: bs.BaseState, slip_model: str = "navier",
+          resolution: int = RESOLUTION) -> tuple[float, float]:
+    """(|omega|, Q = Re omega / (2 Im omega)) of the free mode 1 on base [gamma_ref]
+    (base_state.free_modes); NaN if it does not oscillate."""
+    omega = complex(bs.free_modes(rheology, base, 1, resolution, slip_model)[0])
+    return abs(omega), omega.real / (2.0 * omega.imag)
+
+
 def mode1_omega0(rheology: Rheology, base: bs.BaseState, slip_model: str = "navier",
                  resolution: int = RESOLUTION) -> float:
-    """|omega| of the free mode 1 on base [gamma_ref] (base_state.free_modes), NaN if it does
-    not oscillate."""
-    return float(np.abs(bs.free_modes(rheology, base, 1, resolution, slip_model)[0]))
+    """|omega| of the free mode 1 on base [gamma_ref], NaN if it does not oscillate."""
+    return mode1(rheology, base, slip_model, resolution)[0]
 
 
 def calibrate_depth(rheology: Rheology, phi_bulk: float, gap: float, omega0_target: float,
                     decay_length: float = TEMPLATE_DECAY_LENGTH,
-                    resolution: int = RESOLUTION) -> float:
+                    rate_per_phi: float = TEMPLATE_RATE_PER_PHI,
+                    resolution: int = CALIBRATION_RESOLUTION) -> float:
     """The depth of layered_state (walls at the lines, Navier slip) whose free mode 1 has
-    |omega| = omega0_target [gamma_bulk] at the rheology's g: the template carrying the
-    published base state's mode 1 (dispersion.nc base_state_omega0). Refused where the target
-    lies above the flat state's mode (no layer lowers it) or below what a layer with phi0 >
-    0.3 d gives."""
+    |omega| = omega0_target [gamma_bulk] at the rheology's g. Refused where the target lies
+    above the flat state's mode (no layer lowers it) or below what a layer with phi0 > 0.3
+    gives."""
     require("omega0_target", omega0_target, "a finite number > 0 [gamma_bulk]",
             math.isfinite(omega0_target) and omega0_target > 0)
 
     def excess(depth):
         return mode1_omega0(rheology, layered_state(rheology, phi_bulk, gap, depth,
-                                                    decay_length), "navier",
-                            resolution) - omega0_target
+                                                    decay_length, rate_per_phi=rate_per_phi),
+                            "navier", resolution) - omega0_target
 
     flat = excess(0.0)
     require("omega0_target", omega0_target, f"below the flat state's mode 1 "
@@ -144,7 +155,57 @@ def calibrate_depth(rheology: Rheology, phi_bulk: float, gap: float, omega0_targ
         require("omega0_target", omega0_target, "reachable with a layer depth < "
                 f"{phi_bulk - 0.3:.3g}", 2 * high < phi_bulk - 0.3)
         high *= 2
-    return float(optimize.brentq(excess, 0.0, high, xtol=1e-5))
+    return float(optimize.brentq(excess, 0.0, high, xtol=1e-6))
+
+
+@dataclass(frozen=True)
+class Template:
+    """A calibrated layered_state: depth [1], rate_per_phi [1], decay_length [d]; omega0,
+    quality: its mode 1 at the calibration g (gamma_bulk); mismatch: the largest relative
+    miss of the targets (omega0 and, where given, Q)."""
+
+    depth: float
+    rate_per_phi: float
+    decay_length: float
+    omega0: float
+    quality: float
+    mismatch: float
+
+
+def calibrate_template(rheology: Rheology, phi_bulk: float, gap: float, omega0_target: float,
+                       quality_target: float | None = None,
+                       decay_length: float = TEMPLATE_DECAY_LENGTH,
+                       resolution: int = CALIBRATION_RESOLUTION) -> Template:
+    """The layered template whose free mode 1 (walls at the lines, Navier slip, the
+    rheology's g) is the measured base state's: |omega| = omega0_target and, where
+    quality_target is given, Q = quality_target (depth and rate_per_phi both fitted: the
+    layers' compliance sets the frequency, their shear rate, through eta = P / gamma0, the
+    damping); else depth alone at TEMPLATE_RATE_PER_PHI. The targets: dispersion.nc's
+    base_state_omega0 and base_state_quality of the reference condition."""
+    depth = calibrate_depth(rheology, phi_bulk, gap, omega0_target, decay_length,
+                            resolution=resolution)
+    rate = TEMPLATE_RATE_PER_PHI
+    if quality_target is not None:
+        require("quality_target", quality_target, "a finite number > 0",
+                math.isfinite(quality_target) and quality_target > 0)
+
+        def misses(p):
+            state = layered_state(rheology, phi_bulk, gap, p[0], decay_length,
+                                  rate_per_phi=p[1])
+            w, q = mode1(rheology, state, "navier", resolution)
+            return [w / omega0_target - 1.0, q / quality_target - 1.0]
+
+        fit = optimize.least_squares(misses, [depth, rate], bounds=([0.0, 0.0], [
+            phi_bulk - 0.3, RATE_PER_PHI_MAX]), x_scale=[0.01, 1.0], xtol=1e-10,
+                                     ftol=1e-12, gtol=1e-12)
+        depth, rate = (float(v) for v in fit.x)
+    state = layered_state(rheology, phi_bulk, gap, depth, decay_length, rate_per_phi=rate)
+    omega0, quality = mode1(rheology, state, "navier", RESOLUTION)
+    mismatch = abs(omega0 / omega0_target - 1.0)
+    if quality_target is not None:
+        mismatch = max(mismatch, abs(quality / quality_target - 1.0))
+    return Template(depth=depth, rate_per_phi=rate, decay_length=float(decay_length),
+                    omega0=omega0, quality=quality, mismatch=float(mismatch))
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,10 @@ WALL_CHOICES = ("walls_surface", "slip_effective_gap", "phi_minus", "phi_plus", 
 
 
 def _interval(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
-    return tuple(_e(f"{prefix}_{level}_{end}", dim, "1", f"{end}er end of the {pct} "
-                    f"interval of {what}", how, family=f"{prefix}_<level>_<end>")
-                 for level, pct in (("one_sigma", "68.27 %"), ("95", "95 %"))
-                 for end in ("low", "high"))
+    return tuple(_e(f"{prefix}_{level}_{end}", dim, "1", f"{level}_{end}: an end (low, high) of "
+                    f"the one_sigma (68.27 %) or 95 % interval of {what}", how,
+                    family=f"{prefix}_<level>_<end>")
+                 for level in ("one_sigma", "95") for end in ("low", "high"))
 
 
 def _fit(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
@@ -83,10 +83,12 @@ G = FileSpec(
             "condition_base_state_omega0 at base_state_g: the template's target"),
          _e("base_state_quality_carried", "condition", "1", "Q of that mode",
             "dispersion.nc condition_base_state_quality"),
-         _e("template_quality", "condition", "1", "Q of mode 1 on the calibrated template",
-            "a check of the template against the measured state's Q"),
          _e("template_depth", "condition", "1", "phi drop at the walls of the layered "
-            "template", "continuum.g_wall.calibrate_depth at the nominal layer width"),
+            "template", "continuum.g_wall.calibrate_template at the nominal layer width"),
+         _e("template_rate_per_phi", "condition", "1", "rise of the template's shear rate "
+            "(over gamma_dot_bulk) per unit phi drop", "calibrated with the depth"),
+         _e("template_mismatch", "condition", "1", "largest relative miss of the template's "
+            "mode 1 (|omega|, Q) against the carried one", "over the layer widths"),
          *_fit("g_uniform_rescaled", "condition", "g on the uniform model with its frequency "
                "and reactive scales", "continuum.g_fit.fit_g_at_state at phi_bulk (the "
                "present fit, continuum.nc)"),

@@ -8,11 +8,11 @@ and "g in the bulk").
   (continuum.nc's) and without them.
 - The base states: the published study keeps no run files, so no measured profile; what it
   keeps is each reference run's mode 1 on its measured base state (dispersion.nc). Each
-  run's base state is the layered template (continuum.g_wall.layered_state) whose depth is
-  calibrated so that its mode 1 is the reference condition's measured-base-state mode 1
-  (condition_base_state_omega0 at dispersion.nc's first numeric g), then placed at the run's
-  own phi. The template's width is one more systematic; its Q is stored beside the
-  measured state's as a check.
+  run's base state is the layered template (continuum.g_wall.layered_state) whose depth and
+  shear-rate rise are calibrated so that its mode 1 is the reference condition's on the
+  measured base state (|omega| and Q: condition_base_state_omega0 and _quality at
+  dispersion.nc's first numeric g), then placed at the run's own phi. The template's layer
+  width is one more systematic.
 - Lees-Edwards cell: forced points with param_cell = lees_edwards (k_1 = 2 pi /
   param_gap_height), g on the periodic model (continuum.g_bulk) with and without rescaling;
   empty where there are none.
@@ -93,15 +93,17 @@ def _is_number(text: str) -> bool:
 def _wall_condition(law, forced, mask, reference, dispersion, out, i):
     """Fill row i of `out` for the wall-cell condition of points `mask`."""
     omega0, quality, g_ref, gap, phi_ref = _carried_mode(dispersion, reference)
-    out["base_state_omega0_carried"][i], out["base_state_quality_carried"][i] = omega0, quality
     out["gap_height"][i] = gap
+    out["base_state_omega0_carried"][i], out["base_state_quality_carried"][i] = omega0, quality
     law_ref = law.replace(g=g_ref)
     widths = (g_wall.TEMPLATE_DECAY_LENGTH, *g_wall.TEMPLATE_DECAY_LENGTHS_SYSTEMATIC)
-    depths = {w: g_wall.calibrate_depth(law_ref, phi_ref, gap, omega0, w) for w in widths}
-    out["template_depth"][i] = depths[g_wall.TEMPLATE_DECAY_LENGTH]
-    template = g_wall.layered_state(law_ref, phi_ref, gap, out["template_depth"][i])
-    mode = g_wall.bs.free_modes(law_ref, template, 1, g_wall.RESOLUTION)[0]
-    out["template_quality"][i] = mode.real / (2 * mode.imag)
+    target_q = quality if math.isfinite(quality) else None
+    templates = {w: g_wall.calibrate_template(law_ref, phi_ref, gap, omega0, target_q, w)
+                 for w in widths}
+    nominal = templates[g_wall.TEMPLATE_DECAY_LENGTH]
+    out["template_depth"][i], out["template_rate_per_phi"][i] = (nominal.depth,
+                                                                 nominal.rate_per_phi)
+    out["template_mismatch"][i] = max(t.mismatch for t in templates.values())
 
     idx = np.flatnonzero(mask)
     runs = list(dict.fromkeys(forced["run"].values[idx].tolist()))
@@ -115,8 +117,9 @@ def _wall_condition(law, forced, mask, reference, dispersion, out, i):
                               sigma_dof=lockin_error_dof(forced, mask))
 
     def base_of(phi, choice):
-        return g_wall.layered_state(law, phi, gap, depths[choice.decay_length],
-                                    choice.decay_length, choice.wall_position)
+        template = templates[choice.decay_length]
+        return g_wall.layered_state(law, phi, gap, template.depth, template.decay_length,
+                                    choice.wall_position, template.rate_per_phi)
 
     result = g_wall.fit_g_wall_cell(law, series, base_of,
                                     g_wall.systematic_choices(phi_error, template=True))
@@ -132,12 +135,20 @@ def _wall_condition(law, forced, mask, reference, dispersion, out, i):
         free.interval_95
     out["amplitude_scale_free"][i] = free.amplitude_scale
 
-    data = {k: np.concatenate([t[k] for t in tones]) for k in tones[0]}
-    phi_mean = float(np.mean(phis))
+
+
+def _uniform_condition(law, forced, mask, gap, out, i):
+    """The uniform model's fits (with and without s, B) at the condition's mean phi_bulk."""
+    t = _tones(forced, np.flatnonzero(mask))
+    phi_mean = float(forced["phi_bulk"].values[mask].mean())
     for prefix, rescale in (("g_uniform_rescaled", True), ("g_uniform", False)):
-        fit = fit_g_at_state(law, phi_mean, gap, data["omega"], data["amplitude"],
-                             data["amplitude_stderr"], data["phase"], data["phase_stderr"],
-                             sigma_dof=series.sigma_dof, rescale=rescale)
+        try:
+            fit = fit_g_at_state(law, phi_mean, gap, t["omega"], t["amplitude"],
+                                 t["amplitude_stderr"], t["phase"], t["phase_stderr"],
+                                 sigma_dof=lockin_error_dof(forced, mask), rescale=rescale)
+        except (GranwavesError, ValueError, RuntimeError) as err:
+            out[f"{prefix}_message"][i] = f"no fit: {err}"
+            continue
         _fit_values(out, prefix, i, fit)
         if rescale:
             out["g_uniform_frequency_scale"][i] = fit.frequency_scale
@@ -164,8 +175,9 @@ WALL_SCALARS = ("phi", "phi_bulk", "phi_error", "gap_height", "n_runs", "n_tones
                 "g_wall_systematic_low", "g_wall_systematic_high", "g_wall_total_95_low",
                 "g_wall_total_95_high", "g_wall_free_amplitude", "g_wall_free_amplitude_95_low",
                 "g_wall_free_amplitude_95_high", "amplitude_scale_free",
-                "base_state_omega0_carried", "base_state_quality_carried", "template_quality",
-                "template_depth", "g_uniform_frequency_scale", "g_uniform_reactive_scale")
+                "base_state_omega0_carried", "base_state_quality_carried", "template_mismatch",
+                "template_depth", "template_rate_per_phi", "g_uniform_frequency_scale",
+                "g_uniform_reactive_scale")
 
 
 def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -> xr.Dataset:
@@ -194,6 +206,11 @@ def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -
             _wall_condition(law, forced, mask, references[-1], dispersion, wall, i)
         except (GranwavesError, ValueError, RuntimeError) as err:
             wall["g_wall_message"][i] = f"no fit: {err}"
+        if np.isfinite(wall["gap_height"][i]):
+            _uniform_condition(law, forced, mask, wall["gap_height"][i], wall, i)
+        else:
+            wall["g_uniform_message"][i] = wall["g_uniform_rescaled_message"][i] = \
+                wall["g_wall_message"][i]
     lees = {**_empty(("g_bulk", "g_bulk_rescaled"), m),
             **{k: np.full(m, np.nan) for k in ("bulk_phi_bulk", "bulk_length_z",
                                                "bulk_n_tones", "g_bulk_frequency_scale",
@@ -214,7 +231,8 @@ def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -
         "base_state_g": float(next((v for v in labels if _is_number(v)), math.nan)),
         "template_decay_length": g_wall.TEMPLATE_DECAY_LENGTH,
         "base_state_source": "the layered template (continuum.g_wall.layered_state) "
-                             "calibrated to the reference condition's mode 1 on its measured "
-                             "base state (dispersion.nc condition_base_state_omega0), at "
+                             "calibrated to the reference condition's mode 1 (|omega| and Q) "
+                             "on its measured base state (dispersion.nc "
+                             "condition_base_state_omega0, condition_base_state_quality), at "
                              "each run's own bulk phi",
         **{f"rheology_{k}": float(v) for k, v in vars(law).items() if k != "g"}})
