@@ -29,13 +29,14 @@ import numpy as np
 from scipy import optimize
 from scipy.interpolate import PchipInterpolator
 
-from granwaves.analysis.weighted_fit import GoodnessOfFit, goodness_of_fit
+from granwaves.analysis.weighted_fit import goodness_of_fit
 from granwaves.continuum.g_fit import (
     CONFIDENCE,
     FREQUENCY_SCALE_BOUNDS,
     G_MAX,
     N_TABLE,
     ONE_SIGMA,
+    GFit,
     InverseResponse,
     ProfileGFit,
     fit_g,
@@ -142,24 +143,14 @@ def model_quality(local: LocalRheology, k, g_values, reading: str = "oscillator"
 
 
 @dataclass(frozen=True)
-class QualityGFit:
-    """g from the modes' damping.
+class QualityGFit(GFit):
+    """g from the modes' damping (g_fit.GFit; n_points: modes fitted, dof = n_points - 1;
+    the 95 % interval's high end is inf where it reaches g_range's end), with reading: the
+    model's Q reading and g_range: (0, the largest g where every fitted mode still has a
+    model Q)."""
 
-    g: best fit; interval_one_sigma, interval_95: (low, high) (profile likelihood, inflated by
-    chi^2/dof where > 1; low 0 where g = 0 is inside, high inf where it reaches g_range's
-    end); goodness: chi^2, dof = n_modes - 1; n_modes: modes fitted; reading: the model's Q
-    reading; g_range: (0, the largest g where every fitted mode still has a model Q);
-    message: flags.
-    """
-
-    g: float
-    interval_one_sigma: tuple[float, float]
-    interval_95: tuple[float, float]
-    goodness: GoodnessOfFit
-    n_modes: int
-    reading: str
-    g_range: tuple[float, float]
-    message: str
+    reading: str = "oscillator"
+    g_range: tuple[float, float] = (0.0, G_MAX)
 
 
 def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
@@ -211,5 +202,5 @@ def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
         flags.append(f"the 95 % interval reaches g = {g_hi:g}, where a mode overdamps or "
                      "the grid ends: no upper limit")
     return QualityGFit(g=g_best, interval_one_sigma=one_sigma, interval_95=wide,
-                       goodness=goodness, n_modes=int(q.size), reading=reading,
+                       goodness=goodness, n_points=int(q.size), reading=reading,
                        g_range=(0.0, g_hi), message="; ".join(flags))

@@ -31,6 +31,9 @@ c q_p^2, with c = chi^2_min/dof where that exceeds 1 and q_p the interval quanti
 analysis.weighted_fit.goodness_of_fit (normal, or Student-t with dof once inflated): the
 Delta chi^2 = 1 (x chi^2/dof) rule at one sigma.
 
+fit_g(..., rescale=False) fixes s = B = 1: the model as it is, g its only parameter
+(2 N - 1 dof), whose chi^2/dof says whether a rescaling is needed at all.
+
 Units: omega [gamma_dot], |chi| [1/(rho gamma_dot)], alpha [rad] (docs/continuum.md); a DEM
 run's omega / gamma_dot_bulk and |chi| gamma_dot_bulk.
 """
@@ -114,24 +117,31 @@ def inverse_response(rheology: Rheology, phi: float, gap: float, omega_range,
 
 
 @dataclass(frozen=True)
-class ProfileGFit:
-    """g from the profile likelihood, with its nuisance parameters.
+class GFit:
+    """A fit of g: the fields every g fit reports.
 
     g: best fit (>= 0); interval_one_sigma, interval_95: (low, high) at 68.27 % and 95 %
-    (low = 0 where the bound g = 0 is inside; high = inf where the interval reaches g_max);
-    frequency_scale s, reactive_scale B at the best fit; goodness: chi^2_min, dof and the
-    inflation of the intervals; n_points: tones fitted; message: flags (g at its bound,
-    s or B at theirs, open intervals).
+    (low = 0 where the bound g = 0 is inside; high = inf where the interval reaches its upper
+    end); goodness: chi^2_min, dof and the inflation of the intervals; n_points: data points
+    fitted (tones, or modes); message: flags.
     """
 
     g: float
     interval_one_sigma: tuple[float, float]
     interval_95: tuple[float, float]
-    frequency_scale: float
-    reactive_scale: float
     goodness: GoodnessOfFit
     n_points: int
     message: str
+
+
+@dataclass(frozen=True)
+class ProfileGFit(GFit):
+    """g from the profile likelihood (GFit), with its nuisance parameters: frequency_scale s,
+    reactive_scale B at the best fit (1 without rescaling). Flags: g at its bound, s or B at
+    theirs, open intervals."""
+
+    frequency_scale: float = 1.0
+    reactive_scale: float = 1.0
 
 
 def profile_interval(profile, g_best: float, chi2_min: float, goodness: GoodnessOfFit,

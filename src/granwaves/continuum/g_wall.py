@@ -35,9 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from granwaves.analysis.weighted_fit import GoodnessOfFit, goodness_of_fit
+from granwaves.analysis.weighted_fit import goodness_of_fit
 from granwaves.continuum import base_state as bs
-from granwaves.continuum.g_fit import CONFIDENCE, G_MAX, ONE_SIGMA, profile_interval
+from granwaves.continuum.g_fit import CONFIDENCE, G_MAX, ONE_SIGMA, GFit, profile_interval
 from granwaves.continuum.rheology_law import ModelInputError, Rheology, require
 from granwaves.response import response_from_complex_amplitude
 
@@ -45,10 +45,11 @@ from granwaves.response import response_from_complex_amplitude
 G_GRID = np.concatenate([np.linspace(0.0, 4.0, 33), np.geomspace(4.25, G_MAX, 24)])
 RESOLUTION = 64
 AMPLITUDE_SCALES = ("fixed", "free")
-# The layered template (layered_state): layer width, shear-rate rise per unit phi drop and
-# slip length, as measured at phi_bulk 0.78, H = 40 d (docs/continuum.md, "The model on the
-# measured base state": phi 0.78 -> 0.73 over the first ~8 d, shear rate up to 1.4
-# gamma_dot_bulk, slip lengths 0.9-1.05 d); the widths bracket the template's systematic.
+# The layered template (layered_state): layer width, shear-rate rise per unit phi drop (the
+# default where only |omega| is calibrated; calibrate_template fits it to Q) and slip length,
+# as measured at phi_bulk 0.78, H = 40 d (docs/continuum.md, "The model on the measured base
+# state": phi 0.78 -> 0.73 over the first ~8 d, shear rate up to 1.4 gamma_dot_bulk, slip
+# lengths 0.9-1.05 d); the widths bracket the template's systematic.
 TEMPLATE_DECAY_LENGTH = 3.0
 TEMPLATE_DECAY_LENGTHS_SYSTEMATIC = (2.0, 5.0)
 TEMPLATE_RATE_PER_PHI = 8.0
@@ -247,22 +248,12 @@ def wall_cell_model(rheology: Rheology, bases, omega, choice: Choice,
 
 
 @dataclass(frozen=True)
-class WallGFit:
-    """g on the base-state model, statistical part.
+class WallGFit(GFit):
+    """g on the base-state model, statistical part (g_fit.GFit; dof = 2 N - 1, one less with
+    A free), with amplitude: "fixed" or "free" and amplitude_scale: A (1 when fixed)."""
 
-    g; interval_one_sigma, interval_95 (profile likelihood, inflated by chi^2/dof where > 1);
-    amplitude_scale: A (1 when fixed); amplitude: "fixed" or "free"; goodness: chi^2,
-    dof = 2 N - 1 (- 1 more with A free); n_points; message: flags.
-    """
-
-    g: float
-    interval_one_sigma: tuple[float, float]
-    interval_95: tuple[float, float]
-    amplitude_scale: float
-    amplitude: str
-    goodness: GoodnessOfFit
-    n_points: int
-    message: str
+    amplitude: str = "fixed"
+    amplitude_scale: float = 1.0
 
 
 def fit_g_wall(model: WallCellModel, amplitude, amplitude_stderr, phase, phase_stderr,

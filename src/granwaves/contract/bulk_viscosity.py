@@ -60,22 +60,20 @@ G = FileSpec(
          *_fit("g_wall", "condition", "g on the base-state model (statistical)",
                "continuum.g_wall.fit_g_wall: amplitude scale fixed, walls at the wall "
                "lines, Navier slip, each run's own bulk phi"),
-         _e("g_wall_systematic_low", "condition", "1", "largest fall of g over the other "
-            "base-state choices", "max(0, g - min over choices)"),
-         _e("g_wall_systematic_high", "condition", "1", "largest rise of g over the other "
-            "base-state choices", "max(0, max over choices - g)"),
-         _e("g_wall_total_95_low", "condition", "1", "lower end of g's 95 % interval with "
-            "its systematics", "g_wall_95_low - g_wall_systematic_low, clipped at 0"),
-         _e("g_wall_total_95_high", "condition", "1", "upper end of g's 95 % interval with "
-            "its systematics", "g_wall_95_high + g_wall_systematic_high"),
+         *(_e(f"g_wall_systematic_{end}", "condition", "1", f"{end}: the systematic part on "
+              "that side, the largest deviation of g over the other base-state choices", "max(0, g - min over "
+              "choices) (low), max(0, max over choices - g) (high)",
+              family="g_wall_systematic_<end>") for end in ("low", "high")),
+         *(_e(f"g_wall_total_95_{end}", "condition", "1", f"{end} end of g's 95 % interval "
+              "with its systematics", "g_wall_95_<end> -/+ g_wall_systematic_<end> (low "
+              "clipped at 0)", family="g_wall_total_95_<end>") for end in ("low", "high")),
          _e("g_wall_choice", ("condition", "choice"), "1", "g on the base-state model under "
             "each alternative choice", "NaN where the choice does not apply"),
          _e("g_wall_free_amplitude", "condition", "1", "g with the amplitude scale free",
             "a check, not in the interval"),
-         _e("g_wall_free_amplitude_95_low", "condition", "1", "lower end of its 95 % "
-            "interval", "profile likelihood"),
-         _e("g_wall_free_amplitude_95_high", "condition", "1", "upper end of its 95 % "
-            "interval", "profile likelihood"),
+         *(_e(f"g_wall_free_amplitude_95_{end}", "condition", "1", f"{end} end of its 95 % "
+              "interval", "profile likelihood", family="g_wall_free_amplitude_95_<end>")
+           for end in ("low", "high")),
          _e("amplitude_scale_free", "condition", "1", "the free amplitude scale A at that "
             "fit", "1: the model's absolute response"),
          _e("base_state_omega0_carried", "condition", "1", "|omega| / gamma_dot (bulk) of "
