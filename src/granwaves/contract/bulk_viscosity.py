@@ -61,8 +61,8 @@ G = FileSpec(
                "continuum.g_wall.fit_g_wall: amplitude scale fixed, walls at the wall "
                "lines, Navier slip, each run's own bulk phi"),
          *(_e(f"g_wall_systematic_{end}", "condition", "1", f"{end}: the systematic part on "
-              "that side, the largest deviation of g over the other base-state choices", "max(0, g - min over "
-              "choices) (low), max(0, max over choices - g) (high)",
+              "that side, the largest deviation of g over the other base-state choices",
+              "max(0, g - min over choices) (low), max(0, max over choices - g) (high)",
               family="g_wall_systematic_<end>") for end in ("low", "high")),
          *(_e(f"g_wall_total_95_{end}", "condition", "1", f"{end} end of g's 95 % interval "
               "with its systematics", "g_wall_95_<end> -/+ g_wall_systematic_<end> (low "
