@@ -50,6 +50,7 @@ def _forced(cell: str, rng) -> xr.Dataset:
                        "phase_z": ("point", phase), "phase_z_stderr": ("point", np.full(6, .05)),
                        "phi_bulk": ("point", np.full(6, PHI)),
                        "shear_rate_bulk": ("point", np.full(6, RATE)),
+                       "pressure": ("point", np.full(6, LAW.f(PHI) * RATE**2)),
                        "lockin_blocks": ("point", np.full(6, 16))}, coords=coords)
 
 
@@ -64,6 +65,7 @@ def test_lees_edwards_points_give_g_on_the_periodic_model():
     assert ds.sizes["condition"] == 0 and ds.sizes["bulk_condition"] == 1
     row = ds.isel(bulk_condition=0)
     assert float(row["bulk_length_z"]) == LENGTH_Z and int(row["bulk_n_tones"]) == 6
+    assert float(row["bulk_pressure"]) == pytest.approx(LAW.f(PHI))
     assert float(row["g_bulk_95_low"]) < G_TRUE < float(row["g_bulk_95_high"])
     assert float(row["g_bulk"]) == pytest.approx(G_TRUE, abs=0.3)
     assert float(row["g_bulk_chi2_per_dof"]) < 3

@@ -102,10 +102,12 @@ G = FileSpec(
             "the imposed global phi"),
          _e("bulk_length_z", "bulk_condition", U.LENGTH, "L_z, the period along z",
             "param_gap_height; k_1 = 2 pi / L_z"),
+         _e("bulk_pressure", "bulk_condition", "1", "measured P / (rho d^2 gamma_dot^2) of "
+            "the runs", "mean over the runs: the model's f (f' = P f_law'/f_law)"),
          _e("bulk_n_tones", "bulk_condition", "1", "tones fitted", "all runs of the "
             "condition"),
          *_fit("g_bulk", "bulk_condition", "g on the periodic model without rescaling",
-               "continuum.g_bulk.fit_g_bulk_response at the law's state at phi"),
+               "continuum.g_bulk.fit_g_bulk_response at the runs' measured P, the law's mu"),
          *_fit("g_bulk_rescaled", "bulk_condition", "g on the periodic model with the "
                "frequency and reactive scales", "continuum.g_bulk.fit_g_bulk_response"),
          _e("g_bulk_frequency_scale", "bulk_condition", "1", "frequency scale s of that fit",

@@ -14,8 +14,9 @@ and "g in the bulk").
   dispersion.nc's first numeric g), then placed at the run's own phi. The template's layer
   width is one more systematic.
 - Lees-Edwards cell: forced points with param_cell = lees_edwards (k_1 = 2 pi /
-  param_gap_height), g on the periodic model (continuum.g_bulk) with and without rescaling;
-  empty where there are none.
+  param_gap_height), g on the periodic model (continuum.g_bulk) at the runs' measured
+  pressure (f = P, f' = P f_law'/f_law; mu the law's: forced.nc holds no shear stress), with
+  and without rescaling; empty where there are none.
 """
 
 from __future__ import annotations
@@ -161,8 +162,11 @@ def _bulk_condition(law, forced, mask, out, i):
     phi = float(forced["phi_bulk"].values[idx].mean())
     out["bulk_phi_bulk"][i], out["bulk_length_z"][i], out["bulk_n_tones"][i] = (phi, length,
                                                                                  idx.size)
+    rate = forced["shear_rate_bulk"].values[idx]
+    pressure = float(np.mean(forced["pressure"].values[idx] / rate**2))
+    out["bulk_pressure"][i] = pressure
     t = _tones(forced, idx)
-    fit = fit_g_bulk_response(bulk_state(law, phi), 2 * math.pi / length, t["omega"],
+    fit = fit_g_bulk_response(bulk_state(law, phi, pressure), 2 * math.pi / length, t["omega"],
                               t["amplitude"], t["amplitude_stderr"], t["phase"],
                               t["phase_stderr"], sigma_dof=lockin_error_dof(forced, mask))
     _fit_values(out, "g_bulk", i, fit.unscaled)
@@ -212,7 +216,7 @@ def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -
             wall["g_uniform_message"][i] = wall["g_uniform_rescaled_message"][i] = \
                 wall["g_wall_message"][i]
     lees = {**_empty(("g_bulk", "g_bulk_rescaled"), m),
-            **{k: np.full(m, np.nan) for k in ("bulk_phi_bulk", "bulk_length_z",
+            **{k: np.full(m, np.nan) for k in ("bulk_phi_bulk", "bulk_length_z", "bulk_pressure",
                                                "bulk_n_tones", "g_bulk_frequency_scale",
                                                "g_bulk_reactive_scale")}}
     for i, name in enumerate(bulk_names):
