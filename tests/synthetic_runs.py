@@ -19,6 +19,7 @@ import xarray as xr
 import yaml
 from scipy import optimize
 
+from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.contract.build import build
 from granwaves.contract.run_file import RUN_FILE, config_attrs
@@ -165,6 +166,49 @@ def run_dataset(cfg: RunConfig, seed: int = 0) -> xr.Dataset:
 
 def write_run(cfg: RunConfig, path, seed: int = 0) -> None:
     write_netcdf(run_dataset(cfg, seed), path)
+
+
+#: The synthetic Lees-Edwards modes n = 1, 2, 3: omega_0 [rad per code time] and Q of each.
+LE_OMEGA0 = (4.0, 8.0, 12.0)
+LE_QUALITY = (3.0, 2.0, 1.5)
+#: The density contrast per unit displacement of the synthetic modes.
+LE_DENSITY_SCALE = 0.05
+#: The wall cell's variables a Lees-Edwards run file does not have.
+WALL_ONLY = ("pressure_bottom", "pressure_top", "shear_stress_bottom", "shear_stress_top",
+             "wall_x", "wall_z", "wall_diameter")
+
+
+def lees_edwards_dataset(cfg: RunConfig, seed: int = 0, omega0=LE_OMEGA0,
+                         quality=LE_QUALITY) -> xr.Dataset:
+    """A spontaneous Lees-Edwards run file (cfg.cell lees_edwards, cfg.n_modes <= len(omega0)):
+    run_dataset's without the wall series and snapshot, and for each mode n (exact spectra:
+    analysis.synthetic.damped_oscillator_noise) two independent records of the velocity line
+    of omega0[n-1], quality[n-1] as the sin and cos quadratures of u_hat_z, u_hat_x = 0.3
+    u_hat_z plus noise, and the density contrast's quadratures two more of the position line
+    (the displacement's spectrum) of the same omega0, Q, LE_DENSITY_SCALE x its scale."""
+    if cfg.cell != "lees_edwards" or cfg.forcing or cfg.n_modes > len(omega0):
+        raise ValueError("lees_edwards_dataset: a spontaneous Lees-Edwards config with "
+                         f"n_modes <= {len(omega0)}")
+    ds = run_dataset(cfg, seed).drop_vars(list(WALL_ONLY))
+    rng = np.random.default_rng(seed + 1000)
+    dt = float(ds["time"].values[1] - ds["time"].values[0])
+    n = ds.sizes["time"]
+    uz = np.stack([damped_oscillator_noise(rng, n, dt, omega0[i], quality[i], shape=(2,))
+                   for i in range(cfg.n_modes)], axis=1)
+    ux = 0.3 * uz + 0.1 * uz.std() * rng.standard_normal(uz.shape)
+    rho = LE_DENSITY_SCALE * np.stack(
+        [damped_oscillator_noise(rng, n, dt, omega0[i], quality[i], "position", shape=(2,))
+         for i in range(cfg.n_modes)], axis=1)
+    series = {"u_hat_z": uz[0], "u_hat_z_cos": uz[1], "u_hat_x": ux[0], "u_hat_x_cos": ux[1],
+              "density_hat_sin": rho[0], "density_hat_cos": rho[1]}
+    for name, values in series.items():
+        ds[name] = (("mode", "time"), values, dict(ds["u_hat_z"].attrs))
+    ds.attrs["cell"] = "lees_edwards"
+    return ds
+
+
+def write_lees_edwards_run(cfg: RunConfig, path, seed: int = 0) -> None:
+    write_netcdf(lees_edwards_dataset(cfg, seed), path)
 
 
 SYNTHETIC_CONFIG = {

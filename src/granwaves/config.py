@@ -74,6 +74,10 @@ class RunConfig:
     seed: int = _param(0, "random seed of the packing (same seed -> same run)", minimum=0)
     # --- grains and cell
     n_grains: int = _param(2000, "number of free grains", minimum=50, maximum=10_000_000)
+    cell: str = _param("walls", "the cell: walls (rough walls at z = 0 and H) or lees_edwards "
+                       "(periodic in z, the images sliding by shear_rate gap_height t; "
+                       "gap_height is then the period L_z)",
+                       enum=["walls", "lees_edwards"])
     gap_height: float = _param(40.0, "H: distance between the lines through the wall grains' "
                                "centres", "d", minimum=5.0)
     phi: float = _param(0.78, "target *bulk* area fraction (central half of the gap, sheared)",

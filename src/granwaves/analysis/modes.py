@@ -83,7 +83,7 @@ def _unmeasured(spectrum: xr.Dataset) -> str:
     return ""
 
 
-def _fit_of(spectrum: xr.Dataset) -> tuple[dict, str]:
+def measured_fit(spectrum: xr.Dataset) -> tuple[dict, str]:
     """{omega0, omega0_stderr, quality, quality_stderr} of a spectrum and its status."""
     a = spectrum.attrs
     values = {"omega0": float(a["omega0_oscillator"]),
@@ -99,7 +99,8 @@ def _fit_of(spectrum: xr.Dataset) -> tuple[dict, str]:
 def _band_periodograms(uz, ux, dt, nperseg, omega0, quality):
     """Per Welch segment, (S_zz, S_xx, S_zx) [n_segments] of u_z, u_x [n_time] summed over
     omega0 (1 -/+ 1/(2Q)) (at least its nearest bin); their means over the segments are the
-    record's band spectra."""
+    record's band spectra. u_z, u_x [n_quadrature, n_time] (the quadratures of one mode):
+    each segment's spectra are the quadratures' mean (conj(Z_q) X_q averaged over q)."""
     omega, z = welch_segments(uz, dt, nperseg)
     _, x = welch_segments(ux, dt, nperseg)
     band = np.abs(omega - omega0) <= omega0 / (2 * quality)
@@ -107,15 +108,17 @@ def _band_periodograms(uz, ux, dt, nperseg, omega0, quality):
         band = np.abs(omega - omega0) == np.abs(omega - omega0).min()
     z, x = z[..., band], x[..., band]
     # conj(Z) X: u_x = r u_z gives r S_zz (scipy's csd(u_z, u_x))
-    return np.stack([np.sum(np.abs(z) ** 2, axis=-1), np.sum(np.abs(x) ** 2, axis=-1),
-                     np.sum(np.conj(z) * x, axis=-1)], axis=-1)
+    spectra = np.stack([np.sum(np.abs(z) ** 2, axis=-1), np.sum(np.abs(x) ** 2, axis=-1),
+                        np.sum(np.conj(z) * x, axis=-1)], axis=-1)
+    return spectra.mean(axis=0) if spectra.ndim == 3 else spectra
 
 
 def polarisation(time, u_z, u_x, nperseg: int, omega0: float, quality: float,
                  n_blocks: int) -> dict:
     """The polarisation of one mode (module docstring): {amplitude, phase, coherence} and
     their _stderr (delete-one-group jackknife over n_blocks groups of Welch segments, as the
-    spectra), from u_z, u_x [n_time] sampled at `time` [code time], Welch segments of nperseg
+    spectra), from u_z, u_x [n_time] (or the quadratures of the mode, [n_quadrature, n_time]:
+    _band_periodograms) sampled at `time` [code time], Welch segments of nperseg
     samples, the band of the u_z peak (omega0 [rad per code time], Q)."""
     dt = float(time[1] - time[0])
     per_segment = _band_periodograms(u_z, u_x, dt, nperseg, omega0, quality)
@@ -139,21 +142,35 @@ def polarisation(time, u_z, u_x, nperseg: int, omega0: float, quality: float,
     return out
 
 
-def _spectrum_or_reason(ds, component, mode, n_blocks):
+def _spectrum_or_reason(ds, component, mode, n_blocks, quadratures=None, **options):
     try:
         return spontaneous_spectrum(ds, component, mode, n_blocks=n_blocks,
-                                    require_peak_fits=False), ""
+                                    require_peak_fits=False, quadratures=quadratures,
+                                    **options), ""
     except AnalysisError as err:
         return None, f"no spectrum: {err}"
 
 
-def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Dataset:
+def mode_series(ds: xr.Dataset, component: str, mode: int,
+                quadratures: dict | None = None) -> np.ndarray:
+    """The series of one mode and component: u_hat_<component> [n_time], or with
+    `quadratures` ({component: run-file variables}) those stacked [n_quadrature, n_time]."""
+    if quadratures is None:
+        return ds[f"u_hat_{component}"].sel(mode=mode).values
+    return np.stack([ds[name].sel(mode=mode).values for name in quadratures[component]])
+
+
+def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int,
+                  quadratures: dict | None = None) -> xr.Dataset:
     """The per-mode variables of a spontaneous run's analysis file (contract.analysis_file).
 
     ds: the run file; mode1_z: its mode-1 u_hat_z spectrum (summary.spontaneous_spectrum, as
-    the analysis made it); n_blocks: blocks of the error estimates. Returns a Dataset with
-    coords mode, component, mode_omega and the MODE_ANALYSIS variables, every mode present
-    (NaN and a reason where a mode is not measured).
+    the analysis made it); n_blocks: blocks of the error estimates; quadratures: None (each
+    component's u_hat_<c>), or {component: run-file variables} analysed together as the
+    quadratures of one mode (a Lees-Edwards run's sin and cos projections; mode_variance is
+    then their mean variance). Returns a Dataset with coords mode, component, mode_omega and
+    the MODE_ANALYSIS variables, every mode present (NaN and a reason where a mode is not
+    measured).
     """
     modes = [int(n) for n in np.atleast_1d(ds["mode"].values)]
     time = ds["time"].values
@@ -172,14 +189,15 @@ def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Data
     for i, n in enumerate(modes):
         nperseg_z = None
         for j, c in enumerate(COMPONENTS):
-            series = ds[f"u_hat_{c}"].sel(mode=n).values
-            variance[i, j] = float(np.var(series))
+            series = mode_series(ds, c, n, quadratures)
+            variance[i, j] = float(np.var(series, axis=-1).mean())
             spec, why = ((mode1_z, "") if (c, n) == ("z", 1)
-                         else _spectrum_or_reason(ds, c, n, n_blocks))
+                         else _spectrum_or_reason(ds, c, n, n_blocks,
+                                                  quadratures and quadratures[c]))
             if spec is None:
                 status[i, j] = why
                 continue
-            values, status[i, j] = _fit_of(spec)
+            values, status[i, j] = measured_fit(spec)
             for k, v in values.items():
                 fits[k][i, j] = v
             psd[i, j] = np.interp(grid, spec["omega"].values, spec["psd"].values,
@@ -191,8 +209,8 @@ def mode_analysis(ds: xr.Dataset, mode1_z: xr.Dataset, n_blocks: int) -> xr.Data
             pol_status[i] = f"no u_hat_z peak: {status[i, z]}"
             continue
         try:
-            res = polarisation(time, ds["u_hat_z"].sel(mode=n).values,
-                               ds["u_hat_x"].sel(mode=n).values, nperseg_z,
+            res = polarisation(time, mode_series(ds, "z", n, quadratures),
+                               mode_series(ds, "x", n, quadratures), nperseg_z,
                                fits["omega0"][i, z], fits["quality"][i, z], n_blocks)
         except AnalysisError as err:
             pol_status[i] = f"no cross-spectrum: {err}"

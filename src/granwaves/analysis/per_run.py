@@ -29,6 +29,12 @@ from granwaves.analysis.defaults import (
     OMEGA_STAR_ESTIMATORS,
     OMEGA_STAR_FALLBACK,
 )
+from granwaves.analysis.lees_edwards import (
+    LEES_EDWARDS,
+    QUADRATURES,
+    density_modes,
+    is_lees_edwards,
+)
 from granwaves.analysis.modes import mode_analysis
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.stationarity import record_stationarity
@@ -72,7 +78,8 @@ def choose_omega_star(attrs: Mapping, estimator: str = DEFAULT_ESTIMATOR
     return math.nan, math.nan, estimator
 
 
-def _spectrum_with_retries(ds: xr.Dataset, segment_periods, n_blocks: int) -> xr.Dataset:
+def _spectrum_with_retries(ds: xr.Dataset, segment_periods, n_blocks: int,
+                           quadratures: tuple[str, ...] | None = None) -> xr.Dataset:
     """The spectrum at the first segment length (periods of omega*) whose peak fits succeed.
 
     segment_periods None: analysis.spectra.SEGMENT_PERIODS, shortened where the record cannot
@@ -90,13 +97,15 @@ def _spectrum_with_retries(ds: xr.Dataset, segment_periods, n_blocks: int) -> xr
     for periods in tries:
         periods = None if periods is None else float(periods)
         try:
-            out = spontaneous_spectrum(ds, n_blocks=n_blocks, segment_periods=periods)
+            out = spontaneous_spectrum(ds, n_blocks=n_blocks, segment_periods=periods,
+                                       quadratures=quadratures)
             break
         except AnalysisError as err:
             label = "default" if periods is None else f"{periods:g}"
             refusals.append(f"segment_periods={label}: {err}")
     else:
-        out = spontaneous_spectrum(ds, n_blocks=n_blocks, require_peak_fits=False)
+        out = spontaneous_spectrum(ds, n_blocks=n_blocks, require_peak_fits=False,
+                                   quadratures=quadratures)
     out.attrs["spectrum_refusals"] = "; ".join(refusals) or "none"
     return out
 
@@ -111,20 +120,32 @@ def analyse_run(ds: xr.Dataset, estimator: str = DEFAULT_ESTIMATOR,
     and their block errors (analysis.defaults.DEFAULT_MEAN_BLOCKS), the run's measured
     scalars and its config_json as attributes.
 
+    A Lees-Edwards run (attribute `cell`; analysis.lees_edwards) is analysed mode by mode
+    from both quadratures, sin and cos(k_n z), its density modes added, and `cell` kept; a
+    wall-cell run's analysis does not change.
+
     A spontaneous run's analysis also holds the study's omega*: `omega_star`,
     `omega_star_stderr` [rad per code time], `omega_star_estimator` (the estimator that gave
     them) and `omega_star_requested` (`estimator`; they differ where it is undefined for the
     run: choose_omega_star).
     """
     check_estimator(estimator)
+    periodic = is_lees_edwards(ds)
     if is_forced(ds):
         out = forced_response(ds, n_blocks=n_blocks_lockin)
     else:
-        out = _spectrum_with_retries(ds, segment_periods, n_blocks)
+        quadratures = QUADRATURES if periodic else None
+        out = _spectrum_with_retries(ds, segment_periods, n_blocks,
+                                     quadratures and quadratures["z"])
         value, stderr, used = choose_omega_star(out.attrs, estimator)
         out.attrs.update({"omega_star": value, "omega_star_stderr": stderr,
                           "omega_star_estimator": used, "omega_star_requested": estimator})
-        out = out.merge(mode_analysis(ds, out, n_blocks), combine_attrs="no_conflicts")
+        out = out.merge(mode_analysis(ds, out, n_blocks, quadratures),
+                        combine_attrs="no_conflicts")
+        if periodic:
+            out = out.merge(density_modes(ds, n_blocks), combine_attrs="no_conflicts")
+    if periodic:  # a forced Lees-Edwards run's lock-in is the wall cell's, on sin(k_1 z)
+        out.attrs["cell"] = LEES_EDWARDS
     steady = steady_state(ds)
     for key in STEADY_KEYS:
         out.attrs.update(steady[key].as_dict(key))

@@ -424,7 +424,9 @@ def _psd_peak_guess(signal, dt) -> float:
     the starting point when the autocorrelation gives none; AnalysisError if that bin is not
     PEAK_OVER_LOWEST x the lowest nonzero frequency's (no peak: a flat or falling spectrum
     whose noise, +-20 % over 31 segments, makes a bump)."""
-    omega, psd = welch_psd(signal, dt, max(signal.size // 16, 16))
+    omega, psd = welch_psd(signal, dt, max(signal.shape[-1] // 16, 16))
+    if psd.ndim > 1:  # quadratures: their mean PSD
+        psd = psd.mean(axis=0)
     i = 1 + int(np.argmax(psd[1:]))
     if i == 1 or psd[i] < PEAK_OVER_LOWEST * psd[1]:
         raise AnalysisError("signal: no spectral peak (the PSD's highest bin is not "
@@ -432,6 +434,16 @@ def _psd_peak_guess(signal, dt) -> float:
                             f"{omega[1]:.4g}) and no significant autocorrelation "
                             "lobe; allowed: an oscillating signal or a longer record")
     return float(omega[i])
+
+
+def _pooled_autocorrelation(signal, max_lag: int) -> tuple[np.ndarray, np.ndarray]:
+    """The autocorrelation of the quadratures of one mode, signal [..., n_quadrature,
+    n_time], pooled as one record: (sum_q var_q C_q / sum_q var_q [..., n_lag], the mean
+    variance [...]) (the normalised autocovariance summed over the quadratures)."""
+    var = signal.var(axis=-1)
+    corr = autocorrelation(signal, max_lag)
+    return (np.sum(corr * var[..., None], axis=-2) / var.sum(axis=-1)[..., None],
+            var.mean(axis=-1))
 
 
 def analyse_spontaneous(time, signal, n_blocks: int = 8,
@@ -442,7 +454,12 @@ def analyse_spontaneous(time, signal, n_blocks: int = 8,
                         require_peak_fits: bool = True) -> SpontaneousSpectrum:
     """The spontaneous-oscillation analysis of one series u(t).
 
-    time: [n_time] uniform; signal: [n_time]. n_blocks: jackknife groups for the errors
+    time: [n_time] uniform; signal: [n_time], or [n_quadrature, n_time] the quadratures of
+    one mode (the sin and cos projections of a periodic cell's mode n: one record of the
+    complex amplitude): their autocorrelations pooled (variance-weighted), each Welch
+    segment's periodogram their mean, so that every jackknife group holds every quadrature
+    over the same span (the ACF's significance is judged on n_time samples, as one
+    quadrature's: conservative). n_blocks: jackknife groups for the errors
     (module docstring; n_blocks - 1 dof). nperseg: Welch segment length in samples; None:
     segment_periods periods of the ACF's omega* (of the coarse PSD peak where the ACF gives
     none: see settings "autocorrelation_status"); segment_periods None: SEGMENT_PERIODS,
@@ -454,38 +471,47 @@ def analyse_spontaneous(time, signal, n_blocks: int = 8,
     "peak_fit_status" (the ACF's omega* does not need them).
     """
     time, signal, dt = check_series(time, signal)
-    if signal.ndim != 1:
-        raise AnalysisError(f"signal: shape {signal.shape}; allowed: one series [n_time]")
-    blocks = block_slices(signal.size, n_blocks, 64, "the autocorrelation")
+    if signal.ndim not in (1, 2) or (signal.ndim == 2 and signal.shape[0] < 2):
+        raise AnalysisError(f"signal: shape {signal.shape}; allowed: one series [n_time], or "
+                            ">= 2 quadratures of one mode [n_quadrature, n_time]")
+    quadratures = signal.ndim == 2
+    n_time = signal.shape[-1]
+    blocks = block_slices(n_time, n_blocks, 64, "the autocorrelation")
     block_len = blocks[0].stop
-    max_lag = min(signal.size // 16, block_len // 2) if max_lag is None else int(max_lag)
-    corr = autocorrelation(signal, max_lag)
-    block_signal = np.stack([signal[b] for b in blocks])
-    block_corr = autocorrelation(block_signal, max_lag)
-    omega_star, acf_status = _acf_omega_star(corr, block_corr, block_signal.var(axis=1), dt,
-                                             signal.size, block_len,
-                                             unit)
+    max_lag = min(n_time // 16, block_len // 2) if max_lag is None else int(max_lag)
+    if quadratures:
+        corr, _ = _pooled_autocorrelation(signal, max_lag)
+        block_corr, block_var = _pooled_autocorrelation(
+            np.stack([signal[:, b] for b in blocks]), max_lag)
+    else:
+        corr = autocorrelation(signal, max_lag)
+        block_signal = np.stack([signal[b] for b in blocks])
+        block_corr, block_var = autocorrelation(block_signal, max_lag), block_signal.var(axis=1)
+    omega_star, acf_status = _acf_omega_star(corr, block_corr, block_var, dt, n_time,
+                                             block_len, unit)
     guess = omega_star.value if np.isfinite(omega_star.value) else _psd_peak_guess(signal, dt)
 
     min_segments = max(MIN_SEGMENTS, n_blocks)
-    longest = 2 * signal.size // (min_segments + 1)
-    while longest > 2 and _n_segments(signal.size, longest) < min_segments:
+    longest = 2 * n_time // (min_segments + 1)
+    while longest > 2 and _n_segments(n_time, longest) < min_segments:
         longest -= 1
     if nperseg is None:
         periods = SEGMENT_PERIODS if segment_periods is None else segment_periods
         nperseg = int(round(periods * 2 * np.pi / (guess * dt)))
         if segment_periods is None:  # the default is shortened to fit the record
             nperseg = min(nperseg, longest)
-    n_segments = _n_segments(signal.size, nperseg)
+    n_segments = _n_segments(n_time, nperseg)
     if n_segments < min_segments:
         raise AnalysisError(f"nperseg: {nperseg} (segment_periods={segment_periods}) gives "
-                            f"{max(n_segments, 0)} Welch segments of the {signal.size}-sample "
+                            f"{max(n_segments, 0)} Welch segments of the {n_time}-sample "
                             f"record; allowed: >= {min_segments} segments, i.e. nperseg <= "
                             f"{longest} (shorter segments, fewer jackknife groups or a longer "
                             "record)")
     search = (guess / 4, 4 * guess)
     omega, segments = welch_segments(signal, dt, nperseg, window)
     periodograms = np.abs(segments) ** 2
+    if quadratures:  # one periodogram per segment: the quadratures' mean over the same span
+        periodograms = periodograms.mean(axis=0)
     psd = periodograms.mean(axis=0)
     jack_psd = jackknife_psds(periodograms, n_blocks)
     failures: list[str] = []

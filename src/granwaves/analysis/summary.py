@@ -85,8 +85,12 @@ def _estimate_attrs(estimates: dict[str, Estimate]) -> dict:
 
 
 def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
-                         n_blocks: int = DEFAULT_SPECTRUM_BLOCKS, **options) -> xr.Dataset:
-    """Spectrum of u_hat_<component> (projection on sin(mode pi z / H)) of a run.
+                         n_blocks: int = DEFAULT_SPECTRUM_BLOCKS,
+                         quadratures: tuple[str, ...] | None = None, **options) -> xr.Dataset:
+    """Spectrum of u_hat_<component> (projection on sin(mode pi z / H)) of a run; or, with
+    `quadratures` (run-file variables on (mode, time), e.g. u_hat_z and u_hat_z_cos of a
+    Lees-Edwards run), of those series of `mode` taken together as the quadratures of one
+    mode (spectra.analyse_spontaneous; `component` is then not read).
 
     options go to spectra.analyse_spontaneous (segment_periods, nperseg, window, line_shape,
     max_lag). n_blocks: jackknife groups of the errors (spectra.analyse_spontaneous). Returns
@@ -100,10 +104,16 @@ def spontaneous_spectrum(ds: xr.Dataset, component: str = "z", mode: int = 1,
     a peak fit failed with require_peak_fits=False, with the reasons in peak_fit_status), the
     settings (setting_*), the shear rates.
     """
-    if component not in COMPONENTS:
-        raise AnalysisError(f"component: {component!r}; allowed: one of {list(COMPONENTS)}")
-    name = f"u_hat_{component}"
-    res = analyse_spontaneous(_var(ds, "time"), _var(ds, name, mode), n_blocks=n_blocks,
+    if quadratures is None:
+        if component not in COMPONENTS:
+            raise AnalysisError(f"component: {component!r}; allowed: one of "
+                                f"{list(COMPONENTS)}")
+        name = f"u_hat_{component}"
+        signal = _var(ds, name, mode)
+    else:
+        name = ", ".join(quadratures)
+        signal = np.stack([_var(ds, q, mode) for q in quadratures])
+    res = analyse_spontaneous(_var(ds, "time"), signal, n_blocks=n_blocks,
                               unit=units.ANGULAR_FREQUENCY, **options)
     g, o = res.gaussian, res.oscillator
     gauss_line = g.amplitude * np.exp(-0.5 * ((res.omega - g.centre)

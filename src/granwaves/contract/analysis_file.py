@@ -117,6 +117,50 @@ def _lockin_estimate(name: str, units: str, long_name: str) -> tuple:
                "Student-t, n_blocks - 1 dof"))
 
 
+#: The density modes and the cell of a Lees-Edwards run's analysis file
+#: (analysis/lees_edwards.py).
+DENSITY_MODE_ANALYSIS = FileSpec(
+    "The analysis file: the density modes (spontaneous Lees-Edwards runs)",
+    "A spontaneous Lees-Edwards run's analysis file holds the spectrum and the modes above, "
+    "each mode n from its complex amplitude: the projections on sin(k_n z) and cos(k_n z), "
+    "k_n = 2 pi n / L_z, taken as two quadratures of one record (the autocorrelation pooled, "
+    "each Welch segment's periodogram their mean, so that every jackknife group holds both "
+    "over the same span), for u_hat_x and u_hat_z, and the same for the mass-density "
+    "contrast, fitted with the oscillator's position line (the density follows the "
+    "displacement: its spectrum is the velocity's over omega^2) and NaN where it has no peak.",
+    (Section("Per mode (Lees-Edwards cell)", (
+        _e("mode_wavenumber", "mode", U.WAVENUMBER, "k_n = 2 pi n / L_z", "of each mode"),
+        _e("density_omega0", "mode", U.ANGULAR_FREQUENCY,
+           "omega_0 of the damped-oscillator fit (position line) of the density contrast's PSD",
+           "NaN where there is no measured peak (density_status)"),
+        _e("density_omega0_stderr", "mode", U.ANGULAR_FREQUENCY,
+           "standard error of density_omega0 (block spread)", "block spread / sqrt(n_blocks)"),
+        _e("density_quality", "mode", "1", "quality factor Q of that fit", "NaN as "
+           "density_omega0"),
+        _e("density_quality_stderr", "mode", "1",
+           "standard error of density_quality (block spread)", "block spread / sqrt(n_blocks)"),
+        _e("density_status", "mode", "1", "ok, or why the density mode is not measured",
+           "as mode_status"),
+        _e("density_variance", "mode", "1", "variance of the density contrast projections",
+           "mean over sin and cos"),
+        _e("density_psd", ("mode", "mode_omega"), U.DIMENSIONLESS_PSD,
+           "Welch PSD of the density contrast (mode n, both quadratures)",
+           "one-sided, integral = variance"),
+    )),),
+    (Section("Attributes", (
+        _attr("cell", "", "the cell of the run", "lees_edwards"),
+        _attr("mode_quadratures", "", "the run-file series analysed together per mode",
+              "per component and the density, sin and cos"),
+    )),),
+)
+
+#: A spontaneous Lees-Edwards run's analysis file: its spectrum, its modes, its density modes.
+LEES_EDWARDS_ANALYSIS = FileSpec(
+    "analysis.nc of a spontaneous Lees-Edwards run",
+    "The spectrum and the modes, each from both quadratures, and the density modes.",
+    SPONTANEOUS_ANALYSIS.variables + DENSITY_MODE_ANALYSIS.variables, (),
+    _ATTRIBUTES_ELSEWHERE)
+
 #: A forced run's analysis file (analysis.summary.forced_response).
 FORCED_ANALYSIS = FileSpec(
     "The analysis file: the lock-in of a forced run",

@@ -26,6 +26,8 @@ VELOCITY = "d gamma_dot"
 VELOCITY_SQUARED = "d^2 gamma_dot^2"
 #: A one-sided PSD of a velocity per unit angular frequency.
 VELOCITY_PSD = "d^2 gamma_dot / rad"
+#: A one-sided PSD of a pure number (a density contrast) per unit angular frequency.
+DIMENSIONLESS_PSD = "1/(rad gamma_dot)"
 STRESS = "rho d^2 gamma_dot^2"
 FORCE = "rho d^3 gamma_dot^2"
 FORCE_DENSITY = "rho d gamma_dot^2"
@@ -46,8 +48,8 @@ PATH = "path"
 UDUNITS = (DIMENSIONLESS, ANGLE)
 #: Every expression a file may carry.
 VOCABULARY = (DIMENSIONLESS, ANGLE, LENGTH, TIME, RATE, ANGULAR_FREQUENCY, VELOCITY,
-              VELOCITY_SQUARED, VELOCITY_PSD, STRESS, FORCE, FORCE_DENSITY, ENERGY,
-              NUMBER_DENSITY, WAVENUMBER, SUSCEPTIBILITY, PAPER_FREQUENCY, PAPER_VELOCITY,
+              VELOCITY_SQUARED, VELOCITY_PSD, DIMENSIONLESS_PSD, STRESS, FORCE, FORCE_DENSITY,
+              ENERGY, NUMBER_DENSITY, WAVENUMBER, SUSCEPTIBILITY, PAPER_FREQUENCY, PAPER_VELOCITY,
               PAPER_SUSCEPTIBILITY, PAPER_FORCE_DENSITY, TEXT, PATH)
 #: The attribute that holds an expression UDUNITS cannot parse.
 SCALE_ATTR = "unit_scale"
