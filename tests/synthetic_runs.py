@@ -22,7 +22,7 @@ from scipy import optimize
 from granwaves.analysis.synthetic import damped_oscillator_noise
 from granwaves.config import TONE_DIRECTIONS, RunConfig
 from granwaves.contract.build import build
-from granwaves.contract.run_file import RUN_FILE, config_attrs
+from granwaves.contract.run_file import RUN_FILE, WALL_CELL_ONLY, config_attrs
 from granwaves.io import provenance_attrs, write_netcdf
 from granwaves.versions import PHYSICS_ATTR, PHYSICS_VERSION
 
@@ -168,14 +168,18 @@ def write_run(cfg: RunConfig, path, seed: int = 0) -> None:
     write_netcdf(run_dataset(cfg, seed), path)
 
 
-#: The synthetic Lees-Edwards modes n = 1, 2, 3: omega_0 [rad per code time] and Q of each.
+#: The synthetic Lees-Edwards modes n = 1, 2, 3 at phi LE_PHI: omega_0 [rad per code time]
+#: and Q of each; at another phi omega_0 scales as ((PHI_C - phi) / (PHI_C - LE_PHI))^LE_EXPONENT.
 LE_OMEGA0 = (4.0, 8.0, 12.0)
 LE_QUALITY = (3.0, 2.0, 1.5)
+LE_PHI, LE_EXPONENT = 0.78, -1.5
 #: The density contrast per unit displacement of the synthetic modes.
 LE_DENSITY_SCALE = 0.05
-#: The wall cell's variables a Lees-Edwards run file does not have.
-WALL_ONLY = ("pressure_bottom", "pressure_top", "shear_stress_bottom", "shear_stress_top",
-             "wall_x", "wall_z", "wall_diameter")
+
+
+def lees_edwards_omega0(phi: float, omega0=LE_OMEGA0) -> tuple[float, ...]:
+    """The synthetic modes' omega_0 at phi [rad per code time]."""
+    return tuple(w * ((PHI_C - phi) / (PHI_C - LE_PHI)) ** LE_EXPONENT for w in omega0)
 
 
 def lees_edwards_dataset(cfg: RunConfig, seed: int = 0, omega0=LE_OMEGA0,
@@ -183,13 +187,15 @@ def lees_edwards_dataset(cfg: RunConfig, seed: int = 0, omega0=LE_OMEGA0,
     """A spontaneous Lees-Edwards run file (cfg.cell lees_edwards, cfg.n_modes <= len(omega0)):
     run_dataset's without the wall series and snapshot, and for each mode n (exact spectra:
     analysis.synthetic.damped_oscillator_noise) two independent records of the velocity line
-    of omega0[n-1], quality[n-1] as the sin and cos quadratures of u_hat_z, u_hat_x = 0.3
-    u_hat_z plus noise, and the density contrast's quadratures two more of the position line
-    (the displacement's spectrum) of the same omega0, Q, LE_DENSITY_SCALE x its scale."""
+    of lees_edwards_omega0(cfg.phi, omega0)[n-1], quality[n-1] as the sin and cos quadratures
+    of u_hat_z, u_hat_x = 0.3 u_hat_z plus noise, and the density contrast's quadratures two
+    more of the position line (the displacement's spectrum) of the same omega0, Q,
+    LE_DENSITY_SCALE x its scale."""
     if cfg.cell != "lees_edwards" or cfg.forcing or cfg.n_modes > len(omega0):
         raise ValueError("lees_edwards_dataset: a spontaneous Lees-Edwards config with "
                          f"n_modes <= {len(omega0)}")
-    ds = run_dataset(cfg, seed).drop_vars(list(WALL_ONLY))
+    ds = run_dataset(cfg, seed).drop_vars(list(WALL_CELL_ONLY))
+    omega0 = lees_edwards_omega0(cfg.phi, omega0)
     rng = np.random.default_rng(seed + 1000)
     dt = float(ds["time"].values[1] - ds["time"].values[0])
     n = ds.sizes["time"]
@@ -199,12 +205,10 @@ def lees_edwards_dataset(cfg: RunConfig, seed: int = 0, omega0=LE_OMEGA0,
     rho = LE_DENSITY_SCALE * np.stack(
         [damped_oscillator_noise(rng, n, dt, omega0[i], quality[i], "position", shape=(2,))
          for i in range(cfg.n_modes)], axis=1)
-    series = {"u_hat_z": uz[0], "u_hat_z_cos": uz[1], "u_hat_x": ux[0], "u_hat_x_cos": ux[1],
-              "density_hat_sin": rho[0], "density_hat_cos": rho[1]}
-    for name, values in series.items():
-        ds[name] = (("mode", "time"), values, dict(ds["u_hat_z"].attrs))
-    ds.attrs["cell"] = "lees_edwards"
-    return ds
+    values = {name: ds[name].values for name in ds.variables}
+    values.update({"u_hat_z": uz[0], "u_hat_z_cos": uz[1], "u_hat_x": ux[0],
+                   "u_hat_x_cos": ux[1], "density_hat_sin": rho[0], "density_hat_cos": rho[1]})
+    return build(RUN_FILE, values, ds.attrs)
 
 
 def write_lees_edwards_run(cfg: RunConfig, path, seed: int = 0) -> None:
@@ -218,7 +222,12 @@ SYNTHETIC_CONFIG = {
             {"name": "phi_scan", "axes": {"phi": [0.72, 0.74, 0.76, 0.78, 0.80]}},
             # replicas (seeds 1-3) of one condition: the reduce pools them
             {"name": "phi_scan", "axes": {"phi": [0.76], "seed": [2, 3]}},
-            {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}}]},
+            {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}},
+            # the bulk without walls: Lees-Edwards runs, replicas at 0.76 (bulk.nc)
+            {"name": "bulk", "axes": {"cell": ["lees_edwards"], "gap_height": [80.0],
+                                      "n_grains": [2000], "phi": [0.74, 0.76, 0.77, 0.78]}},
+            {"name": "bulk", "axes": {"cell": ["lees_edwards"], "gap_height": [80.0],
+                                      "n_grains": [2000], "phi": [0.76], "seed": [2, 3]}}]},
         "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [
             {"name": "variants", "axes": {"phi": [0.78], "forcing_amplitude": [0.05, 0.1],
                                           "omega_ratio": [[0.6, 1.3], [1.0]]}},
@@ -233,19 +242,21 @@ SYNTHETIC_CONFIG = {
 
 def build_datasets(root, estimator: str = "gaussian_peak"):
     """Plan SYNTHETIC_CONFIG, write synthetic runs + analyses (omega* by `estimator`),
-    reduce: the six datasets.
+    reduce: the seven datasets (the Lees-Edwards runs into bulk.nc only, as the workflow).
 
     Returns {name: Dataset} and writes them under root/datasets/.
     """
     from granwaves.analysis.per_run import analyse_run
-    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets import bulk, dispersion, model, rheology_fit, runs, signals
     from granwaves.datasets.cf import open_dataset
     from granwaves.pipeline.resolve import forced_run_config, plan, reference_path
 
     root = Path(root)
     planned = plan(SYNTHETIC_CONFIG)
     out = {}
-    for i, run in enumerate(sorted(planned, key=lambda r: r.study != "spontaneous")):
+    # (the Lees-Edwards runs last: the wall cell's runs keep their seeds)
+    for i, run in enumerate(sorted(planned, key=lambda r: (r.config.cell == "lees_edwards",
+                                                           r.study != "spontaneous"))):
         folder = root / run.study / run.path
         if run.study == "spontaneous":
             cfg = run.config
@@ -258,17 +269,24 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
                                     number_density=ref.attrs["number_density"],
                                     omega_star=ana.attrs["omega_star"],
                                     cell_length=ref.attrs["cell_length"])
-        write_run(cfg, folder / "run.nc", seed=i)
+        if cfg.cell == "lees_edwards":
+            write_lees_edwards_run(cfg, folder / "run.nc", seed=i)
+        else:
+            write_run(cfg, folder / "run.nc", seed=i)
         with xr.open_dataset(folder / "run.nc") as ds:
             write_netcdf(analyse_run(ds.load(), estimator, segment_periods=SEGMENT_PERIODS),
                          folder / "analysis.nc")
 
-    def manifest(study):
-        return [{"path": r.path, "groups": list(r.groups), "point": r.point,
-                 "forcing": r.forcing} for r in planned if r.study == study]
+    def in_cell(run, cell):
+        return run.config.cell == cell
 
-    def files(study):
-        return [root / study / r.path / "analysis.nc" for r in planned if r.study == study]
+    def manifest(study, cell="walls"):
+        return [{"path": r.path, "groups": list(r.groups), "point": r.point,
+                 "forcing": r.forcing} for r in planned if r.study == study and in_cell(r, cell)]
+
+    def files(study, cell="walls"):
+        return [root / study / r.path / "analysis.nc" for r in planned
+                if r.study == study and in_cell(r, cell)]
 
     out["spontaneous"] = runs.reduce_spontaneous(files("spontaneous"), manifest("spontaneous"))
     out["forced"] = runs.reduce_forced(files("forced"), manifest("forced"))
@@ -285,6 +303,9 @@ def build_datasets(root, estimator: str = "gaussian_peak"):
     with xr.open_dataset(root / "spontaneous" / ref_path / "run.nc") as ref:
         out["signals"] = signals.reduce_signals(signals.run_reference(ref.load()), ref_path,
                                                 out["spontaneous"], "variants")
+    out["bulk"] = bulk.reduce_bulk(files("spontaneous", "lees_edwards"),
+                                   manifest("spontaneous", "lees_edwards"), out["rheology"],
+                                   [2.0, 0.0])
     for name, ds in out.items():
         write_netcdf(ds, root / "datasets" / f"{name}.nc")
     return out

@@ -19,7 +19,7 @@ from granwaves.contract.analysis_file import LEES_EDWARDS_ANALYSIS
 WITHIN_STDERR = 4.0
 BIAS = 0.005              # the estimator's bias on a velocity line (docs/analysis.md)
 DENSITY_BIAS = 0.01       # the position line's broad low-frequency shoulder
-CFG = RunConfig(cell="lees_edwards", n_grains=200, gap_height=12.0, kn=1.0e4,
+CFG = RunConfig(cell="lees_edwards", phi=syn.LE_PHI, n_grains=200, gap_height=12.0, kn=1.0e4,
                 transient_strain=5.0, record_strain=1500.0, n_modes=3)
 
 

@@ -1,9 +1,14 @@
-"""Every file the stages exchange, by name: the run file, the analysis file and the six
+"""Every file the stages exchange, by name: the run file, the analysis files and the seven
 datasets, each with its spec."""
 
 from __future__ import annotations
 
-from granwaves.contract.analysis_file import FORCED_ANALYSIS, SPONTANEOUS_ANALYSIS
+from granwaves.contract.analysis_file import (
+    FORCED_ANALYSIS,
+    LEES_EDWARDS_ANALYSIS,
+    SPONTANEOUS_ANALYSIS,
+)
+from granwaves.contract.bulk import BULK
 from granwaves.contract.continuum import CONTINUUM
 from granwaves.contract.dispersion import DISPERSION
 from granwaves.contract.estimators import (
@@ -26,10 +31,12 @@ from granwaves.contract.spontaneous import SPONTANEOUS
 
 #: The datasets under results/datasets/, by kind (`granwaves workflow-reduce KIND`).
 DATASETS = {"spontaneous": SPONTANEOUS, "forced": FORCED, "rheology": RHEOLOGY,
-            "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION}
+            "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION,
+            "bulk": BULK}
 #: Every spec, by the file it declares.
 FILES = {"run.nc": RUN_FILE, "analysis.nc (spontaneous)": SPONTANEOUS_ANALYSIS,
          "analysis.nc (forced)": FORCED_ANALYSIS,
+         "analysis.nc (spontaneous, lees_edwards)": LEES_EDWARDS_ANALYSIS,
          **{f"{kind}.nc": spec for kind, spec in DATASETS.items()}}
 
 

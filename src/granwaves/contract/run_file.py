@@ -50,21 +50,35 @@ _SERIES_NOTE = (
 _RUN_SERIES = Section("Time series (sampled `samples_per_strain` times per unit strain)", (
     *(_e(f"u_hat_{c}", ("mode", "time"), U.VELOCITY,
          f"projection of v_{c} on sin(n pi z/H), 2 sum m v sin / sum m",
-         f"2 sum_j m_j v_{c},j sin(n pi z_j/H) / sum_j m_j over the free grains")
+         f"2 sum_j m_j v_{c},j sin(n pi z_j/H) / sum_j m_j over the free grains (Lees-Edwards "
+         "cell: sin(2 pi n z_j / L_z), L_z = gap_height)")
       for c in ("x", "z")),
+    *(_e(f"u_hat_{c}_cos", ("mode", "time"), U.VELOCITY,
+         f"projection of v_{c} on cos(2 pi n z/L_z), 2 sum m v cos / sum m",
+         f"Lees-Edwards cell only: 2 sum_j m_j v_{c},j cos(2 pi n z_j/L_z) / sum_j m_j",
+         optional=True)
+      for c in ("x", "z")),
+    *(_e(f"density_hat_{f}", ("mode", "time"), "1",
+         f"projection of the mass density on {f}(2 pi n z/L_z), 2 sum m {f} / sum m",
+         f"Lees-Edwards cell only: the amplitude A of a density rho0 (1 + A {f}(k_n z))",
+         optional=True)
+      for f in ("sin", "cos")),
     _e("pressure_bottom", "time", U.STRESS,
        "normal force per unit length on the bottom wall, compressive > 0",
-       "normal force per unit length the grains exert on the bottom wall"),
+       "normal force per unit length the grains exert on the bottom wall (wall cell only)",
+       optional=True),
     _e("pressure_top", "time", U.STRESS,
        "normal force per unit length on the top wall, compressive > 0",
-       "normal force per unit length the grains exert on the top wall"),
+       "normal force per unit length the grains exert on the top wall (wall cell only)",
+       optional=True),
     _e("shear_stress_bottom", "time", U.STRESS,
        "tangential force per unit length on the bottom wall",
-       "signed so that steady shear gives > 0"),
+       "signed so that steady shear gives > 0 (wall cell only)", optional=True),
     _e("shear_stress_top", "time", U.STRESS, "tangential force per unit length on the top wall",
-       "signed so that steady shear gives > 0"),
+       "signed so that steady shear gives > 0 (wall cell only)", optional=True),
     *(_e(f"bulk_stress_{ij}", "time", U.STRESS, f"bulk stress {ij}, central half, tension > 0",
-         "contact virial + kinetic stress in the central half of the gap"
+         "contact virial + kinetic stress in the central half of the gap (the whole "
+         "Lees-Edwards cell)"
          + (" (so bulk_stress_zz ~ -pressure)" if ij == "zz" else ""))
       for ij in ("xx", "zz", "xz")),
     _e("kinetic_energy", "time", U.ENERGY, "kinetic energy of the free grains (trans + rot)",
@@ -76,9 +90,10 @@ _RUN_SERIES = Section("Time series (sampled `samples_per_strain` times per unit 
     _e("phi_bulk_series", "time", "1", "area fraction of the central half of the gap",
        "exact disk-slab areas; its mean is the phi_bulk attribute"),
     _e("pressure", "time", U.STRESS, "mean wall normal stress P(t)",
-       "mean of pressure_bottom and pressure_top"),
+       "mean of pressure_bottom and pressure_top (Lees-Edwards cell: -bulk_stress_zz)"),
     _e("shear_stress", "time", U.STRESS, "mean wall shear stress tau(t)",
-       "mean of shear_stress_bottom and shear_stress_top"),
+       "mean of shear_stress_bottom and shear_stress_top (Lees-Edwards cell: "
+       "bulk_stress_xz)"),
 ), _SERIES_NOTE)
 
 _RUN_PROFILES = Section("Profiles (time averages over the record, bins of `profile_bin_width`)", (
@@ -111,9 +126,12 @@ _RUN_SNAPSHOT = Section("Snapshot (the final state; figure 1a draws it)", (
     _e("grain_x", "grain", U.LENGTH, "free grain centre x", "final state"),
     _e("grain_z", "grain", U.LENGTH, "free grain centre z", "final state"),
     _e("grain_diameter", "grain", U.LENGTH, "free grain diameter", "free grains"),
-    _e("wall_x", "wall_grain", U.LENGTH, "wall grain centre x", "final state"),
-    _e("wall_z", "wall_grain", U.LENGTH, "wall grain centre z", "fixed"),
-    _e("wall_diameter", "wall_grain", U.LENGTH, "wall grain diameter", "glued grains"),
+    _e("wall_x", "wall_grain", U.LENGTH, "wall grain centre x", "final state (wall cell only)",
+       optional=True),
+    _e("wall_z", "wall_grain", U.LENGTH, "wall grain centre z", "fixed (wall cell only)",
+       optional=True),
+    _e("wall_diameter", "wall_grain", U.LENGTH, "wall grain diameter",
+       "glued grains (wall cell only)", optional=True),
 ))
 
 _RUN_MEASURED = Section("Measured scalars of the record", (
@@ -222,6 +240,11 @@ RUN_VARIABLES = RUN_FILE.variable_entries()
 RUN_ATTRIBUTES = RUN_FILE.attribute_entries()
 #: The run-file variables that are coordinates.
 RUN_COORDS = tuple(e.name for e in _RUN_COORDS.entries)
+#: The variables of one cell only (the run file's `cell` attribute): the Lees-Edwards cell's
+#: projections on cos and of the density, and the walls' series and snapshot.
+LEES_EDWARDS_ONLY = ("u_hat_x_cos", "u_hat_z_cos", "density_hat_sin", "density_hat_cos")
+WALL_CELL_ONLY = ("pressure_bottom", "pressure_top", "shear_stress_bottom",
+                  "shear_stress_top", "wall_x", "wall_z", "wall_diameter")
 
 #: Run-file attributes the per-run summary reports beside P, tau and mu.
 RUN_SCALARS = ("phi_bulk", "phi_global", "inertial_number", "kappa_n", "kappa_t",

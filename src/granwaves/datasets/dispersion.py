@@ -362,7 +362,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             data[f"base_state_{k}"] = v
             data[f"condition_base_state_{k}"] = condition_mean(v)
         data["base_state_status"] = base_status.astype(str)
-    data.update(_axes(modes, g_labels, g_values, g_fit, groups, entries))
+    data.update(condition_axes(modes, g_labels, g_values, g_fit, groups, entries))
     attrs = {"scan_group": scan_group,
              "fitted_g_source": g_fit.source if g_fit else "none",
              "fitted_g_mapping": g_fit.describe() if g_fit else "none",
@@ -371,7 +371,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     return build_dataset("dispersion", data, "granwaves workflow-reduce dispersion", attrs)
 
 
-def _axes(modes, g_labels, g_values, g_fit: FittedG | None, groups: Mapping,
+def condition_axes(modes, g_labels, g_values, g_fit: FittedG | None, groups: Mapping,
           entries: Sequence[Mapping]) -> dict:
     """The mode, component and g axes, and what names each condition (its groups and
     swept values, from its first replica's point)."""
