@@ -225,7 +225,7 @@ SYNTHETIC_CONFIG = {
             {"name": "variants", "axes": {"phi": [0.78], "restitution": [0.2]}},
             # the bulk without walls: Lees-Edwards runs, replicas at 0.76 (bulk.nc)
             {"name": "bulk", "axes": {"cell": ["lees_edwards"], "gap_height": [80.0],
-                                      "n_grains": [2000], "phi": [0.74, 0.76, 0.77, 0.78]}},
+                                      "n_grains": [2000], "phi": [0.74, 0.75, 0.76, 0.77, 0.78]}},
             {"name": "bulk", "axes": {"cell": ["lees_edwards"], "gap_height": [80.0],
                                       "n_grains": [2000], "phi": [0.76], "seed": [2, 3]}}]},
         "forced": {"base": {"record_strain": 100.0, "forcing_amplitude": 0.05}, "sweeps": [

@@ -115,3 +115,21 @@ def test_redrawing_gives_the_same_bytes(tmp_path):
         time.sleep(1.1)  # a creation date in seconds would differ
     for ext in ("pdf", "png"):
         assert (tmp_path / f"a.{ext}").read_bytes() == (tmp_path / f"b.{ext}").read_bytes()
+
+
+def test_fig5_draws_the_bulk_modes_the_model_and_the_wall_cell(monkeypatch):
+    """Fig. 5 from the synthetic bulk.nc and dispersion.nc: every bulk condition's modes with
+    its model curve, the wall cell's modes beside them, and the exponent's fit and chi^2/dof
+    in the title of (c)."""
+    data = syn.cached_datasets()[0]
+    fig = _drawn(monkeypatch, 5, {"bulk": data["bulk"], "dispersion": data["dispersion"]})
+    bulk = data["bulk"]
+    labels = [line.get_label() for line in fig.axes[0].get_lines()]
+    n_cond = bulk.sizes["condition"]
+    assert sum(label.startswith("model, g = 2") for label in labels) == n_cond
+    texts = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert sum(t.startswith("bulk") for t in texts) == n_cond
+    assert any(t.startswith("walls") for t in texts)
+    assert not [t for t in texts if "~" in t]
+    title = fig.axes[2].get_title()
+    assert "bulk exponent" in title and "chi^2" in title and "no fit" not in title

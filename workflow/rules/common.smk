@@ -75,12 +75,19 @@ ANALYSIS_OPTIONS = cli_options(config.get("analysis", {}), CONFIG_OPTIONS)
 # the forced analysis' lock-in blocks: a forced record too short for them is refused when
 # its run config is written
 LOCKIN_BLOCKS = (config.get("analysis") or {}).get("lockin_blocks", DEFAULT_LOCKIN_BLOCKS)
-DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
+# The cells (RunConfig.cell): the wall cell's runs make the paper's datasets, the
+# Lees-Edwards runs (the bulk without walls) bulk.nc and Fig. 5, where the plan has any.
+WALLS, LEES_EDWARDS = "walls", "lees_edwards"
+HAS_BULK = any(r.study == "spontaneous" and r.config.cell == LEES_EDWARDS
+               for r in RUNS.values())
+DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion",
+                 *(("bulk",) if HAS_BULK else ()))
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
 COMPARISON = f"{ROOT}/tables/comparison.md"
 TABLES = [f"{ROOT}/tables/rheology_fit.csv", f"{ROOT}/tables/runs.csv", COMPARISON]
-FIGURES = expand(f"{ROOT}/figures/fig{{n}}.{{ext}}", n=(1, 2, 3, 4), ext=("pdf", "png"))
-FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3, 4)}
+FIGURE_NUMBERS = (1, 2, 3, 4, *((5,) if HAS_BULK else ()))
+FIGURES = expand(f"{ROOT}/figures/fig{{n}}.{{ext}}", n=FIGURE_NUMBERS, ext=("pdf", "png"))
+FIGURE_MODULES = {n: f"src/granwaves/figures/fig{n}.py" for n in (1, 2, 3, 4, 5)}
 REFERENCE_PATH = reference_path(config, config["figures"]["reference"])
 if ("spontaneous", REFERENCE_PATH) not in RUNS:
     raise WorkflowError(f"figures.reference: {config['figures']['reference']!r} is no "
@@ -115,8 +122,14 @@ def priority_of(wildcards):
     return simulate_priority(run_of(wildcards).config, resumable)
 
 
-def study_files(study, name):
-    return [run_file(s, p, name) for (s, p) in RUNS if s == study]
+def in_cell(run, cell):
+    """Whether a planned run is of `cell` (None: of any)."""
+    return cell is None or run.config.cell == cell
+
+
+def study_files(study, name, cell=None):
+    return [run_file(s, p, name) for (s, p), r in RUNS.items()
+            if s == study and in_cell(r, cell)]
 
 
 def quoted_json(value):
@@ -124,11 +137,13 @@ def quoted_json(value):
     return shlex.quote(json.dumps(value, sort_keys=True))
 
 
-def manifest(study):
-    """[{path, groups, point, forcing}] of a study's runs, in plan order, for the reduce
-    commands: the swept values travel as data, never parsed back from the paths."""
+def manifest(study, cell=None):
+    """[{path, groups, point, forcing}] of a study's runs (of `cell`: None, every cell), in
+    plan order, for the reduce commands: the swept values travel as data, never parsed back
+    from the paths."""
     return quoted_json([{"path": r.path, "groups": list(r.groups), "point": r.point,
-                         "forcing": r.forcing} for (s, _), r in RUNS.items() if s == study])
+                         "forcing": r.forcing} for (s, _), r in RUNS.items()
+                        if s == study and in_cell(r, cell)])
 
 
 # Results know their code (docs/workflow.md): run files of another engine physics stop the
@@ -216,10 +231,14 @@ except GranwavesError as err:
 
 # The runs each study's dataset is reduced from, as a file that changes with them
 # (run_set_file: Snakemake would not rerun a reduction for a new run by itself).
-RUN_SETS = {study: run_set_file(f"{ROOT}/plan/{study}-runs.json",
-                                [p for (s, p) in RUNS if s == study],
-                                f"{ROOT}/datasets/{study}.nc")
-            for study in ("spontaneous", "forced")} if not FROM_DATASETS else {}
+RUN_SETS = {name: run_set_file(f"{ROOT}/plan/{name}-runs.json",
+                               [p for (s, p), r in RUNS.items() if s == study
+                                and in_cell(r, cell)],
+                               f"{ROOT}/datasets/{name}.nc")
+            for name, study, cell in (("spontaneous", "spontaneous", WALLS),
+                                      ("forced", "forced", WALLS),
+                                      ("bulk", "spontaneous", LEES_EDWARDS))
+            if name != "bulk" or HAS_BULK} if not FROM_DATASETS else {}
 
 
 def run_input(study, path, name="run.nc"):
@@ -235,6 +254,7 @@ def analyse_inputs(wildcards):
     return {"run": run_file(wildcards.study, wildcards.path), "code": CODE_STAMPS["analysis"]}
 
 
-def run_file_words(study):
-    """Per run of a study, its run file, or '-' for a published run (none here)."""
-    return ["-" if (s, p) in PUBLISHED else run_file(s, p) for (s, p) in RUNS if s == study]
+def run_file_words(study, cell=None):
+    """Per run of a study (of `cell`), its run file, or '-' for a published run (none here)."""
+    return ["-" if (s, p) in PUBLISHED else run_file(s, p) for (s, p), r in RUNS.items()
+            if s == study and in_cell(r, cell)]

@@ -10,8 +10,8 @@
 rule reduce_dispersion:
     input:
         code=CODE_STAMPS["reduction"],
-        analyses=study_files("spontaneous", "analysis.nc"),
-        runs=[f for f in run_file_words("spontaneous") if f != "-"],
+        analyses=study_files("spontaneous", "analysis.nc", WALLS),
+        runs=[f for f in run_file_words("spontaneous", WALLS) if f != "-"],
         # published runs' base states (common.smk, CARRIED_DATASETS)
         carried=[ancient(f) for n, f in CARRIED_DATASETS.items() if n == "dispersion"],
         rheology=f"{ROOT}/datasets/rheology.nc",
@@ -19,10 +19,10 @@ rule reduce_dispersion:
     output:
         f"{ROOT}/datasets/dispersion.nc",
     params:
-        manifest=manifest("spontaneous"),
+        manifest=manifest("spontaneous", WALLS),
         group=config["rheology"]["group"],
         options=cli_options(config["continuum"], {"g_values": "--g-values"}),
-        runs=shlex.join(run_file_words("spontaneous")),
+        runs=shlex.join(run_file_words("spontaneous", WALLS)),
         carried=lambda w, input: shlex.join(["--carried", *input.carried] if input.carried
                                             else []),
     log:

@@ -13,6 +13,7 @@ FIGURE_INPUTS = {
     ],
     3: [f"{ROOT}/datasets/forced.nc", f"{ROOT}/datasets/continuum.nc"],
     4: [f"{ROOT}/datasets/dispersion.nc", f"{ROOT}/datasets/spontaneous.nc"],
+    5: [f"{ROOT}/datasets/bulk.nc", f"{ROOT}/datasets/dispersion.nc"],
 }
 
 # Plotting options per figure, so that changing one figure's option redraws only that one.
@@ -22,6 +23,7 @@ FIGURE_OPTIONS = {
     2: _DPI,
     3: cli_options(config["figures"], {"dpi": "--dpi", "fig3_phi": "--fig3-phi"}),
     4: _DPI,
+    5: _DPI,
 }
 
 
@@ -38,7 +40,7 @@ rule figure:
     params:
         options=lambda w: FIGURE_OPTIONS[int(w.n)],
     wildcard_constraints:
-        n="[1234]",
+        n="[12345]",
     log:
         f"{ROOT}/logs/figures/fig{{n}}.log",
     resources:

@@ -1,17 +1,18 @@
 # Runs -> datasets (docs/workflow.md): each reduce reads the runs' analyses (signals and
 # dispersion their run files too, or what the published datasets carry for published runs)
-# and writes one CF-style netCDF under {ROOT}/datasets/. Figures read only these.
+# and writes one CF-style netCDF under {ROOT}/datasets/. Figures read only these. The wall
+# cell's datasets take the wall cell's runs only, bulk.nc the Lees-Edwards runs.
 
 
 rule reduce_spontaneous:
     input:
         code=CODE_STAMPS["reduction"],
         runs=RUN_SETS["spontaneous"],
-        analyses=study_files("spontaneous", "analysis.nc"),
+        analyses=study_files("spontaneous", "analysis.nc", WALLS),
     output:
         f"{ROOT}/datasets/spontaneous.nc",
     params:
-        manifest=manifest("spontaneous"),
+        manifest=manifest("spontaneous", WALLS),
     log:
         f"{ROOT}/logs/reduce/spontaneous.log",
     resources:
@@ -28,11 +29,11 @@ rule reduce_forced:
     input:
         code=CODE_STAMPS["reduction"],
         runs=RUN_SETS["forced"],
-        analyses=study_files("forced", "analysis.nc"),
+        analyses=study_files("forced", "analysis.nc", WALLS),
     output:
         f"{ROOT}/datasets/forced.nc",
     params:
-        manifest=manifest("forced"),
+        manifest=manifest("forced", WALLS),
     log:
         f"{ROOT}/logs/reduce/forced.log",
     resources:
@@ -122,3 +123,31 @@ rule tables:
         "granwaves workflow-tables --rheology {input.rheology} --analyses {input.analyses}"
         " --runs-root {params.root} --fit-csv {output.fit} --runs-csv {output.runs} 2> {log}"
 
+
+
+# The bulk without walls (docs/continuum.md): the Lees-Edwards runs' modes beside the
+# periodic model at each run's phi, at the wall cell's fitted rheology.
+if HAS_BULK:
+
+    rule reduce_bulk:
+        input:
+            code=CODE_STAMPS["reduction"],
+            runs=RUN_SETS["bulk"],
+            analyses=study_files("spontaneous", "analysis.nc", LEES_EDWARDS),
+            rheology=f"{ROOT}/datasets/rheology.nc",
+        output:
+            f"{ROOT}/datasets/bulk.nc",
+        params:
+            manifest=manifest("spontaneous", LEES_EDWARDS),
+            options=cli_options(config["continuum"], {"g_values": "--g-values"}),
+        log:
+            f"{ROOT}/logs/reduce/bulk.log",
+        resources:
+            mem_mb=2000,
+            runtime=10,
+        conda:
+            "../envs/granwaves.yaml"
+        shell:
+            "granwaves workflow-reduce bulk --analyses {input.analyses}"
+            " --manifest {params.manifest} --rheology {input.rheology}"
+            " {params.options} -o {output} 2> {log}"

@@ -31,7 +31,6 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from granwaves.analysis.lees_edwards import is_lees_edwards
 from granwaves.analysis.rheology import FitResult, fit_omega_exponent, with_goodness_of_fit
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import COMPONENTS
@@ -43,7 +42,12 @@ from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.conditions import pool
 from granwaves.datasets.dispersion import condition_axes
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import manifest_entries, run_coordinates, stationarity_of_runs
+from granwaves.datasets.runs import (
+    manifest_entries,
+    require_lees_edwards,
+    run_coordinates,
+    stationarity_of_runs,
+)
 from granwaves.errors import DatasetError, GranwavesError
 from granwaves.points import group_replicas
 
@@ -56,18 +60,6 @@ CURVE_WAVENUMBERS = np.geomspace(0.02, 0.4, 60)
 MODEL_NAME = ("continuum.periodic.periodic_mode_model (free mode and the oscillator fit of "
               "the forced |chi_z|^2) at the fitted rheology, each run's phi_bulk, each g; "
               "curves: periodic_modes' free mode")
-
-
-def require_lees_edwards(files: Sequence, analyses: Sequence[xr.Dataset], wanted: bool) -> None:
-    """DatasetError naming the analysis files whose cell is not the one a reducer takes:
-    bulk.nc the Lees-Edwards runs (wanted True), the wall cell's datasets the others."""
-    wrong = [str(f) for f, a in zip(files, analyses, strict=True)
-             if is_lees_edwards(a) != wanted]
-    if wrong:
-        cell, other = (("lees_edwards", "walls") if wanted else ("walls", "lees_edwards"))
-        raise DatasetError(f"analyses: {wrong} are of the {other} cell; allowed: {cell} runs "
-                           "only (bulk.nc holds the Lees-Edwards runs, the other datasets the "
-                           "wall cell's)")
 
 
 def _measured(analyses: Sequence[xr.Dataset], modes: Sequence[int]) -> dict:

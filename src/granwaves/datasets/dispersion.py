@@ -50,7 +50,12 @@ from granwaves.contract.build import build_dataset
 from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import manifest_entries, run_coordinates, stationarity_of_runs
+from granwaves.datasets.runs import (
+    manifest_entries,
+    require_lees_edwards,
+    run_coordinates,
+    stationarity_of_runs,
+)
 from granwaves.errors import DatasetError, GranwavesError
 from granwaves.points import condition_point, group_replicas
 
@@ -312,6 +317,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
         raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
                            "allowed: one run file per analysis file, in the same order")
     analyses = [open_dataset(f) for f in files]
+    require_lees_edwards(files, analyses, False)
     modes = _analysis_modes(files, analyses)
     g_fit = fitted_g_value(fitted_g)
     g_labels = [f"{g:g}" for g in g_values] + ([FITTED] if g_fit is not None else [])

@@ -20,6 +20,7 @@ from granwaves.points import REPLICA_KEY
 #: Each swept key as a reader names it: (plain symbol, TeX symbol, unit).
 PHYSICS_NAMES = {
     "gap_height": ("H", "H", " d"),
+    "cell": ("cell", "cell", ""),
     "phi": ("phi", r"\phi", ""),
     "kn": ("k_n", "k_n", ""),
     "kt_ratio": ("k_t/k_n", "k_t/k_n", ""),

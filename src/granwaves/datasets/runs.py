@@ -19,6 +19,7 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
+from granwaves.analysis.lees_edwards import is_lees_edwards
 from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
 from granwaves.contract.build import build_dataset
@@ -52,6 +53,18 @@ def manifest_entries(files: Sequence, manifest: Sequence[Mapping], forced: bool 
             raise DatasetError(f"manifest[{i}]: {missing} missing; allowed: entries with "
                                f"{list(need)} (granwaves.pipeline's manifest)")
     return [dict(m) for m in manifest]
+
+
+def require_lees_edwards(files: Sequence, analyses: Sequence[xr.Dataset], wanted: bool) -> None:
+    """DatasetError naming the analysis files whose cell is not the one a reducer takes:
+    bulk.nc the Lees-Edwards runs (wanted True), the wall cell's datasets the others."""
+    wrong = [str(f) for f, a in zip(files, analyses, strict=True)
+             if is_lees_edwards(a) != wanted]
+    if wrong:
+        cell, other = (("lees_edwards", "walls") if wanted else ("walls", "lees_edwards"))
+        raise DatasetError(f"analyses: {wrong} are of the {other} cell; allowed: {cell} runs "
+                           "only (bulk.nc holds the Lees-Edwards runs, the other datasets the "
+                           "wall cell's)")
 
 
 def run_coordinates(entries: Sequence[Mapping], configs: Sequence[dict]) -> dict:
@@ -125,6 +138,7 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
     """
     entries = manifest_entries(files, manifest)
     analyses = [open_dataset(f) for f in files]
+    require_lees_edwards(files, analyses, False)
     estimator = _study_estimator(files, analyses)
     scalar = _Scalars(analyses)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
@@ -267,6 +281,7 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
     point_entries, configs = [], []
     for file, entry in zip(files, entries, strict=True):
         a = open_dataset(file)
+        require_lees_edwards([file], [a], False)
         for k, v in _forced_columns(a, entry).items():
             rows.setdefault(k, []).append(np.asarray(v, dtype=float))
         n_tone = a.sizes["tone"]

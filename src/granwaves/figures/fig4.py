@@ -27,7 +27,7 @@ def _phi_of(ds, c: int) -> float:
     return float(json.loads(str(ds["condition_swept_values"].values[c])).get("phi", np.nan))
 
 
-def _scan_conditions(ds) -> list[int]:
+def scan_conditions(ds) -> list[int]:
     """The conditions of the phi scan at its gap (the smallest gap of the scan group)."""
     group = ds.attrs.get("scan_group", "")
     in_scan = [c for c in range(ds.sizes["condition"])
@@ -120,12 +120,12 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     ds = datasets["dispersion"]
     notes = stationarity_notes(ds, datasets.get("spontaneous"))
     modes = ds["mode"].values.astype(float)
-    scan = _scan_conditions(ds)
+    scan = scan_conditions(ds)
     pairs = _gap_pairs(ds, scan)
     rows = readings(ds)
     fig, axes = subplots(len(rows) + 1, 2, figsize=(15, 4.2 * (len(rows) + 1)), squeeze=False)
     phis = [float(ds["condition_phi_bulk"].values[c]) for c in scan]
-    cmap = _colours(phis)
+    cmap = phi_colours(phis)
     letters = iter("abcdefgh")
     gap = float(ds["condition_gap_height"].values[scan[0]])
     for row, reading in zip(axes[:-1], rows, strict=True):
@@ -174,7 +174,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     save(fig, pdf, png, dpi, metadata_of({"dispersion": ds}, "granwaves Fig. 4"))
 
 
-def _colours(phis):
+def phi_colours(phis):
     import matplotlib
 
     lo, hi = (min(phis), max(phis)) if phis else (0.0, 1.0)

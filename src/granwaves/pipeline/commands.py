@@ -3,8 +3,9 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
 `granwaves analyse` itself (granwaves.analysis.commands).
 
     workflow-config    resolved run config (YAML) of one job; forced tones from the reference
-    workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion
-    workflow-figure    Fig. 1, 2, 3 or 4 from datasets (PDF + PNG)
+    workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion |
+                       bulk
+    workflow-figure    Fig. 1, 2, 3, 4 or 5 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
     workflow-check     a finished workflow's datasets and figures exist and are finite
@@ -27,7 +28,7 @@ from granwaves.datasets.defaults import (
 )
 from granwaves.errors import DatasetError
 
-FIGURE_NUMBERS = (1, 2, 3, 4)
+FIGURE_NUMBERS = (1, 2, 3, 4, 5)
 
 
 def register(sub) -> None:
@@ -45,11 +46,12 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
-                                    "continuum", "dispersion"], help="the dataset to assemble")
+                                    "continuum", "dispersion", "bulk"],
+                   help="the dataset to assemble")
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced, "
-                   "dispersion)")
+                   "dispersion: the wall cell's runs; bulk: the Lees-Edwards runs)")
     p.add_argument("--manifest", help="JSON list of {path, groups, point[, forcing]}, one per "
-                   "analysis file (spontaneous, forced)")
+                   "analysis file (spontaneous, forced, dispersion, bulk)")
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")
     p.add_argument("--rheology", help="rheology.nc")
@@ -57,7 +59,7 @@ def register(sub) -> None:
     p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
     p.add_argument("--group", help="sweep group (rheology, signals; dispersion: the phi scan)")
     p.add_argument("--g-values", type=float, nargs="+", default=list(DEFAULT_G_VALUES),
-                   help="g of the model curves (continuum, dispersion)")
+                   help="g of the model curves (continuum, dispersion, bulk)")
     p.add_argument("--fitted-g", help="the fitted g, a number or FILE.nc:VARIABLE (a scalar "
                    "variable, or one per phi with a phi_bulk coordinate, e.g. "
                    "continuum.nc:g_fitted), added to the model's g (dispersion)")
@@ -78,9 +80,10 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="dataset to write (netCDF)")
     p.set_defaults(func=_reduce)
 
-    p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2, 3 or 4 from datasets")
+    p = sub.add_parser("workflow-figure", help="draw Fig. 1, 2, 3, 4 or 5 from datasets")
     p.add_argument("number", type=int, choices=FIGURE_NUMBERS,
-                   help="the figure number (1-3: the paper's; 4: the modes)")
+                   help="the figure number (1-3: the paper's; 4: the modes; 5: the bulk "
+                   "without walls)")
     p.add_argument("--datasets", nargs="+", required=True, help="netCDF datasets it reads")
     p.add_argument("--dpi", type=int, default=150,
                    help="resolution of the PNG [dots per inch] (default 150)")
@@ -192,7 +195,7 @@ def _needs(args, *names) -> None:
 
 
 def _reduce(args) -> int:
-    from granwaves.datasets import dispersion, model, rheology_fit, runs, signals
+    from granwaves.datasets import bulk, dispersion, model, rheology_fit, runs, signals
     from granwaves.io import write_netcdf
 
     if args.kind in ("spontaneous", "forced"):
@@ -210,6 +213,10 @@ def _reduce(args) -> int:
                                           workers=max(1, args.workers),
                                           carried=_open(args.carried) if args.carried
                                           else None)
+    elif args.kind == "bulk":
+        _needs(args, "analyses", "manifest", "rheology")
+        ds = bulk.reduce_bulk(args.analyses, json.loads(args.manifest), _open(args.rheology),
+                              args.g_values)
     elif args.kind == "signals":
         _needs(args, "reference_path", "spontaneous", "group")
         if (args.reference is None) == (args.carried is None):
