@@ -100,20 +100,21 @@ def test_every_file_of_the_synthetic_study_equals_its_spec():
     seen = set()
     for path in files:
         study = path.relative_to(root).parts[0]  # spontaneous, forced or datasets
-        name = f"analysis.nc ({study})" if path.name == "analysis.nc" else path.name
-        spec = catalogue.FILES[name]
         with xr.open_dataset(path) as ds:
+            cell = ", lees_edwards" if ds.attrs.get("cell") == "lees_edwards" else ""
+            name = f"analysis.nc ({study}{cell})" if path.name == "analysis.nc" else path.name
+            spec = catalogue.FILES[name]
             assert check(ds, spec) == [], path
         seen.add(spec.title)
     assert seen == {s.title for s in catalogue.FILES.values()}
 
 
 def test_check_names_a_renamed_variable_wrong_units_and_a_stray_attribute():
-    ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC)).rename({"pressure_top": "p_top"})
+    ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC)).rename({"pressure": "p_top"})
     ds["u_hat_z"].attrs["units"] = "m/s"
     ds.attrs["stray"] = 1
     problems = check(ds, run_file.RUN_FILE)
-    assert "pressure_top: missing" in problems
+    assert "pressure: missing" in problems
     assert "p_top: not in the contract" in problems
     assert any(p.startswith("u_hat_z.units: 'm/s'") for p in problems)
     assert "attribute stray: not in the contract" in problems
@@ -122,8 +123,8 @@ def test_check_names_a_renamed_variable_wrong_units_and_a_stray_attribute():
 def test_run_dataset_refuses_a_missing_or_an_undeclared_name():
     ds = syn.run_dataset(RunConfig.from_dict(SYNTHETIC))
     values = {n: ds[n].values for n in ds.variables}
-    with pytest.raises(ContractError, match=r"missing \['pressure_top'\]"):
-        build(run_file.RUN_FILE, {k: v for k, v in values.items() if k != "pressure_top"},
+    with pytest.raises(ContractError, match=r"missing \['pressure'\]"):
+        build(run_file.RUN_FILE, {k: v for k, v in values.items() if k != "pressure"},
               ds.attrs)
     with pytest.raises(ContractError, match=r"not in the contract \['phi_bulk_2'\]"):
         build(run_file.RUN_FILE, values, {**ds.attrs, "phi_bulk_2": 0.7})

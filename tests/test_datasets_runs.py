@@ -146,7 +146,8 @@ def test_undefined_omega_star_falls_back_and_leaves_the_exponent_fit(tmp_path, m
     from granwaves.pipeline.resolve import plan
 
     _, root = syn.cached_datasets()
-    planned = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"]
+    planned = [r for r in plan(syn.SYNTHETIC_CONFIG) if r.study == "spontaneous"
+               and r.config.cell == "walls"]
     k = next(i for i, r in enumerate(planned) if "phi_scan" in r.groups)
     files = []
     for i, r in enumerate(planned):

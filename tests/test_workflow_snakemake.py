@@ -364,7 +364,10 @@ def replayed(workdir, tmp_path_factory):
     try:
         for i, argv in enumerate(argvs):
             if argv[0] == "simulate":
-                syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
+                cfg = load_yaml(argv[1])
+                write = syn.write_lees_edwards_run if cfg.cell == "lees_edwards" else \
+                    syn.write_run
+                write(cfg, argv[argv.index("-o") + 1], seed=i)
             else:
                 assert main(argv) == 0, argv
     finally:
@@ -386,7 +389,7 @@ def test_every_workflow_command_runs_through_the_real_cli(replayed, monkeypatch,
     for command in ("workflow-estimate", "workflow-progress"):
         assert main([command, str(wd / "config" / "replay.yaml")]) == 0
     assert main(["workflow-check", "results"]) == 0
-    for number in (1, 2, 3, 4):
+    for number in (1, 2, 3, 4, 5):
         _check_figure(number)
     Path("results/figures/fig3.pdf").unlink()
     assert main(["workflow-check", "results"]) == 1

@@ -4,7 +4,12 @@ docs/run-file.md`; a test fails when the page and the specs differ)."""
 from __future__ import annotations
 
 from granwaves.contract import units
-from granwaves.contract.analysis_file import FORCED_ANALYSIS, MODE_ANALYSIS, SPECTRUM_ANALYSIS
+from granwaves.contract.analysis_file import (
+    DENSITY_MODE_ANALYSIS,
+    FORCED_ANALYSIS,
+    MODE_ANALYSIS,
+    SPECTRUM_ANALYSIS,
+)
 from granwaves.contract.catalogue import DATASETS
 from granwaves.contract.discovery import CONVENTIONS
 from granwaves.contract.estimators import DEFAULT_ESTIMATOR, ESTIMATORS, SPECTRUM_ESTIMATES
@@ -88,7 +93,7 @@ def render_markdown() -> str:
     lines += [f"| `{q.name}` | {q.units} | {q.long_name} | {q.stderr_long_name} |"
               for q in SPECTRUM_ESTIMATES]
     lines += [""]
-    for spec in (SPECTRUM_ANALYSIS, MODE_ANALYSIS, FORCED_ANALYSIS):
+    for spec in (SPECTRUM_ANALYSIS, MODE_ANALYSIS, DENSITY_MODE_ANALYSIS, FORCED_ANALYSIS):
         lines += _file(spec, "##")
     lines += ["## The datasets (results/datasets/)", "",
               "Built by `granwaves workflow-reduce`; every variable and coordinate carries "

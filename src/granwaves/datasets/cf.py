@@ -25,7 +25,10 @@ DATASET_KEYS = {"spontaneous": ("omega_star", "reduced_pressure", "mu", "phi_bul
                 "rheology": ("phi_c", "b", "mu_c"),
                 "continuum": ("amplitude", "omega_resonance"),
                 "signals": ("u_hat_z", "autocorrelation", "grain_x"),
-                "dispersion": ("omega0", "model_omega0")}
+                "dispersion": ("omega0", "model_omega0"),
+                "bulk": ("omega0", "model_omega0_free")}
+#: Datasets a study has only when it runs their cell, and the figure each one draws.
+OPTIONAL_DATASETS = {"bulk": 5}
 
 
 def open_dataset(file: str | Path) -> xr.Dataset:

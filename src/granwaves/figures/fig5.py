@@ -13,6 +13,7 @@ title); runs that failed the stationarity check drawn open.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib import ticker
 
 from granwaves.datasets.labels import number
 from granwaves.figures.common import metadata_of, plain_log_axis, save, subplots
@@ -77,8 +78,10 @@ def _exponent_panel(ax, bulk, colour) -> None:
                      + ")", fontsize=9)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    plain_log_axis(ax.xaxis)
-    plain_log_axis(ax.yaxis)
+    for axis in (ax.xaxis, ax.yaxis):  # a range of less than a decade: every digit labelled
+        axis.set_major_locator(ticker.LogLocator(subs=(1, 1.5, 2, 3, 4, 5, 6, 7, 8, 9)))
+        axis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+        axis.set_minor_formatter(ticker.NullFormatter())
     ax.set_xlabel(rf"$\phi_c - \phi$  ($\phi_c$ = {phi_c:.4f}, rheology fit)")
     ax.set_ylabel(r"$\omega_0(k_1) / \dot\gamma$")
     ax.legend(fontsize=9, frameon=False)

@@ -357,11 +357,15 @@ def _check(args) -> int:
 
     import numpy as np
 
-    from granwaves.datasets.cf import DATASET_KEYS
+    from granwaves.datasets.cf import DATASET_KEYS, OPTIONAL_DATASETS
 
     root, problems = Path(args.results), []
+    # a study without Lees-Edwards runs has no bulk.nc and no Fig. 5
+    absent = {n for n in OPTIONAL_DATASETS if not (root / "datasets" / f"{n}.nc").exists()}
     for name, keys in DATASET_KEYS.items():
         file = root / "datasets" / f"{name}.nc"
+        if name in absent:
+            continue
         if not file.exists():
             problems.append(f"{file}: missing")
             continue
@@ -372,7 +376,7 @@ def _check(args) -> int:
                 problems.append(f"{file}: {key} holds no finite number")
         print(f"{file}: " + ", ".join(f"{k} {np.nanmean(ds[k].values):.4g}" for k in keys
                                       if k in ds))
-    for n in FIGURE_NUMBERS:
+    for n in [n for n in FIGURE_NUMBERS if n not in {OPTIONAL_DATASETS[a] for a in absent}]:
         for ext in ("pdf", "png"):
             fig = root / "figures" / f"fig{n}.{ext}"
             if not fig.exists() or fig.stat().st_size == 0:

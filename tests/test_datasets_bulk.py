@@ -1,0 +1,98 @@
+"""bulk.nc (datasets/bulk.py) from the synthetic study's Lees-Edwards runs, whose modes have
+known omega_0 and Q and a known power law in phi (tests/synthetic_runs.py); and the wall
+cell's datasets without them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import synthetic_runs as syn
+
+from granwaves.continuum.periodic import periodic_mode_model
+from granwaves.contract.catalogue import DATASETS
+from granwaves.contract.check import check
+from granwaves.datasets.rheology_fit import rheology_of
+from granwaves.datasets.runs import reduce_spontaneous
+from granwaves.errors import DatasetError
+
+WITHIN_STDERR = 4.0
+BIAS = 0.005
+
+
+@pytest.fixture(scope="module")
+def study():
+    return syn.cached_datasets()
+
+
+def _phi(ds, c):
+    return json.loads(str(ds["condition_swept_values"].values[c]))["phi"]
+
+
+def test_bulk_nc_equals_its_spec(study):
+    assert check(study[0]["bulk"], DATASETS["bulk"]) == []
+
+
+def test_pooled_modes_recover_the_known_omega0_and_quality(study):
+    bulk = study[0]["bulk"]
+    for c in range(bulk.sizes["condition"]):
+        truth_w = syn.lees_edwards_omega0(_phi(bulk, c))  # shear rate 1: omega / gamma_dot
+        for i, n in enumerate(bulk["mode"].values):
+            for name, truth in (("omega0", truth_w[i]), ("quality", syn.LE_QUALITY[i])):
+                for prefix, index in (("pooled_", (c, i, 1)), ("pooled_density_", (c, i))):
+                    value = float(bulk[f"{prefix}{name}"].values[index])
+                    err = float(bulk[f"{prefix}{name}_stderr"].values[index])
+                    assert abs(value - truth) < WITHIN_STDERR * err + 2 * BIAS * truth, \
+                        (c, n, prefix, name, value, err, truth)
+
+
+def test_a_condition_pools_its_stationary_replicas_with_equal_weights(study):
+    bulk = study[0]["bulk"]
+    c = int(np.argmax(bulk["condition_n_replicas"].values))
+    members = [r for r in range(bulk.sizes["run"])
+               if str(bulk["run"].values[r]).split("/seed~")[0] == str(bulk["condition"].values[c])]
+    stationary = int(bulk["stationarity_passed"].values[members].sum())
+    assert bulk["condition_n_replicas"].values[c] == len(members) >= 3
+    assert bulk["condition_n_pooled"].values[c] == stationary
+    assert bulk["pooled_omega0_max_weight"].values[c, 0, 1] == pytest.approx(1 / stationary)
+    assert bulk["pooled_n_replicas"].values[c, 0, 1] == stationary
+
+
+def test_the_model_is_the_periodic_model_at_each_runs_phi(study):
+    datasets = study[0]
+    bulk = datasets["bulk"]
+    law = rheology_of(datasets["rheology"])
+    j = list(bulk["g_value"].values).index(2.0)
+    for r in (0, bulk.sizes["run"] - 1):
+        phi, k = float(bulk["phi_bulk"].values[r]), float(bulk["wavenumber"].values[r, 0])
+        values, status = periodic_mode_model(law.replace(g=2.0), phi, k)
+        assert float(bulk["model_omega0_free"].values[r, 0, j]) == values["omega0_free"]
+        assert float(bulk["model_omega0"].values[r, 0, j]) == values["omega0_oscillator"]
+        assert k == pytest.approx(2 * np.pi / 80.0)
+        assert str(bulk["model_status"].values[r, j]).startswith("ok") == (status == "ok")
+
+
+def test_the_bulk_exponent_is_the_known_power_law(study):
+    bulk = study[0]["bulk"]
+    expo, err = float(bulk["bulk_exponent"]), float(bulk["bulk_exponent_stderr"])
+    assert abs(expo - syn.LE_EXPONENT) < 3 * err + 0.02, (expo, err)
+    assert np.isfinite(float(bulk["bulk_exponent_chi2_per_dof"]))
+    assert float(bulk["bulk_exponent_dof"]) == bulk["stationarity_passed"].values.sum() - 2
+
+
+def test_the_wall_cells_datasets_hold_no_lees_edwards_run(study):
+    datasets = study[0]
+    for name in ("spontaneous", "dispersion"):
+        assert not [r for r in datasets[name]["run"].values if "lees_edwards" in str(r)]
+    assert not [r for r in datasets["forced"]["run"].values if "lees_edwards" in str(r)]
+
+
+def test_a_wall_cell_reducer_refuses_a_lees_edwards_analysis(study):
+    root = study[1]
+    bulk = study[0]["bulk"]
+    path = str(bulk["run"].values[0])
+    file = f"{root}/spontaneous/{path}/analysis.nc"
+    entry = {"path": path, "groups": ["bulk"], "point": {"phi": 0.74}}
+    with pytest.raises(DatasetError, match="lees_edwards cell; allowed: walls runs only"):
+        reduce_spontaneous([file], [entry])
