@@ -362,12 +362,16 @@ def replayed(workdir, tmp_path_factory):
     here = Path.cwd()
     os.chdir(replay)
     try:
+        added = 0  # commands of the Lees-Edwards runs: the others keep the seeds they had
         for i, argv in enumerate(argvs):
+            text = " ".join(argv)
+            if argv[0] != "workflow-tables" and ("lees_edwards" in text or "bulk.nc" in text):
+                added += 1
             if argv[0] == "simulate":
                 cfg = load_yaml(argv[1])
                 write = syn.write_lees_edwards_run if cfg.cell == "lees_edwards" else \
                     syn.write_run
-                write(cfg, argv[argv.index("-o") + 1], seed=i)
+                write(cfg, argv[argv.index("-o") + 1], seed=i - added)
             else:
                 assert main(argv) == 0, argv
     finally:

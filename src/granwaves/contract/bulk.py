@@ -7,9 +7,10 @@ from granwaves.contract import units as U
 from granwaves.contract.analysis_file import COMPONENT
 from granwaves.contract.common import (
     DATASET_ATTRS,
-    POOLED_RUNS,
+    MODE_REPLICA_COUNTS,
     STATIONARITY,
     from_run,
+    mode_condition_coords,
     run_coords,
 )
 from granwaves.contract.records import Entry, FileSpec, Section
@@ -20,23 +21,25 @@ from granwaves.contract.run_file import MODE, PARAMETER_UNITS
 _MC = ("mode", "component")
 
 
+#: The periodic model's per-mode readings: {variable: (long name, meaning after `what`)}.
+_MODEL_READINGS = {
+    "model_omega0_free": ("model |omega| / gamma_dot of the free mode at k_n (its oscillator "
+                          "omega_0)", "; continuum.periodic.periodic_modes, exact for "
+                                      "homogeneous shear"),
+    "model_quality_free": ("model |omega| / (2 Im omega) of the free mode at k_n", ""),
+    "model_omega0": ("model omega_0 / gamma_dot: oscillator fit of |chi_z|^2, forcing "
+                     "sin(k_n z) along z", "; the DEM estimator on the model's forced spectrum"),
+    "model_quality": ("model Q of that oscillator fit", ""),
+    "model_omega_sound": ("c k_n / gamma_dot: the long-wave limit",
+                          "; c^2 = gamma_dot^2 (f' + 2 f / phi)"),
+}
+
+
 def _model(dim: str, what: str) -> tuple[Entry, ...]:
-    """The periodic model's per-mode prediction along `dim` (run or condition)."""
+    """The periodic model's per-mode prediction along `dim` (run or condition) and g."""
     prefix = "" if dim == "run" else "condition_"
-    g_dims = (dim, "mode", "g")
-    return (
-        _e(f"{prefix}model_omega0_free", g_dims, "1",
-           "model |omega| / gamma_dot of the free mode at k_n (its oscillator omega_0)",
-           f"{what}; continuum.periodic.periodic_modes, exact for homogeneous shear"),
-        _e(f"{prefix}model_quality_free", g_dims, "1",
-           "model |omega| / (2 Im omega) of the free mode at k_n", what),
-        _e(f"{prefix}model_omega0", g_dims, "1",
-           "model omega_0 / gamma_dot: oscillator fit of |chi_z|^2, forcing sin(k_n z) along z",
-           f"{what}; the DEM estimator on the model's forced spectrum"),
-        _e(f"{prefix}model_quality", g_dims, "1", "model Q of that oscillator fit", what),
-        _e(f"{prefix}model_omega_sound", g_dims, "1", "c k_n / gamma_dot: the long-wave limit",
-           f"{what}; c^2 = gamma_dot^2 (f' + 2 f / phi)"),
-    )
+    return tuple(_e(prefix + name, (dim, "mode", "g"), "1", long_name, what + meaning)
+                 for name, (long_name, meaning) in _MODEL_READINGS.items())
 
 
 def _pooled(name: str, dims, units: str, long_name: str) -> tuple[Entry, ...]:
@@ -83,14 +86,7 @@ BULK = FileSpec(
     (Section("Coordinates", (
         *run_coords("spontaneous", "run"),
         MODE, COMPONENT,
-        _e("g", "g", "1", "bulk viscosity g of the model", "continuum.g_values"),
-        _e("g_value", "g", "1", "value of g", "the model's g"),
-        _e("condition", "condition", "1", "condition: the run path without its replica key",
-           "granwaves.points.condition_path"),
-        _e("condition_group", "condition", "1", "sweep groups holding the condition",
-           "comma-separated"),
-        _e("condition_swept_values", "condition", "1",
-           "the condition's swept values, JSON {key: value}", "the point without seed"),
+        *mode_condition_coords("continuum.g_values"),
         _e("curve_wavenumber", "curve_wavenumber", U.WAVENUMBER, "k of the model curves",
            "geometric grid over the cells' k range"),
     )),
@@ -127,13 +123,7 @@ BULK = FileSpec(
             "imposed: the global phi"),
          _e("condition_gap_height", "condition", PARAMETER_UNITS["gap_height"], "L_z",
             "the condition's parameter"),
-         _e("condition_n_replicas", "condition", "1", "replicas of the condition",
-            "runs that differ only by their seed"),
-         _e("condition_n_pooled", "condition", "1", "replicas pooled (stationary records)",
-            "condition_n_replicas less the non-stationary runs"),
-         *POOLED_RUNS,
-         _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
-            "replicas in which the mode is measured", "those pooled"),
+         *MODE_REPLICA_COUNTS,
          *_pooled("omega0", _MC, "1", "omega_0 / gamma_dot"),
          *_pooled("quality", _MC, "1", "quality factor Q"),
          *_pooled("density_omega0", ("mode",), "1", "the density's omega_0 / gamma_dot"),

@@ -68,3 +68,26 @@ POOLED_RUNS = (
     _e("condition_stationary", "condition", "1", "1 if at least one replica is stationary",
        "0: every replica pooled, and the condition left out of the fits"),
     _e("condition_runs", "condition", "1", "runs pooled", "comma-separated paths"))
+
+
+def mode_condition_coords(g_meaning: str) -> tuple[Entry, ...]:
+    """The g axis and the conditions of the per-mode datasets (dispersion.nc, bulk.nc)."""
+    return (_e("g", "g", "1", "bulk viscosity g of the model", g_meaning),
+            _e("g_value", "g", "1", "value of g", "the model's g"),
+            _e("condition", "condition", "1", "condition: the run path without its replica "
+               "key", "granwaves.points.condition_path"),
+            _e("condition_group", "condition", "1", "sweep groups holding the condition",
+               "comma-separated"),
+            _e("condition_swept_values", "condition", "1",
+               "the condition's swept values, JSON {key: value}", "the point without seed"))
+
+
+#: The replica counts of the per-mode datasets' conditions (dispersion.nc, bulk.nc).
+MODE_REPLICA_COUNTS = (
+    _e("condition_n_replicas", "condition", "1", "replicas of the condition",
+       "runs that differ only by their seed"),
+    _e("condition_n_pooled", "condition", "1", "replicas pooled (stationary records)",
+       "condition_n_replicas less the non-stationary runs"),
+    *POOLED_RUNS,
+    _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
+       "replicas in which the mode is measured", "those pooled"))

@@ -6,9 +6,10 @@ from granwaves.contract import units as U
 from granwaves.contract.analysis_file import COMPONENT
 from granwaves.contract.common import (
     DATASET_ATTRS,
-    POOLED_RUNS,
+    MODE_REPLICA_COUNTS,
     STATIONARITY,
     from_run,
+    mode_condition_coords,
     run_coords,
 )
 from granwaves.contract.records import Entry, FileSpec, Section
@@ -64,15 +65,7 @@ DISPERSION = FileSpec(
     (Section("Coordinates", (
         *run_coords("spontaneous", "run"),
         MODE, COMPONENT,
-        _e("g", "g", "1", "bulk viscosity g of the model", "continuum.g_values, then "
-           "'fitted' where a fitted g is given"),
-        _e("g_value", "g", "1", "value of g", "the model's g"),
-        _e("condition", "condition", "1", "condition: the run path without its replica key",
-           "granwaves.points.condition_path"),
-        _e("condition_group", "condition", "1", "sweep groups holding the condition",
-           "comma-separated"),
-        _e("condition_swept_values", "condition", "1",
-           "the condition's swept values, JSON {key: value}", "the point without seed"),
+        *mode_condition_coords("continuum.g_values, then 'fitted' where a fitted g is given"),
     )),
      Section("Per run", (
          from_run("phi_bulk", "run"), from_run("shear_rate_bulk", "run"),
@@ -120,13 +113,7 @@ DISPERSION = FileSpec(
             "phi_bulk averaged over the pooled replicas"),
          _e("condition_gap_height", "condition", PARAMETER_UNITS["gap_height"],
             "H between the wall lines", "the condition's parameter"),
-         _e("condition_n_replicas", "condition", "1", "replicas of the condition",
-            "runs that differ only by their seed"),
-         _e("condition_n_pooled", "condition", "1", "replicas pooled (stationary records)",
-            "condition_n_replicas less the non-stationary runs"),
-         *POOLED_RUNS,
-         _e("pooled_n_replicas", ("condition", "mode", "component"), "1",
-            "replicas in which the mode is measured", "those pooled"),
+         *MODE_REPLICA_COUNTS,
          *_pooled("omega0", ("condition", "mode", "component"), "1",
                   "omega_0 / gamma_dot (bulk)"),
          *_pooled("quality", ("condition", "mode", "component"), "1", "quality factor Q"),

@@ -37,19 +37,17 @@ from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.periodic import periodic_mode_model, periodic_modes
 from granwaves.contract.build import build_dataset
 from granwaves.contract.bulk import EXPONENT_FIT
-from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.conditions import pool
 from granwaves.datasets.dispersion import condition_axes
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import (
     manifest_entries,
+    replica_selection,
     require_lees_edwards,
     run_coordinates,
-    stationarity_of_runs,
 )
 from granwaves.errors import DatasetError, GranwavesError
-from granwaves.points import group_replicas
 
 #: The model's names in bulk.nc: {continuum.periodic.MODE_PREDICTED key: variable}.
 MODEL = {"omega0_free": "model_omega0_free", "quality_free": "model_quality_free",
@@ -213,10 +211,8 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
     law0 = rheology_of(rheology)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     measured = _measured(analyses, modes)
-    groups = group_replicas([e["point"] for e in entries])
-    stationary, failures = stationarity_of_runs(files, analyses)
-    selected = select_conditions(groups, stationary)
-    pooled_runs = [list(r.pooled) for r in selected.values()]
+    groups, stationary, failures, selected, pooled_runs = replica_selection(entries, files,
+                                                                            analyses)
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
     model, model_status = _model(law0, g_values, measured, modes)
     exponent, exponent_message = _exponent(measured, np.asarray(stationary, bool), rheology,

@@ -47,17 +47,16 @@ from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
 from granwaves.contract.build import build_dataset
-from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import (
     manifest_entries,
+    replica_selection,
     require_lees_edwards,
     run_coordinates,
-    stationarity_of_runs,
 )
 from granwaves.errors import DatasetError, GranwavesError
-from granwaves.points import condition_point, group_replicas
+from granwaves.points import condition_point
 
 # The model's names in the dataset: {continuum.modes key: variable suffix}.
 MODEL_G = {"omega0_oscillator": "model_omega0", "quality_oscillator": "model_quality",
@@ -326,10 +325,8 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     law0 = rheology_of(rheology)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     measured = _measured_modes(analyses, modes)
-    groups = group_replicas([e["point"] for e in entries])
-    stationary, failures = stationarity_of_runs(files, analyses)
-    selected = select_conditions(groups, stationary)
-    pooled_runs = [list(r.pooled) for r in selected.values()]   # the replica policy's
+    groups, stationary, failures, selected, pooled_runs = replica_selection(entries, files,
+                                                                            analyses)
     condition_phi = np.array([measured["phi_bulk"][m].mean() for m in pooled_runs])
     g_run, condition_fitted_g = _g_of_runs(g_values, g_fit, groups, condition_phi)
     model, model_status = _uniform_model(law0, g_run, measured, modes)

@@ -24,12 +24,12 @@ from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
 from granwaves.contract.build import build_dataset
 from granwaves.contract.estimators import SPONTANEOUS_ESTIMATES
-from granwaves.contract.replicas import run_verdict
+from granwaves.contract.replicas import run_verdict, select_conditions
 from granwaves.contract.run_file import CONFIG_KEYS, RUN_ATTRS
 from granwaves.datasets.cf import open_dataset, swept_json
 from granwaves.datasets.conditions import pool_conditions
 from granwaves.errors import DatasetError
-from granwaves.points import condition_path, point_path
+from granwaves.points import condition_path, group_replicas, point_path
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
@@ -65,6 +65,17 @@ def require_lees_edwards(files: Sequence, analyses: Sequence[xr.Dataset], wanted
         raise DatasetError(f"analyses: {wrong} are of the {other} cell; allowed: {cell} runs "
                            "only (bulk.nc holds the Lees-Edwards runs, the other datasets the "
                            "wall cell's)")
+
+
+def replica_selection(entries: Sequence[Mapping], files: Sequence,
+                      analyses: Sequence[xr.Dataset]):
+    """The conditions of the runs and the replicas each pools (granwaves.contract.replicas):
+    (groups {condition: run indices}, stationary [run], failures [run],
+    selected {condition: Replicas}, pooled_runs [[run index]] per condition)."""
+    groups = group_replicas([e["point"] for e in entries])
+    stationary, failures = stationarity_of_runs(files, analyses)
+    selected = select_conditions(groups, stationary)
+    return groups, stationary, failures, selected, [list(r.pooled) for r in selected.values()]
 
 
 def run_coordinates(entries: Sequence[Mapping], configs: Sequence[dict]) -> dict:
