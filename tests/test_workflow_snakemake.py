@@ -574,7 +574,7 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
                 re.finditer(r"^(\w+)\s+(\d+)$", res.stdout + res.stderr, re.M)
                 if m.group(1) != "total"}
 
-    assert jobs() == {"figure": 4, "compare": 1, "figures": 1}
+    assert jobs() == {"figure": 5, "compare": 1, "figures": 1}  # Fig. 5: the bulk runs
     # the work it takes (CPU seconds of Snakemake and its jobs), which a busy machine's
     # wall clock would overstate
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
