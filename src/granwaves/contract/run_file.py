@@ -182,6 +182,9 @@ _RUN_DIAGNOSTICS = Section("Engine diagnostics", (
           "L / wall_grains_per_wall"),
     _attr("wall_shift_bottom", U.LENGTH, "x shift of the bottom wall at the end",
           "modulo L"),
+    _attr("image_offset", U.LENGTH, "x offset of the top wall (Lees-Edwards cell: of the "
+          "image above) from the bottom wall at the end",
+          "modulo L; gamma_dot L_z t in a Lees-Edwards cell, where a restart needs it"),
     _attr("length_feedback", "", "history of the cell-length feedback",
           "JSON list of [strain, bulk phi of the window, L during the window, L estimate "
           "L phi / target] per correction of L"),
