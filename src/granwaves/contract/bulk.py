@@ -3,16 +3,9 @@ periodic model's."""
 
 from __future__ import annotations
 
+from granwaves.contract import common
 from granwaves.contract import units as U
 from granwaves.contract.analysis_file import COMPONENT
-from granwaves.contract.common import (
-    DATASET_ATTRS,
-    MODE_REPLICA_COUNTS,
-    STATIONARITY,
-    from_run,
-    mode_condition_coords,
-    run_coords,
-)
 from granwaves.contract.records import Entry, FileSpec, Section
 from granwaves.contract.records import attribute as _attr
 from granwaves.contract.records import entry as _e
@@ -84,14 +77,14 @@ BULK = FileSpec(
     "each run's own phi and shear rate (exact for homogeneous shear), and the power law of "
     "omega_0(k_1) fitted on the individual runs.",
     (Section("Coordinates", (
-        *run_coords("spontaneous", "run"),
+        *common.run_coords("spontaneous", "run"),
         MODE, COMPONENT,
-        *mode_condition_coords("continuum.g_values"),
+        *common.mode_condition_coords("continuum.g_values"),
         _e("curve_wavenumber", "curve_wavenumber", U.WAVENUMBER, "k of the model curves",
            "geometric grid over the cells' k range"),
     )),
      Section("Per run", (
-         from_run("phi_bulk", "run"), from_run("shear_rate_bulk", "run"),
+         common.from_run("phi_bulk", "run"), common.from_run("shear_rate_bulk", "run"),
          _e("gap_height", "run", PARAMETER_UNITS["gap_height"], "L_z: the period along z",
             "the run's gap_height"),
          _e("wavenumber", ("run", "mode"), U.WAVENUMBER, "k_n = 2 pi n / L_z", "of each mode"),
@@ -116,14 +109,14 @@ BULK = FileSpec(
          *_model("run", "at the run's phi_bulk and shear rate"),
          _e("model_status", ("run", "g"), "1", "ok, or why the model has no prediction",
             "e.g. phi_bulk beyond the fitted phi_c, an overdamped mode"),
-         *STATIONARITY,
+         *common.STATIONARITY,
      )),
      Section("Per condition (replicas pooled)", (
          _e("condition_phi_bulk", "condition", "1", "mean phi of the pooled replicas",
             "imposed: the global phi"),
          _e("condition_gap_height", "condition", PARAMETER_UNITS["gap_height"], "L_z",
             "the condition's parameter"),
-         *MODE_REPLICA_COUNTS,
+         *common.MODE_REPLICA_COUNTS,
          *_pooled("omega0", _MC, "1", "omega_0 / gamma_dot"),
          *_pooled("quality", _MC, "1", "quality factor Q"),
          *_pooled("density_omega0", ("mode",), "1", "the density's omega_0 / gamma_dot"),
@@ -142,7 +135,7 @@ BULK = FileSpec(
             "rheology.nc with its error (analysis.rheology.fit_omega_exponent)")
          for name, (units, long_name) in EXPONENT_FIT.items()))),
     (Section("Attributes", (
-        *DATASET_ATTRS,
+        *common.DATASET_ATTRS,
         _attr("model", "", "the model of model_* and condition_curve_*",
               "continuum.periodic at the fitted rheology and each g"),
         _attr("bulk_exponent_message", "", "the power-law fit's message and runs",
