@@ -78,8 +78,11 @@ LOCKIN_BLOCKS = (config.get("analysis") or {}).get("lockin_blocks", DEFAULT_LOCK
 # The cells (RunConfig.cell): the wall cell's runs make the paper's datasets, the
 # Lees-Edwards runs (the bulk without walls) bulk.nc and Fig. 5, where the plan has any.
 WALLS, LEES_EDWARDS = "walls", "lees_edwards"
+# (drawing from datasets: where its results root holds bulk.nc, as a study run before the
+# Lees-Edwards cell does not)
 HAS_BULK = any(r.study == "spontaneous" and r.config.cell == LEES_EDWARDS
-               for r in RUNS.values())
+               for r in RUNS.values()) and (not FROM_DATASETS
+                                            or Path(f"{ROOT}/datasets/bulk.nc").exists())
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion",
                  *(("bulk",) if HAS_BULK else ()))
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
