@@ -100,9 +100,10 @@ def test_every_file_of_the_synthetic_study_equals_its_spec():
     seen = set()
     for path in files:
         study = path.relative_to(root).parts[0]  # spontaneous, forced or datasets
-        name = f"analysis.nc ({study})" if path.name == "analysis.nc" else path.name
-        spec = catalogue.FILES[name]
         with xr.open_dataset(path) as ds:
+            cell = ", lees_edwards" if ds.attrs.get("cell") == "lees_edwards" else ""
+            name = f"analysis.nc ({study}{cell})" if path.name == "analysis.nc" else path.name
+            spec = catalogue.FILES[name]
             assert check(ds, spec) == [], path
         seen.add(spec.title)
     assert seen == {s.title for s in catalogue.FILES.values()}

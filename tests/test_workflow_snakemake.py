@@ -362,9 +362,16 @@ def replayed(workdir, tmp_path_factory):
     here = Path.cwd()
     os.chdir(replay)
     try:
+        added = 0  # commands of the Lees-Edwards runs: the others keep the seeds they had
         for i, argv in enumerate(argvs):
+            text = " ".join(argv)
+            if argv[0] != "workflow-tables" and ("lees_edwards" in text or "bulk.nc" in text):
+                added += 1
             if argv[0] == "simulate":
-                syn.write_run(load_yaml(argv[1]), argv[argv.index("-o") + 1], seed=i)
+                cfg = load_yaml(argv[1])
+                write = syn.write_lees_edwards_run if cfg.cell == "lees_edwards" else \
+                    syn.write_run
+                write(cfg, argv[argv.index("-o") + 1], seed=i - added)
             else:
                 assert main(argv) == 0, argv
     finally:
@@ -386,7 +393,7 @@ def test_every_workflow_command_runs_through_the_real_cli(replayed, monkeypatch,
     for command in ("workflow-estimate", "workflow-progress"):
         assert main([command, str(wd / "config" / "replay.yaml")]) == 0
     assert main(["workflow-check", "results"]) == 0
-    for number in (1, 2, 3, 4):
+    for number in (1, 2, 3, 4, 5):
         _check_figure(number)
     Path("results/figures/fig3.pdf").unlink()
     assert main(["workflow-check", "results"]) == 1
@@ -567,7 +574,7 @@ def test_figures_from_the_published_datasets_alone(replayed, tmp_path, monkeypat
                 re.finditer(r"^(\w+)\s+(\d+)$", res.stdout + res.stderr, re.M)
                 if m.group(1) != "total"}
 
-    assert jobs() == {"figure": 4, "compare": 1, "figures": 1}
+    assert jobs() == {"figure": 5, "compare": 1, "figures": 1}  # Fig. 5: the bulk runs
     # the work it takes (CPU seconds of Snakemake and its jobs), which a busy machine's
     # wall clock would overstate
     before = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -47,12 +47,16 @@ from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
 from granwaves.contract.build import build_dataset
-from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
-from granwaves.datasets.runs import manifest_entries, run_coordinates, stationarity_of_runs
+from granwaves.datasets.runs import (
+    manifest_entries,
+    replica_selection,
+    require_lees_edwards,
+    run_coordinates,
+)
 from granwaves.errors import DatasetError, GranwavesError
-from granwaves.points import condition_point, group_replicas
+from granwaves.points import condition_point
 
 # The model's names in the dataset: {continuum.modes key: variable suffix}.
 MODEL_G = {"omega0_oscillator": "model_omega0", "quality_oscillator": "model_quality",
@@ -312,6 +316,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
         raise DatasetError(f"runs: {len(runs)} run files for {len(files)} analysis files; "
                            "allowed: one run file per analysis file, in the same order")
     analyses = [open_dataset(f) for f in files]
+    require_lees_edwards(files, analyses, False)
     modes = _analysis_modes(files, analyses)
     g_fit = fitted_g_value(fitted_g)
     g_labels = [f"{g:g}" for g in g_values] + ([FITTED] if g_fit is not None else [])
@@ -320,10 +325,8 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     law0 = rheology_of(rheology)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
     measured = _measured_modes(analyses, modes)
-    groups = group_replicas([e["point"] for e in entries])
-    stationary, failures = stationarity_of_runs(files, analyses)
-    selected = select_conditions(groups, stationary)
-    pooled_runs = [list(r.pooled) for r in selected.values()]   # the replica policy's
+    groups, stationary, failures, selected, pooled_runs = replica_selection(entries, files,
+                                                                            analyses)
     condition_phi = np.array([measured["phi_bulk"][m].mean() for m in pooled_runs])
     g_run, condition_fitted_g = _g_of_runs(g_values, g_fit, groups, condition_phi)
     model, model_status = _uniform_model(law0, g_run, measured, modes)
@@ -362,7 +365,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
             data[f"base_state_{k}"] = v
             data[f"condition_base_state_{k}"] = condition_mean(v)
         data["base_state_status"] = base_status.astype(str)
-    data.update(_axes(modes, g_labels, g_values, g_fit, groups, entries))
+    data.update(condition_axes(modes, g_labels, g_values, g_fit, groups, entries))
     attrs = {"scan_group": scan_group,
              "fitted_g_source": g_fit.source if g_fit else "none",
              "fitted_g_mapping": g_fit.describe() if g_fit else "none",
@@ -371,7 +374,7 @@ def reduce_dispersion(files: Sequence[str | Path], manifest: Sequence[Mapping],
     return build_dataset("dispersion", data, "granwaves workflow-reduce dispersion", attrs)
 
 
-def _axes(modes, g_labels, g_values, g_fit: FittedG | None, groups: Mapping,
+def condition_axes(modes, g_labels, g_values, g_fit: FittedG | None, groups: Mapping,
           entries: Sequence[Mapping]) -> dict:
     """The mode, component and g axes, and what names each condition (its groups and
     swept values, from its first replica's point)."""

@@ -19,16 +19,17 @@ import numpy as np
 import xarray as xr
 
 from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
+from granwaves.analysis.lees_edwards import is_lees_edwards
 from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
 from granwaves.contract.build import build_dataset
 from granwaves.contract.estimators import SPONTANEOUS_ESTIMATES
-from granwaves.contract.replicas import run_verdict
+from granwaves.contract.replicas import run_verdict, select_conditions
 from granwaves.contract.run_file import CONFIG_KEYS, RUN_ATTRS
 from granwaves.datasets.cf import open_dataset, swept_json
 from granwaves.datasets.conditions import pool_conditions
 from granwaves.errors import DatasetError
-from granwaves.points import condition_path, point_path
+from granwaves.points import condition_path, group_replicas, point_path
 
 # Common axes of the stacked spectra and autocorrelations.
 N_COMMON = 400
@@ -52,6 +53,29 @@ def manifest_entries(files: Sequence, manifest: Sequence[Mapping], forced: bool 
             raise DatasetError(f"manifest[{i}]: {missing} missing; allowed: entries with "
                                f"{list(need)} (granwaves.pipeline's manifest)")
     return [dict(m) for m in manifest]
+
+
+def require_lees_edwards(files: Sequence, analyses: Sequence[xr.Dataset], wanted: bool) -> None:
+    """DatasetError naming the analysis files whose cell is not the one a reducer takes:
+    bulk.nc the Lees-Edwards runs (wanted True), the wall cell's datasets the others."""
+    wrong = [str(f) for f, a in zip(files, analyses, strict=True)
+             if is_lees_edwards(a) != wanted]
+    if wrong:
+        cell, other = (("lees_edwards", "walls") if wanted else ("walls", "lees_edwards"))
+        raise DatasetError(f"analyses: {wrong} are of the {other} cell; allowed: {cell} runs "
+                           "only (bulk.nc holds the Lees-Edwards runs, the other datasets the "
+                           "wall cell's)")
+
+
+def replica_selection(entries: Sequence[Mapping], files: Sequence,
+                      analyses: Sequence[xr.Dataset]):
+    """The conditions of the runs and the replicas each pools (granwaves.contract.replicas):
+    (groups {condition: run indices}, stationary [run], failures [run],
+    selected {condition: Replicas}, pooled_runs [[run index]] per condition)."""
+    groups = group_replicas([e["point"] for e in entries])
+    stationary, failures = stationarity_of_runs(files, analyses)
+    selected = select_conditions(groups, stationary)
+    return groups, stationary, failures, selected, [list(r.pooled) for r in selected.values()]
 
 
 def run_coordinates(entries: Sequence[Mapping], configs: Sequence[dict]) -> dict:
@@ -125,6 +149,7 @@ def reduce_spontaneous(files: Sequence[str | Path], manifest: Sequence[Mapping]
     """
     entries = manifest_entries(files, manifest)
     analyses = [open_dataset(f) for f in files]
+    require_lees_edwards(files, analyses, False)
     estimator = _study_estimator(files, analyses)
     scalar = _Scalars(analyses)
     configs = [json.loads(a.attrs["config_json"]) for a in analyses]
@@ -268,6 +293,7 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
     point_entries, configs = [], []
     for file, entry in zip(files, entries, strict=True):
         a = open_dataset(file)
+        require_lees_edwards([file], [a], False)
         for k, v in _forced_columns(a, entry).items():
             rows.setdefault(k, []).append(np.asarray(v, dtype=float))
         n_tone = a.sizes["tone"]
