@@ -83,7 +83,12 @@ def test_synthetic_run_files_hold_exactly_the_contract(forcing, tmp_path):
         assert check(ds, run_file.RUN_FILE) == []
 
 
-@pytest.mark.parametrize("name", list(catalogue.DATASETS))
+# bulk_forced.nc is forced.nc's spec built by the same reducer from the Lees-Edwards forced
+# runs, which the synthetic study has none of: the "forced" case checks its spec
+SYNTHETIC_DATASETS = [n for n in catalogue.DATASETS if n != "bulk_forced"]
+
+
+@pytest.mark.parametrize("name", SYNTHETIC_DATASETS)
 def test_datasets_hold_exactly_the_contract(name):
     datasets, root = syn.cached_datasets()
     assert check(datasets[name], catalogue.DATASETS[name]) == []

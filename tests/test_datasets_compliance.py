@@ -58,7 +58,8 @@ def _passes(path: Path, kind: str) -> None:
     assert high_priority_failures(path) == []
 
 
-@pytest.mark.parametrize("kind", list(DATASETS))
+# (bulk_forced.nc: forced.nc's spec; the synthetic study has no Lees-Edwards forced run)
+@pytest.mark.parametrize("kind", [k for k in DATASETS if k != "bulk_forced"])
 def test_a_reduced_dataset_equals_its_spec_and_passes_cf_and_acdd(kind):
     _, root = syn.cached_datasets()
     _passes(Path(root) / "datasets" / f"{kind}.nc", kind)

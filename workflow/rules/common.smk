@@ -83,8 +83,15 @@ WALLS, LEES_EDWARDS = "walls", "lees_edwards"
 HAS_BULK = any(r.study == "spontaneous" and r.config.cell == LEES_EDWARDS
                for r in RUNS.values()) and (not FROM_DATASETS
                                             or Path(f"{ROOT}/datasets/bulk.nc").exists())
+# the Lees-Edwards forced runs: bulk_forced.nc (forced.nc's spec), read by g.nc
+HAS_BULK_FORCED = HAS_BULK and any(r.study == "forced" and r.config.cell == LEES_EDWARDS
+                                   for r in RUNS.values())
+# g.nc (the g fits): made by every study with forced runs; drawn from where it exists
+HAS_G = any(r.study == "forced" for r in RUNS.values()) and (
+    not FROM_DATASETS or Path(f"{ROOT}/datasets/g.nc").exists())
 DATASET_NAMES = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion",
-                 *(("bulk",) if HAS_BULK else ()))
+                 *(("bulk",) if HAS_BULK else ()),
+                 *(("bulk_forced",) if HAS_BULK_FORCED else ()), *(("g",) if HAS_G else ()))
 DATASETS = expand(f"{ROOT}/datasets/{{name}}.nc", name=DATASET_NAMES)
 COMPARISON = f"{ROOT}/tables/comparison.md"
 TABLES = [f"{ROOT}/tables/rheology_fit.csv", f"{ROOT}/tables/runs.csv", COMPARISON]
@@ -240,8 +247,10 @@ RUN_SETS = {name: run_set_file(f"{ROOT}/plan/{name}-runs.json",
                                f"{ROOT}/datasets/{name}.nc")
             for name, study, cell in (("spontaneous", "spontaneous", WALLS),
                                       ("forced", "forced", WALLS),
-                                      ("bulk", "spontaneous", LEES_EDWARDS))
-            if name != "bulk" or HAS_BULK} if not FROM_DATASETS else {}
+                                      ("bulk", "spontaneous", LEES_EDWARDS),
+                                      ("bulk_forced", "forced", LEES_EDWARDS))
+            if (name != "bulk" or HAS_BULK) and (name != "bulk_forced" or HAS_BULK_FORCED)
+            } if not FROM_DATASETS else {}
 
 
 def run_input(study, path, name="run.nc"):

@@ -40,6 +40,7 @@ rule g:
         forced=f"{ROOT}/datasets/forced.nc",
         rheology=f"{ROOT}/datasets/rheology.nc",
         dispersion=f"{ROOT}/datasets/dispersion.nc",
+        bulk_forced=[f"{ROOT}/datasets/bulk_forced.nc"] if HAS_BULK_FORCED else [],
     output:
         f"{ROOT}/datasets/g.nc",
     log:
@@ -51,4 +52,6 @@ rule g:
         "../envs/granwaves.yaml"
     shell:
         "granwaves workflow-reduce g --forced {input.forced} --rheology {input.rheology}"
-        " --dispersion {input.dispersion} -o {output} 2> {log}"
+        " --dispersion {input.dispersion}"
+        + (" --bulk-forced {input.bulk_forced}" if HAS_BULK_FORCED else "")
+        + " -o {output} 2> {log}"

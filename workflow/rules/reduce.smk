@@ -151,3 +151,27 @@ if HAS_BULK:
             "granwaves workflow-reduce bulk --analyses {input.analyses}"
             " --manifest {params.manifest} --rheology {input.rheology}"
             " {params.options} -o {output} 2> {log}"
+
+
+# The bulk's forced response: the Lees-Edwards forced runs, as forced.nc (g.nc reads it).
+if HAS_BULK_FORCED:
+
+    rule reduce_bulk_forced:
+        input:
+            code=CODE_STAMPS["reduction"],
+            runs=RUN_SETS["bulk_forced"],
+            analyses=study_files("forced", "analysis.nc", LEES_EDWARDS),
+        output:
+            f"{ROOT}/datasets/bulk_forced.nc",
+        params:
+            manifest=manifest("forced", LEES_EDWARDS),
+        log:
+            f"{ROOT}/logs/reduce/bulk_forced.log",
+        resources:
+            mem_mb=2000,
+            runtime=10,
+        conda:
+            "../envs/granwaves.yaml"
+        shell:
+            "granwaves workflow-reduce bulk_forced --analyses {input.analyses}"
+            " --manifest {params.manifest} -o {output} 2> {log}"

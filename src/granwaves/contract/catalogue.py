@@ -33,7 +33,7 @@ from granwaves.contract.spontaneous import SPONTANEOUS
 #: The datasets under results/datasets/, by kind (`granwaves workflow-reduce KIND`).
 DATASETS = {"spontaneous": SPONTANEOUS, "forced": FORCED, "rheology": RHEOLOGY,
             "continuum": CONTINUUM, "signals": SIGNALS, "dispersion": DISPERSION,
-            "bulk": BULK, "g": G}
+            "bulk": BULK, "bulk_forced": FORCED, "g": G}
 #: Every spec, by the file it declares.
 FILES = {"run.nc": RUN_FILE, "analysis.nc (spontaneous)": SPONTANEOUS_ANALYSIS,
          "analysis.nc (forced)": FORCED_ANALYSIS,

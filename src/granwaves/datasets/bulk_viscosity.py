@@ -184,17 +184,28 @@ WALL_SCALARS = ("phi", "phi_bulk", "phi_error", "gap_height", "n_runs", "n_tones
                 "g_uniform_reactive_scale")
 
 
-def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -> xr.Dataset:
-    """results/datasets/g.nc (module docstring) from forced.nc, rheology.nc and dispersion.nc
-    (the study's, or the published one carried over)."""
-    law = rheology_of(rheology)
+def _cells_and_conditions(forced: xr.Dataset, default_cell: str):
+    """(points, condition name per point, True where a point is the Lees-Edwards cell's)."""
     points = swept_values(forced)
     conditions = np.array([forced_condition(p) for p in points])
     cells = (forced["param_cell"].values.astype(str) if "param_cell" in forced.coords
-             else np.full(len(points), "walls"))
-    bulk = cells == LEES_EDWARDS
+             else np.full(len(points), default_cell))
+    return points, conditions, cells == LEES_EDWARDS
+
+
+def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset,
+             bulk_forced: xr.Dataset | None = None) -> xr.Dataset:
+    """results/datasets/g.nc (module docstring) from forced.nc, rheology.nc and dispersion.nc
+    (the study's, or the published one carried over), and the Lees-Edwards cell's forced
+    points from bulk_forced.nc (forced.nc's spec; the wall cell's datasets hold none)."""
+    law = rheology_of(rheology)
+    points, conditions, bulk = _cells_and_conditions(forced, "walls")
     wall_names = list(dict.fromkeys(conditions[~bulk].tolist()))
-    bulk_names = list(dict.fromkeys(conditions[bulk].tolist()))
+    bulk_source = forced if bulk_forced is None else bulk_forced
+    _, bulk_conditions, in_bulk = (
+        (points, conditions, bulk) if bulk_forced is None
+        else _cells_and_conditions(bulk_forced, LEES_EDWARDS))
+    bulk_names = list(dict.fromkeys(bulk_conditions[in_bulk].tolist()))
     n, m = len(wall_names), len(bulk_names)
     wall = {**_empty(("g_wall", "g_uniform_rescaled", "g_uniform"), n),
             **{k: np.full(n, np.nan) for k in WALL_SCALARS},
@@ -221,7 +232,7 @@ def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset) -
                                                "g_bulk_reactive_scale")}}
     for i, name in enumerate(bulk_names):
         try:
-            _bulk_condition(law, forced, bulk & (conditions == name), lees, i)
+            _bulk_condition(law, bulk_source, in_bulk & (bulk_conditions == name), lees, i)
         except (GranwavesError, ValueError, RuntimeError) as err:
             lees["g_bulk_message"][i] = f"no fit: {err}"
     data = {**wall, **lees, "condition": np.asarray(wall_names, dtype=str),

@@ -281,8 +281,10 @@ _LINEARITY_ONLY = tuple(f"chi_{part}_{c}{s}" for part in ("real", "imag") for c 
                         for s in ("", "_stderr"))
 
 
-def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> xr.Dataset:
-    """results/datasets/forced.nc: one entry per (run, tone) (dim `point`).
+def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping],
+                  lees_edwards: bool = False) -> xr.Dataset:
+    """results/datasets/forced.nc: one entry per (run, tone) (dim `point`); with
+    lees_edwards, bulk_forced.nc: the same of the Lees-Edwards cell's forced runs.
 
     |chi| and alpha of u_hat_x and u_hat_z per unit force density with block errors, in code
     units and in the paper's (rho, P, d), the tone's omega (code, / gamma_dot, d sqrt(rho/P),
@@ -293,7 +295,7 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
     point_entries, configs = [], []
     for file, entry in zip(files, entries, strict=True):
         a = open_dataset(file)
-        require_lees_edwards([file], [a], False)
+        require_lees_edwards([file], [a], lees_edwards)
         for k, v in _forced_columns(a, entry).items():
             rows.setdefault(k, []).append(np.asarray(v, dtype=float))
         n_tone = a.sizes["tone"]
@@ -304,7 +306,8 @@ def reduce_forced(files: Sequence[str | Path], manifest: Sequence[Mapping]) -> x
             **{k: v for k, v in col.items() if k not in _LINEARITY_ONLY},
             "lockin_blocks": col["lockin_blocks"].astype(int),
             **_linearity([e["point"] for e in point_entries], col)}
-    return build_dataset("forced", data, "granwaves workflow-reduce forced")
+    kind = "bulk_forced" if lees_edwards else "forced"
+    return build_dataset(kind, data, f"granwaves workflow-reduce {kind}")
 
 
 def _forced_columns(a: xr.Dataset, entry: Mapping) -> dict[str, np.ndarray]:

@@ -4,7 +4,7 @@ wires files to a function of granwaves.pipeline or granwaves.datasets; the analy
 
     workflow-config    resolved run config (YAML) of one job; forced tones from the reference
     workflow-reduce    spontaneous | forced | rheology | signals | continuum | dispersion |
-                       bulk | g
+                       bulk | bulk_forced | g
     workflow-figure    Fig. 1, 2, 3, 4 or 5 from datasets (PDF + PNG)
     workflow-tables    rheology fit and run parameter tables for the report (CSV)
     workflow-compare   the study beside the paper's claims (Markdown)
@@ -46,7 +46,7 @@ def register(sub) -> None:
 
     p = sub.add_parser("workflow-reduce", help="assemble one dataset")
     p.add_argument("kind", choices=["spontaneous", "forced", "rheology", "signals",
-                                    "continuum", "dispersion", "bulk", "g"],
+                                    "continuum", "dispersion", "bulk", "bulk_forced", "g"],
                    help="the dataset to assemble")
     p.add_argument("--analyses", nargs="+", help="analysis files (spontaneous, forced, "
                    "dispersion: the wall cell's runs; bulk: the Lees-Edwards runs)")
@@ -54,6 +54,7 @@ def register(sub) -> None:
                    "analysis file (spontaneous, forced, dispersion, bulk)")
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")
+    p.add_argument("--bulk-forced", help="bulk_forced.nc: the Lees-Edwards forced runs (g)")
     p.add_argument("--rheology", help="rheology.nc")
     p.add_argument("--dispersion", help="dispersion.nc, whose base states the runs' carry (g)")
     p.add_argument("--reference", help="reference run file (signals)")
@@ -213,6 +214,9 @@ def _reduce(args) -> int:
         _needs(args, "analyses", "manifest")
         reduce = runs.reduce_spontaneous if args.kind == "spontaneous" else runs.reduce_forced
         ds = reduce(args.analyses, json.loads(args.manifest))
+    elif args.kind == "bulk_forced":
+        _needs(args, "analyses", "manifest")
+        ds = runs.reduce_forced(args.analyses, json.loads(args.manifest), lees_edwards=True)
     elif args.kind == "rheology":
         _needs(args, "spontaneous", "group")
         ds = rheology_fit.reduce_rheology(_open(args.spontaneous), args.group)
@@ -231,7 +235,8 @@ def _reduce(args) -> int:
     elif args.kind == "g":
         _needs(args, "forced", "rheology", "dispersion")
         ds = bulk_viscosity.reduce_g(_open(args.forced), _open(args.rheology),
-                                     _open(args.dispersion))
+                                     _open(args.dispersion),
+                                     _open(args.bulk_forced) if args.bulk_forced else None)
     elif args.kind == "signals":
         _needs(args, "reference_path", "spontaneous", "group")
         if (args.reference is None) == (args.carried is None):
