@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.75379261133098
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 1.8737984261488403
-  angular_frequency: 1.4394195916744716
+  angular_frequency: 1.439419592186709
   direction: z
 - amplitude: 1.8737984261488403
-  angular_frequency: 3.490592509810593
+  angular_frequency: 3.490592511052769
   direction: z
 - amplitude: 1.8737984261488403
-  angular_frequency: 5.793663856489748
+  angular_frequency: 5.793663858551504
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67494103914733
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9042260668929866
-  angular_frequency: 1.5218033789342686
+  angular_frequency: 1.52180337958516
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 3.690373193915601
+  angular_frequency: 3.6903731954940127
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 6.125258600210431
+  angular_frequency: 6.125258602830269
   direction: z
 friction: 0.4
 gap_height: 40.0

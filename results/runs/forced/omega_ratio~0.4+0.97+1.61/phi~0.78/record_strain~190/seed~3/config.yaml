@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.24404917351783
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8957138805964624
-  angular_frequency: 1.4422976099908573
+  angular_frequency: 1.442297610608371
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 3.4975717042278287
+  angular_frequency: 3.497571705725299
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 5.805247880213201
+  angular_frequency: 5.805247882698692
   direction: z
 friction: 0.4
 gap_height: 40.0

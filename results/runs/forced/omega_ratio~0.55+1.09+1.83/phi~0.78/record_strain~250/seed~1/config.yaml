@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.75379261133098
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9368992130744201
-  angular_frequency: 1.9792019385523985
+  angular_frequency: 1.9792019392567248
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 3.9224183873129355
+  angular_frequency: 3.922418388708782
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 6.585344631910708
+  angular_frequency: 6.585344634254193
   direction: z
 friction: 0.4
 gap_height: 40.0

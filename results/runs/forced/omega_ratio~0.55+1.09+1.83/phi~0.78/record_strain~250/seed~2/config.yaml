@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67494103914733
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9042260668929866
-  angular_frequency: 2.0924796460346196
+  angular_frequency: 2.092479646929595
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 4.1469142075958825
+  angular_frequency: 4.1469142093695615
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 6.962250458624279
+  angular_frequency: 6.962250461602107
   direction: z
 friction: 0.4
 gap_height: 40.0

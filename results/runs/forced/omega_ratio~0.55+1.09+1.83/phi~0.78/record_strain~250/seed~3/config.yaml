@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.24404917351783
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8957138805964624
-  angular_frequency: 1.9831592137374288
+  angular_frequency: 1.98315921458651
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 3.930260987225086
+  angular_frequency: 3.9302609889078104
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 6.598511565708172
+  angular_frequency: 6.598511568533296
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.75379261133098
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9368992130744201
-  angular_frequency: 2.5189842854303253
+  angular_frequency: 2.5189842863267407
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 4.354244264815276
+  angular_frequency: 4.354244266364795
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 7.44899638691539
+  angular_frequency: 7.448996389566218
   direction: z
 friction: 0.4
 gap_height: 40.0

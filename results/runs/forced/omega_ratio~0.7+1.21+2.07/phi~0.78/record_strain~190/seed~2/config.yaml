@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67494103914733
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9042260668929866
-  angular_frequency: 2.66315591313497
+  angular_frequency: 2.66315591427403
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 4.603455221276162
+  angular_frequency: 4.603455223245109
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 7.875332485984839
+  angular_frequency: 7.875332489353203
   direction: z
 friction: 0.4
 gap_height: 40.0

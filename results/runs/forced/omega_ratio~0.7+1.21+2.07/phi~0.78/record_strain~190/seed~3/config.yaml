@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.24404917351783
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8957138805964624
-  angular_frequency: 2.524020817484
+  angular_frequency: 2.5240208185646487
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 4.362950270222343
+  angular_frequency: 4.3629502720903215
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 7.463890131702685
+  angular_frequency: 7.463890134898318
   direction: z
 friction: 0.4
 gap_height: 40.0

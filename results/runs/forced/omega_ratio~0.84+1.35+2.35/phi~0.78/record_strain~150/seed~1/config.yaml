@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.75379261133098
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9368992130744201
-  angular_frequency: 3.02278114251639
+  angular_frequency: 3.0227811435920886
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 4.8580411219013415
+  angular_frequency: 4.858041123630143
   direction: z
 - amplitude: 0.9368992130744201
-  angular_frequency: 8.45659010108752
+  angular_frequency: 8.456590104096914
   direction: z
 friction: 0.4
 gap_height: 40.0

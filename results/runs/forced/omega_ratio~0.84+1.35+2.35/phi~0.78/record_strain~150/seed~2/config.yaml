@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67494103914733
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9042260668929866
-  angular_frequency: 3.195787095761964
+  angular_frequency: 3.195787097128836
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 5.136086403903157
+  angular_frequency: 5.136086406099915
   direction: z
 - amplitude: 0.9042260668929866
-  angular_frequency: 8.940594851238828
+  angular_frequency: 8.940594855062816
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.24404917351783
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8957138805964624
-  angular_frequency: 3.0288249809808
+  angular_frequency: 3.0288249822775786
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 4.867754433719144
+  angular_frequency: 4.867754435803252
   direction: z
 - amplitude: 0.8957138805964624
-  angular_frequency: 8.473498458696287
+  angular_frequency: 8.473498462324178
   direction: z
 friction: 0.4
 gap_height: 40.0

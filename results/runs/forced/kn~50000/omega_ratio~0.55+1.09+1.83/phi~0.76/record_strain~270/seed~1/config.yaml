@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 58.80054378488518
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.3487057767911656
-  angular_frequency: 0.9696025884563885
+  angular_frequency: 0.9749641730848115
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 1.9215760389408425
+  angular_frequency: 1.9322017248408083
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 3.2261322488639834
+  angular_frequency: 3.2439717031731
   direction: z
 friction: 0.4
 gap_height: 40.0

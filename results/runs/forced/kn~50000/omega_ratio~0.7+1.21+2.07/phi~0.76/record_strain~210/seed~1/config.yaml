@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 58.80054378488518
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.3487057767911656
-  angular_frequency: 1.2340396580354034
+  angular_frequency: 1.2408634930170326
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 2.1331256946040544
+  angular_frequency: 2.144921180786585
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 3.649231560190407
+  angular_frequency: 3.6694106150646535
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 58.80054378488518
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.3487057767911656
-  angular_frequency: 1.480847589642484
+  angular_frequency: 1.4890361916204393
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 2.3799336262111352
+  angular_frequency: 2.393093879389992
   direction: z
 - amplitude: 0.3487057767911656
-  angular_frequency: 4.142847423404569
+  angular_frequency: 4.165756012271467
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67110678953643
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9527503004695548
-  angular_frequency: 2.2148893890070225
+  angular_frequency: 2.214889390068483
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 4.3895080618502815
+  angular_frequency: 4.389508063953903
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 7.369541057968821
+  angular_frequency: 7.369541061500589
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67110678953643
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9527503004695548
-  angular_frequency: 2.818950131463483
+  angular_frequency: 2.818950132814433
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 4.872756655815449
+  angular_frequency: 4.872756658150663
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 8.336038245899157
+  angular_frequency: 8.336038249894107
   direction: z
 friction: 0.4
 gap_height: 40.0

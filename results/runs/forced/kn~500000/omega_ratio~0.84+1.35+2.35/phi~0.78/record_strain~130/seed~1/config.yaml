@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.67110678953643
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.9527503004695548
-  angular_frequency: 3.3827401577561798
+  angular_frequency: 3.3827401593773194
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 5.436546682108147
+  angular_frequency: 5.43654668471355
   direction: z
 - amplitude: 0.9527503004695548
-  angular_frequency: 9.463618298484551
+  angular_frequency: 9.463618303019881
   direction: z
 friction: 0.4
 gap_height: 40.0

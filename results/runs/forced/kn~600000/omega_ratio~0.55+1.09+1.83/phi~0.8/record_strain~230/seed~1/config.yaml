@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 55.12644003866471
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 3.838098576592917
-  angular_frequency: 5.013941220480812
+  angular_frequency: 5.013941220397088
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 9.936719873316518
+  angular_frequency: 9.936719873150594
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 16.682749879054338
+  angular_frequency: 16.682749878775766
   direction: z
 friction: 0.4
 gap_height: 40.0

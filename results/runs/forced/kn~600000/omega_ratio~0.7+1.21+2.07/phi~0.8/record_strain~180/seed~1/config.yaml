@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 55.12644003866471
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 3.838098576592917
-  angular_frequency: 6.381379735157396
+  angular_frequency: 6.381379735050839
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 11.030670685057785
+  angular_frequency: 11.030670684873593
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 18.870651502536873
+  angular_frequency: 18.870651502221765
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 55.12644003866471
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 3.838098576592917
-  angular_frequency: 7.657655682188876
+  angular_frequency: 7.657655682061007
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 12.306946632089266
+  angular_frequency: 12.306946631883763
   direction: z
 - amplitude: 3.838098576592917
-  angular_frequency: 21.42320339659983
+  angular_frequency: 21.423203396242105
   direction: z
 friction: 0.4
 gap_height: 40.0

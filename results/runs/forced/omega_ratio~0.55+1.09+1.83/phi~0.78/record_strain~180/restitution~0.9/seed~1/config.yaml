@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.93563943384586
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.7899428450798976
-  angular_frequency: 1.7815221827582481
+  angular_frequency: 1.8127820027890276
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 3.53065305310271
+  angular_frequency: 3.5926043328000725
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 5.927610171722898
+  angular_frequency: 6.031620118370764
   direction: z
 friction: 0.4
 gap_height: 40.0

@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.74064655044761
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8860065757026031
-  angular_frequency: 2.0215869932649473
+  angular_frequency: 2.009065328248366
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 4.0064178593796225
+  angular_frequency: 3.981602195983125
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 6.726371268499733
+  angular_frequency: 6.684708273990017
   direction: z
 friction: 0.4
 gap_height: 40.0

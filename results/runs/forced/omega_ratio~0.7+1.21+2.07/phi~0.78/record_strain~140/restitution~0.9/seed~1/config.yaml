@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.93563943384586
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.7899428450798976
-  angular_frequency: 2.2673918689650425
+  angular_frequency: 2.307177094458762
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 3.9193488020681455
+  angular_frequency: 3.98812040613586
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 6.705001669653769
+  angular_frequency: 6.822652265042339
   direction: z
 friction: 0.4
 gap_height: 40.0

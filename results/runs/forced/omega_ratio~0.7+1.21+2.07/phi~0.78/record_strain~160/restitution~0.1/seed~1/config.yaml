@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.74064655044761
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8860065757026031
-  angular_frequency: 2.572928900519023
+  angular_frequency: 2.5569922359524653
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 4.447491385182883
+  angular_frequency: 4.419943722146404
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 7.6085183201062545
+  angular_frequency: 7.561391326316576
   direction: z
 friction: 0.4
 gap_height: 40.0

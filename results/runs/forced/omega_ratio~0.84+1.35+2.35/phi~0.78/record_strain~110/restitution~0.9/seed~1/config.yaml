@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.93563943384586
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.7899428450798976
-  angular_frequency: 2.720870242758051
+  angular_frequency: 2.7686125133505146
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 4.372827175861154
+  angular_frequency: 4.449555825027613
   direction: z
 - amplitude: 0.7899428450798976
-  angular_frequency: 7.611958417239787
+  angular_frequency: 7.745523102825844
   direction: z
 friction: 0.4
 gap_height: 40.0

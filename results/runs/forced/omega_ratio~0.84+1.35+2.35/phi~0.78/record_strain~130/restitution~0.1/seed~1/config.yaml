@@ -1,3 +1,4 @@
+cell: walls
 cell_length: 56.74064655044761
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
@@ -7,13 +8,13 @@ dt: null
 dt_fraction: 0.08
 forcing:
 - amplitude: 0.8860065757026031
-  angular_frequency: 3.087514680622828
+  angular_frequency: 3.0683906831429586
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 4.962077165286688
+  angular_frequency: 4.931342169336898
   direction: z
 - amplitude: 0.8860065757026031
-  angular_frequency: 8.637689880313864
+  angular_frequency: 8.584188220697563
   direction: z
 friction: 0.4
 gap_height: 40.0

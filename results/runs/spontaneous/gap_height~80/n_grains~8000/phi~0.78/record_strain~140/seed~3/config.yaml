@@ -1,3 +1,4 @@
+cell: walls
 cell_length: null
 checkpoint_every_strain: 20.0
 diameter_distribution: uniform
