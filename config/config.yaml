@@ -43,11 +43,12 @@
 # grains, walls and cell length L, no growth, a 15-strain transient; its bulk phi can still
 # differ by ~0.002 (forced.nc records phi_bulk and P per point).
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
-# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates
-# measured on an earlier study's own runs on an Intel Xeon: 35.0 ns per particle-step for two
-# jobs side by side at dt_fraction 0.08, skin 0.3 d): 2.04 CPU-hours, ~1 h with -j2 on an
-# idle 2-core machine; measured: 1.51 CPU-hours, ~47 min on an AMD EPYC with AVX-512 (27 ns
-# per particle-step under -j2); ~61 min at the Xeon's rates (BENCHMARKS.md, "Workflow").
+# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates of
+# the packed step loop on the 2-core AMD EPYC: ~22 ns per particle-step for two jobs side by
+# side at dt_fraction 0.08, skin 0.3 d): 1.96 CPU-hours, 0.99 h with -j2 (the wall cell's
+# paper study 1.28, the bulk cells 0.33, the added replicas and kappa_n x 25 0.35);
+# observed 89 min, the first ~25 of them sharing the cores with other sessions' work
+# (BENCHMARKS.md, "Workflow").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)
