@@ -65,11 +65,6 @@ def test_a_reduced_dataset_equals_its_spec_and_passes_cf_and_acdd(kind):
     _passes(Path(root) / "datasets" / f"{kind}.nc", kind)
 
 
-# The published datasets were reduced before the discovery metadata and the UDUNITS units;
-# they are remade together (their reduction codes must agree), which dispersion.nc's base
-# states need the run files for (not in the repository).
-@pytest.mark.xfail(strict=True, reason="the published datasets predate the discovery "
-                   "metadata; remade with dispersion.nc from the run files")
 @pytest.mark.parametrize("kind", list(DATASETS))
 def test_published_dataset_equals_its_spec_and_passes_cf_and_acdd(kind):
     _passes(PUBLISHED / f"{kind}.nc", kind)

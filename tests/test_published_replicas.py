@@ -94,9 +94,6 @@ def test_spontaneous_nc_pools_the_selected_replicas():
     assert left_out > 0
 
 
-@pytest.mark.xfail(strict=True, reason="the published dispersion.nc predates the replica "
-                   "policy (it pools non-stationary replicas) and cannot be remade without "
-                   "the run files (its base-state model reads them)")
 def test_dispersion_nc_pools_the_selected_replicas():
     ds = xr.load_dataset(RESULTS / "datasets" / "dispersion.nc")
     selection, verdicts = _selection(ds)
