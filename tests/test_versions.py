@@ -147,24 +147,20 @@ def test_each_file_is_judged_by_the_version_it_records(tmp_path):
                                                     versions.analysis_code(): [str(ds_stale)]}
 
 
-def test_a_stamp_newer_than_every_stale_file_is_kept_else_written_newer(tmp_path):
-    """remake leaves a stamp newer than every stale file (its time reruns them) and
-    otherwise writes it, absent or not, newer than the newest: Snakemake 9 does not run the
-    rule of a missing input for a job whose outputs exist."""
+def test_a_stamp_older_than_every_stale_file_is_removed_else_kept(tmp_path):
     import os
 
     stamp = Path(code_stamp(str(tmp_path), "analysis"))
     assert stamp.name == f"analysis-{versions.analysis_code()}"
+    stamp.parent.mkdir()
+    stamp.touch()
     old, new = tmp_path / "old.nc", tmp_path / "new.nc"
     old.touch()
     new.touch()
-    os.utime(old, (1.0, 1.0))
-    os.utime(new, (5.0, 5.0))
-    remake(stamp, [old, new])          # no stamp: written now, newer than both
-    assert stamp.exists() and stamp.stat().st_mtime > 5.0
-    os.utime(stamp, (3.0, 3.0))        # new.nc is newer than the stamp: written again
-    remake(stamp, [old, new])
-    assert stamp.stat().st_mtime > 5.0
-    os.utime(stamp, (2.0, 2.0))        # only old.nc stale, and older than the stamp
+    os.utime(old, (1.0, 1.0))          # older than the stamp: the stamp remakes it
     remake(stamp, [old])
-    assert stamp.stat().st_mtime == 2.0  # newer than old.nc already: left as it is
+    assert stamp.exists()
+    os.utime(stamp, (2.0, 2.0))        # new.nc is newer than the stamp: only a new stamp will
+    remake(stamp, [old, new])
+    assert not stamp.exists()
+    remake(stamp, [new])               # no stamp: its rule runs first anyway

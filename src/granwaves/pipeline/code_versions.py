@@ -22,7 +22,6 @@ with the current code:
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -98,18 +97,11 @@ def stale_files(files: Iterable[str | Path], kind: str) -> list[str]:
 
 def remake(stamp: str | Path, stale: Iterable[str | Path]) -> None:
     """Make sure the workflow remakes the `stale` files, whose rules take `stamp` as an
-    input: a stamp newer than each of them does it by itself; else it is written now (an
-    absent stamp is not enough: Snakemake 9 does not run a missing input's rule for a job
-    whose outputs exist, so 108 stale analyses of a copied-in study stayed as they were)."""
+    input: a stamp no newer than each of them does it by itself (or its absence: its rule
+    then runs first); else it is removed, so that its rule writes it again, now."""
     stamp = Path(stamp)
-    stale = [Path(f) for f in stale]
-    if stamp.exists() and all(f.stat().st_mtime < stamp.stat().st_mtime for f in stale):
-        return
-    stamp.parent.mkdir(parents=True, exist_ok=True)
-    stamp.touch()
-    newest = max(f.stat().st_mtime for f in stale)
-    if stamp.stat().st_mtime <= newest:  # a coarse clock: one tick past the newest
-        os.utime(stamp, (newest + 1.0, newest + 1.0))
+    if stamp.exists() and any(Path(f).stat().st_mtime >= stamp.stat().st_mtime for f in stale):
+        stamp.unlink()
 
 
 def mixed_datasets(dataset_files: Iterable[str | Path]) -> dict[str, list[str]]:
