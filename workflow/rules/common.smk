@@ -138,8 +138,13 @@ def in_cell(run, cell):
 
 
 def study_files(study, name, cell=None):
-    return [run_file(s, p, name) for (s, p), r in RUNS.items()
-            if s == study and in_cell(r, cell)]
+    """The files `name` of a study's runs (of `cell`); a published run's analysis file is
+    ancient: a fresh clone dates every file by its checkout, in no order that says which
+    was made from which, and a published analysis is not remade (it has no run file)."""
+    published = globals().get("PUBLISHED", ())
+    return [ancient(f) if name == "analysis.nc" and (s, p) in published else f
+            for (s, p), r in RUNS.items() if s == study and in_cell(r, cell)
+            for f in [run_file(s, p, name)]]
 
 
 def quoted_json(value):
@@ -201,6 +206,7 @@ except GranwavesError as err:
 from granwaves.pipeline.published import (  # noqa: E402
     CARRIED,
     CARRIED_FOLDER,
+    align_mtimes,
     carried_datasets,
     changed_tracked_files,
     forced_on_published,
@@ -218,7 +224,11 @@ try:
         forced_on_published(RUNS.values(), PUBLISHED, RUN_ROOT)
         if PUBLISHED:
             carried_datasets(f"{ROOT}/datasets", f"{ROOT}/{CARRIED_FOLDER}")
+            _fresh_clone = not Path(CODE_STAMPS["reduction"]).exists()
             stamp_fresh_clone(CODE_STAMPS["reduction"], DATASETS, "reduction")
+            if _fresh_clone and not stale_files(DATASETS, "reduction"):
+                align_mtimes(DATASETS + TABLES + FIGURES
+                             + [str(f) for f in Path("src/granwaves/figures").glob("*.py")])
             stamp_fresh_clone(CODE_STAMPS["analysis"], study_files("spontaneous", "analysis.nc")
                               + study_files("forced", "analysis.nc"), "analysis")
         _rerun = [r for r in without_run_file(RUNS.values(), RUN_ROOT)

@@ -117,6 +117,17 @@ def stamp_fresh_clone(stamp: str | Path, files: Iterable[str | Path], kind: str)
         os.utime(stamp, (0, 0))
 
 
+def align_mtimes(files: Iterable[str | Path]) -> None:
+    """Date every existing file of `files` alike (the newest of their times): a fresh clone
+    dates each by its checkout, in the order of their names, so that a dataset checked out
+    after another it was made from would seem updated and remake its reductions."""
+    existing = [Path(f) for f in files if Path(f).exists()]
+    if existing:
+        newest = max(f.stat().st_mtime for f in existing)
+        for f in existing:
+            os.utime(f, (newest, newest))
+
+
 def run_set_file(file: str | Path, run_paths: list[str], dataset: str | Path) -> str:
     """`file` holding the run paths a dataset is reduced from, as an input of its rule.
 
