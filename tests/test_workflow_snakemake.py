@@ -681,8 +681,9 @@ def test_extended_datasets_hold_the_published_conditions_unchanged(replayed, tmp
     python = Path(sys.executable)
     (clone / "bin" / "granwaves").write_text(EXTENDING.format(
         python=python, tests=REPO / "tests", granwaves=python.with_name("granwaves")))
-    published = _files(clone / "results")
     assert set(scheduled(clone, "config/replay.yaml")) <= {"figure", "all"}
+    # (after the clone's first DAG, which dates its datasets, tables and figures alike)
+    published = _files(clone / "results")
     cfg = variant_config(clone, "more.yaml", lambda c: None)
     more = yaml.safe_load((clone / "config" / "replay.yaml").read_text())
     more["studies"]["spontaneous"]["sweeps"][0]["axes"]["phi"].append(0.77)
