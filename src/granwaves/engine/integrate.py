@@ -188,9 +188,11 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     fault_value = np.zeros(1)
     kin = np.empty((n_rows, N_KIN))
     acc = np.zeros((n_rows, N_ACC))
-    pos_rows = np.empty((n_rows, 2))  # the build's positions and radii, ghosts included
-    rad_rows = np.empty(n_rows)
-    old_ghost_of = np.empty(n_free, np.int64)
+    # the Lees-Edwards build's positions and radii, ghosts included (none in the wall cell)
+    n_scratch = n_rows if periodic else 0
+    pos_rows = np.empty((n_scratch, 2))
+    rad_rows = np.empty(n_scratch)
+    old_ghost_of = np.empty(n_free if periodic else 0, np.int64)
     pack(pos=pos, vel=vel, spin=spin, rad=rad, force=grains.force, torque=grains.torque,
          n_free=n_free, n_wall_bottom=n_wall_bottom, half_v=half_v, kin=kin, acc=acc)
     for i in range(n_free):  # v(t) predicted for the first step; the drift predicts the next
