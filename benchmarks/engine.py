@@ -165,7 +165,7 @@ def _kernel_costs(state, reps: int = 200) -> tuple[float, float]:
     costs = []
     for kernel, args in ((rebuilds, (st.grains, st.pairs, st.params)),
                          (samples, (st.grains, st.pairs, st.params, st.record,
-                                    packed_copy(st.grains, st.params)[0]))):
+                                    packed_copy(st.grains, st.params, st.pairs, st.counters)[0]))):
         kernel(1, *args)  # compile
         best = math.inf
         for _ in range(3):

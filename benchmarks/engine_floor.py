@@ -88,7 +88,7 @@ def floor_ns(state, n_steps: int, burst: int = 40) -> float:
     loads the kernel)."""
     g, p, pr = state.grains, state.params, state.pairs
     n = p.n_free
-    kin, acc = packed_copy(g, p)
+    kin, acc = packed_copy(g, p, pr, state.counters)
     hist = pr.hist.copy()
     args = (kin, acc, pr.pair_i, pr.nbr, int(pr.nbr_start[n]), hist, pr.gam, g.inv_mass,
             g.inv_inertia, n, p.length, p.dt, p.kn, p.kt, p.friction)
@@ -96,7 +96,7 @@ def floor_ns(state, n_steps: int, burst: int = 40) -> float:
     cpu = 0.0
     bursts = max(1, n_steps // burst)
     for _ in range(bursts):
-        kin[:], acc[:] = packed_copy(g, p)
+        kin[:], acc[:] = packed_copy(g, p, pr, state.counters)
         hist[:] = pr.hist
         c0 = time.process_time()
         floor_steps(burst, *args)

@@ -69,7 +69,9 @@ from granwaves.engine.packed import (
     KZ,
     N_ACC,
     N_KIN,
+    image_offset,
     pack,
+    refresh_ghosts,
     unpack_forces,
     unpack_motion,
     unpack_positions,
@@ -222,8 +224,8 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 x -= length
             kin[n_free + k, KX] = x
         if periodic:
-            offset = _image_offset(shift_bottom, shift_top, length)
-            _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump)
+            offset = image_offset(shift_bottom, shift_top, length)
+            refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump)
         t1 = read_ticks()
         ticks[PT_WALLS] += t1 - t0
         if rebuild:
@@ -232,7 +234,7 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
                 old_ghost_of[:n_ghost] = ghost_of[:n_ghost]
                 _wrap_periodic(kin, n_free, length, gap, offset, image_jump)
                 n_ghost = _select_ghosts(kin, n_free, 2.0 * r_max + skin, ghost_of)
-                _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset,
+                refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset,
                                 image_jump)
                 for k in range(n_free + n_ghost):
                     pos_rows[k, 0] = kin[k, KX]
@@ -377,34 +379,6 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     advanced = Counters(step, sample, rebuild, n_rebuilds, shift_bottom, shift_top, t_build,
                         ke_prev, phi_sum, phi_samples, n_ghost)
     return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
-
-
-@njit(cache=True)
-def _image_offset(shift_bottom, shift_top, length):
-    """The Lees-Edwards image's x offset in [0, L): the two walls' relative shift, which
-    grows at gamma_dot L_z."""
-    offset = shift_top - shift_bottom
-    return offset + length if offset < 0.0 else offset
-
-
-@njit(cache=True)
-def _refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump):
-    """Ghost rows n_free + g of kin <- the image above of grain ghost_of[g]: x + offset
-    (modulo L), z + L_z, v_x + gamma_dot L_z (image_jump), the same radius, v_z and spin."""
-    for g in range(n_ghost):
-        o = ghost_of[g]
-        row = n_free + g
-        x = kin[o, KX] + offset
-        if x >= length:
-            x -= length
-        kin[row, KX] = x
-        kin[row, KZ] = kin[o, KZ] + gap
-        kin[row, KR] = kin[o, KR]
-        kin[row, KVX] = kin[o, KVX] + image_jump
-        kin[row, KVZ] = kin[o, KVZ]
-        kin[row, KW] = kin[o, KW]
-        kin[row, KVPX] = kin[o, KVPX] + image_jump
-        kin[row, KVPZ] = kin[o, KVPZ]
 
 
 @njit(cache=True)
