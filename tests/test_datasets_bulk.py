@@ -96,3 +96,32 @@ def test_a_wall_cell_reducer_refuses_a_lees_edwards_analysis(study):
     entry = {"path": path, "groups": ["bulk"], "point": {"phi": 0.74}}
     with pytest.raises(DatasetError, match="lees_edwards cell; allowed: walls runs only"):
         reduce_spontaneous([file], [entry])
+
+
+def test_the_exponent_and_fig5_take_the_bulk_phi_scan_only(study):
+    """Runs of another sweep group (variants at one phi) are reduced beside the scan, but the
+    exponent and Fig. 5's run panel leave them out: here the replicas 2 and 3 of one
+    condition moved to a group of their own (its first replica keeps it in the scan)."""
+    from granwaves.datasets.bulk import reduce_bulk
+    from granwaves.figures.fig5 import _scan
+
+    datasets, root = study
+    bulk = datasets["bulk"]
+    scan = str(bulk["group"].values[0]).split(",")[0]
+    moved = np.array(["/seed~" in str(r) for r in bulk["run"].values])
+    assert 0 < moved.sum() < bulk.sizes["run"]
+    manifest = [{"path": str(bulk["run"].values[r]),
+                 "groups": ["bulk_variants"] if moved[r]
+                 else str(bulk["group"].values[r]).split(","),
+                 "point": json.loads(str(bulk["swept_values"].values[r]))}
+                for r in range(bulk.sizes["run"])]
+    files = [f"{root}/spontaneous/{m['path']}/analysis.nc" for m in manifest]
+    split = reduce_bulk(files, manifest, datasets["rheology"], [2.0, 0.0], scan_group=scan)
+    assert split.attrs["scan_group"] == scan
+    used = split.attrs["bulk_exponent_message"].split("runs: ")[1].split(", ")
+    assert used and not set(used) & set(bulk["run"].values[moved])
+    stationary = bulk["stationarity_passed"].values.astype(bool)
+    assert float(split["bulk_exponent_dof"]) == (stationary & ~moved).sum() - 2
+    assert list(_scan(split)[1]) == list(~moved)
+    # every run in the scan: the exponent and the figure take them all
+    assert list(_scan(bulk)[1]) == [True] * bulk.sizes["run"]

@@ -140,6 +140,7 @@ if HAS_BULK:
         params:
             manifest=manifest("spontaneous", LEES_EDWARDS),
             options=cli_options(config["continuum"], {"g_values": "--g-values"}),
+            group=config["rheology"].get("bulk_group", "bulk"),
         log:
             f"{ROOT}/logs/reduce/bulk.log",
         resources:
@@ -150,7 +151,7 @@ if HAS_BULK:
         shell:
             "granwaves workflow-reduce bulk --analyses {input.analyses}"
             " --manifest {params.manifest} --rheology {input.rheology}"
-            " {params.options} -o {output} 2> {log}"
+            " --group {params.group} {params.options} -o {output} 2> {log}"
 
 
 # The bulk's forced response: the Lees-Edwards forced runs, as forced.nc (g.nc reads it).

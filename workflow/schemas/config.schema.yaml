@@ -133,6 +133,11 @@ properties:
     required: [group]
     properties:
       group: {type: string, description: sweep group of spontaneous runs fitted}
+      bulk_group:
+        type: string
+        description: sweep group of the Lees-Edwards phi scan (Fig. 5, the bulk exponent; other
+          Lees-Edwards groups are reduced into bulk.nc too)
+        default: bulk
   continuum:
     type: object
     additionalProperties: false

@@ -140,6 +140,8 @@ BULK = FileSpec(
               "continuum.periodic at the fitted rheology and each g"),
         _attr("bulk_exponent_message", "", "the power-law fit's message and runs",
               "which runs it took, or why there is no fit"),
+        _attr("scan_group", "", "the sweep group of the phi scan (Fig. 5, the exponent)",
+              "rheology.bulk_group; empty: every run"),
         *(_attr(f"rheology_{k}", "1", f"fitted {k} the model uses", "from rheology.nc")
           for k in ("phi_c", "a", "b", "mu_c", "delta_mu")),
     )),),

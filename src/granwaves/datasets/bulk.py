@@ -164,14 +164,15 @@ def _pooled(measured: Mapping, pooled_runs: Sequence[Sequence[int]], dof: np.nda
     return out
 
 
-def _exponent(measured: Mapping, stationary: np.ndarray, rheology: xr.Dataset,
-              paths: Sequence[str]) -> tuple[dict, str]:
-    """The power law of omega_0(k_1) (u_hat_z) over the individual stationary runs that
-    measure it: EXPONENT_FIT {name: value} (NaN without a fit) and the message."""
+def _exponent(measured: Mapping, stationary: np.ndarray, in_scan: np.ndarray,
+              rheology: xr.Dataset, paths: Sequence[str]) -> tuple[dict, str]:
+    """The power law of omega_0(k_1) (u_hat_z) over the individual stationary runs of the
+    phi scan (in_scan [run]) that measure it: EXPONENT_FIT {name: value} (NaN without a fit)
+    and the message."""
     out = dict.fromkeys(EXPONENT_FIT, math.nan)
     z = COMPONENTS.index("z")
     omega, err = measured["omega0"][:, 0, z], measured["omega0_stderr"][:, 0, z]
-    use = stationary & np.isfinite(omega) & np.isfinite(err) & (err > 0)
+    use = in_scan & stationary & np.isfinite(omega) & np.isfinite(err) & (err > 0)
     phi_c, phi_c_err = float(rheology["phi_c"]), float(rheology["phi_c_stderr"])
     phi_c_fit = FitResult(names=("phi_c",), values={"phi_c": phi_c},
                           stderr={"phi_c": phi_c_err},
@@ -195,10 +196,13 @@ def _exponent(measured: Mapping, stationary: np.ndarray, rheology: xr.Dataset,
 
 
 def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
-                rheology: xr.Dataset, g_values: Sequence[float]) -> xr.Dataset:
+                rheology: xr.Dataset, g_values: Sequence[float],
+                scan_group: str = "") -> xr.Dataset:
     """results/datasets/bulk.nc from the spontaneous Lees-Edwards runs' analysis files and the
     manifest [{path, groups, point}] (same order), the fitted rheology (rheology.nc) and the
-    model's g values (module docstring)."""
+    model's g values (module docstring). scan_group: the sweep group of the phi scan, whose
+    runs alone the exponent fits (every run where empty or where no run is in it); the
+    other groups' conditions (variants at one phi) are reduced beside it."""
     entries = manifest_entries(files, manifest)
     analyses = [open_dataset(f) for f in files]
     require_lees_edwards(files, analyses, True)
@@ -215,8 +219,11 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
                                                                             analyses)
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
     model, model_status = _model(law0, g_values, measured, modes)
-    exponent, exponent_message = _exponent(measured, np.asarray(stationary, bool), rheology,
-                                           [e["path"] for e in entries])
+    in_scan = np.array([scan_group in e["groups"] for e in entries])
+    if not scan_group or not in_scan.any():
+        in_scan[:] = True
+    exponent, exponent_message = _exponent(measured, np.asarray(stationary, bool), in_scan,
+                                           rheology, [e["path"] for e in entries])
 
     def condition_mean(values):
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
@@ -242,5 +249,6 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
     data.update(condition_axes(modes, [f"{g:g}" for g in g_values], g_values, None, groups,
                                entries))
     attrs = {"model": MODEL_NAME, "bulk_exponent_message": exponent_message,
+             "scan_group": scan_group,
              **{f"rheology_{k}": float(v) for k, v in vars(law0).items() if k != "g"}}
     return build_dataset("bulk", data, "granwaves workflow-reduce bulk", attrs)

@@ -7,7 +7,8 @@ parameter) at each condition's phi, and the wall cell's modes at k_n d = n pi d 
 dispersion.nc (its phi scan; open squares), coloured by phi on one scale. (c) omega_0(k_1) /
 gamma_dot of every Lees-Edwards run against phi_c - phi (phi_c of the rheology fit), with the
 power law fitted to the stationary runs (bulk.nc's bulk_exponent, its chi^2/dof in the
-title); runs that failed the stationarity check drawn open.
+title); runs that failed the stationarity check drawn open. Only the bulk's phi scan is
+drawn (bulk.nc's scan_group: its variants at one phi are in the tables, not here).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import ticker
 
+from granwaves.datasets.conditions import in_condition_group
 from granwaves.datasets.labels import number
 from granwaves.figures.common import metadata_of, plain_log_axis, save, subplots
 from granwaves.figures.fig4 import phi_colours, scan_conditions
@@ -35,11 +37,24 @@ def _wall_modes(axes, dispersion, colour) -> None:
                         label=rf"walls, $\phi$ = {phi:.3f}")
 
 
+def _scan(bulk) -> tuple[np.ndarray, np.ndarray]:
+    """Masks [condition] and [run] of the bulk's phi scan (scan_group; all where empty)."""
+    group = bulk.attrs.get("scan_group", "")
+    conditions = in_condition_group(bulk, group) if group else np.ones(bulk.sizes["condition"],
+                                                                        bool)
+    runs = np.array([group in str(g).split(",") for g in bulk["group"].values]) if group \
+        else np.ones(bulk.sizes["run"], bool)
+    return conditions, runs
+
+
 def _bulk_modes(axes, bulk, colour) -> None:
     z = list(bulk["component"].values).index("z")
     k_curve = bulk["curve_wavenumber"].values
     g_label = f"g = {float(bulk['g_value'].values[0]):g}"
+    in_scan = _scan(bulk)[0]
     for c in np.argsort(bulk["condition_phi_bulk"].values):
+        if not in_scan[c]:
+            continue
         phi = float(bulk["condition_phi_bulk"].values[c])
         k = 2 * np.pi * bulk["mode"].values / float(bulk["condition_gap_height"].values[c])
         filled = bool(bulk["condition_stationary"].values[c])
@@ -60,8 +75,9 @@ def _exponent_panel(ax, bulk, colour) -> None:
     y = bulk["omega0"].values[:, 0, z]
     err = bulk["omega0_stderr"].values[:, 0, z]
     ok = bulk["stationarity_passed"].values.astype(bool)
-    for sel, filled, label in ((ok, True, "run (stationary)"), (~ok, False, "run (not "
-                                                                           "stationary)")):
+    in_scan = _scan(bulk)[1]
+    for sel, filled, label in ((ok & in_scan, True, "run (stationary)"),
+                               (~ok & in_scan, False, "run (not stationary)")):
         if sel.any():
             ax.errorbar(x[sel], y[sel], yerr=err[sel], fmt="o", ms=6, capsize=2, color="k",
                         mfc="k" if filled else "none", label=label, zorder=3)
@@ -91,7 +107,7 @@ def draw(datasets, pdf: str, png: str, dpi: int = 150, **_) -> None:
     """Draw Fig. 5 from bulk.nc and (for the wall cell's modes) dispersion.nc."""
     bulk = datasets["bulk"]
     dispersion = datasets.get("dispersion")
-    phis = list(bulk["condition_phi_bulk"].values)
+    phis = list(bulk["condition_phi_bulk"].values[_scan(bulk)[0]])
     if dispersion is not None:
         phis += [float(dispersion["condition_phi_bulk"].values[c])
                  for c in scan_conditions(dispersion)]

@@ -59,7 +59,8 @@ def register(sub) -> None:
     p.add_argument("--dispersion", help="dispersion.nc, whose base states the runs' carry (g)")
     p.add_argument("--reference", help="reference run file (signals)")
     p.add_argument("--reference-path", help="its path under results/runs/spontaneous")
-    p.add_argument("--group", help="sweep group (rheology, signals; dispersion: the phi scan)")
+    p.add_argument("--group", help="sweep group (rheology, signals; dispersion, bulk: the phi "
+                   "scan)")
     p.add_argument("--g-values", type=float, nargs="+", default=list(DEFAULT_G_VALUES),
                    help="g of the model curves (continuum, dispersion, bulk)")
     p.add_argument("--fitted-g", help="the fitted g, a number or FILE.nc:VARIABLE (a scalar "
@@ -231,7 +232,7 @@ def _reduce(args) -> int:
     elif args.kind == "bulk":
         _needs(args, "analyses", "manifest", "rheology")
         ds = bulk.reduce_bulk(args.analyses, json.loads(args.manifest), _open(args.rheology),
-                              args.g_values)
+                              args.g_values, args.group or "")
     elif args.kind == "g":
         _needs(args, "forced", "rheology", "dispersion")
         ds = bulk_viscosity.reduce_g(_open(args.forced), _open(args.rheology),
