@@ -39,8 +39,9 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = "config/test.yaml"
 COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
 DATASETS = ("spontaneous", "forced", "rheology", "continuum", "signals", "dispersion")
-#: Attributes that say when and by which command line a file was made, not what it holds.
-PROVENANCE_ONLY = ("created", "history")
+#: Attributes that say when and by which command line a file was made, not what it holds
+#: (date_created: the ACDD copy of created).
+PROVENANCE_ONLY = ("created", "date_created", "history")
 POLL_S = 0.5
 
 

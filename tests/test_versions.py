@@ -95,6 +95,10 @@ def test_a_stamp_changes_with_every_module_its_stage_imports_and_no_other(packag
             "reduction": {"datasets/runs.py", "datasets/conditions.py", "points.py",
                           "config.py", "analysis/pooling.py", "continuum/modes.py"}}[stage]
     must_not = {"engine/integrate.py", "figures/fig1.py", "progress.py", "cli.py"}
+    if stage == "analysis":  # a dataset's spec changes no analysis file (published
+        # analyses stand in for their runs: a new dataset field must not re-simulate them)
+        must_not |= {"contract/catalogue.py", "contract/bulk.py", "contract/spontaneous.py",
+                     "contract/common.py", "datasets/runs.py"}
     assert must <= changed and not must_not & changed and must_not <= others
 
 

@@ -104,17 +104,6 @@ def dataset_attrs(spec: FileSpec, history: str) -> dict[str, str]:
             **discovery_attrs(spec, provenance["created"])}
 
 
-def build_dataset(kind: str, variables: Mapping[str, Any], history: str,
-                  attrs: Mapping[str, Any] | None = None, **kw):
-    """Dataset `kind` (contract.catalogue.DATASETS) from {name: values}, the command that
-    made it and its own attributes (those its spec declares beyond every dataset's); kw:
-    build's extra_attrs and fields."""
-    from granwaves.contract.catalogue import DATASETS
-
-    spec = DATASETS[kind]
-    return build(spec, variables, {**dataset_attrs(spec, history), **(attrs or {})}, **kw)
-
-
 def _same_names(what: str, given: Mapping, required: set, declared: set) -> None:
     missing = [n for n in required if n not in given]
     extra = [n for n in given if n not in declared]

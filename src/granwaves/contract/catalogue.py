@@ -3,11 +3,15 @@ datasets, each with its spec."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from granwaves.contract.analysis_file import (
     FORCED_ANALYSIS,
     LEES_EDWARDS_ANALYSIS,
     SPONTANEOUS_ANALYSIS,
 )
+from granwaves.contract.build import build, dataset_attrs
 from granwaves.contract.bulk import BULK
 from granwaves.contract.bulk_viscosity import G
 from granwaves.contract.continuum import CONTINUUM
@@ -55,3 +59,14 @@ def _check_selections() -> None:
 
 
 _check_selections()
+
+
+def build_dataset(kind: str, variables: Mapping[str, Any], history: str,
+                  attrs: Mapping[str, Any] | None = None, **kw):
+    """Dataset `kind` (DATASETS) from {name: values}, the command that made it and its own
+    attributes (those its spec declares beyond every dataset's); kw: build's extra_attrs and
+    fields. Here, not in build.py, so that what builds a run or an analysis file does not
+    import the datasets' specs (the analysis files' code stamp would change with them:
+    granwaves.versions)."""
+    spec = DATASETS[kind]
+    return build(spec, variables, {**dataset_attrs(spec, history), **(attrs or {})}, **kw)

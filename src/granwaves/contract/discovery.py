@@ -2,7 +2,7 @@
 to find the dataset, say what it holds, who made it and under which licence.
 
 The values are the project's (the package's name, version and licence); each dataset adds its
-own title and summary, from its spec (contract.build.build_dataset writes them). No variable
+own title and summary, from its spec (contract.catalogue.build_dataset writes them). No variable
 has a CF standard_name: the table has none for the quantities of a non-dimensionalised
 granular flow (the compliance test of the published datasets allows only that absence).
 """

@@ -35,8 +35,8 @@ from granwaves.analysis.rheology import FitResult, fit_omega_exponent, with_good
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.periodic import periodic_mode_model, periodic_modes
-from granwaves.contract.build import build_dataset
 from granwaves.contract.bulk import EXPONENT_FIT
+from granwaves.contract.catalogue import build_dataset
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.conditions import pool
 from granwaves.datasets.dispersion import condition_axes

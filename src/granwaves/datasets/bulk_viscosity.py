@@ -30,8 +30,8 @@ from granwaves.continuum import g_wall
 from granwaves.continuum.g_bulk import bulk_state, fit_g_bulk_response
 from granwaves.continuum.g_fit import fit_g_at_state
 from granwaves.continuum.rheology_law import ModelInputError
-from granwaves.contract.build import build_dataset
 from granwaves.contract.bulk_viscosity import WALL_CHOICES
+from granwaves.contract.catalogue import build_dataset
 from granwaves.datasets.cf import swept_values
 from granwaves.datasets.model import forced_condition, lockin_error_dof, reference_condition
 from granwaves.datasets.rheology_fit import rheology_of

@@ -46,7 +46,7 @@ from granwaves.analysis.pooling import pool_replicas
 from granwaves.analysis.summary import COMPONENTS
 from granwaves.continuum.base_state import CONVERGENCE_TOLERANCE, free_modes_of_run
 from granwaves.continuum.modes import FREE, G_FREE, mode_model
-from granwaves.contract.build import build_dataset
+from granwaves.contract.catalogue import build_dataset
 from granwaves.datasets.cf import open_dataset
 from granwaves.datasets.rheology_fit import rheology_of
 from granwaves.datasets.runs import (

@@ -28,7 +28,7 @@ from granwaves.continuum.forced import (
 from granwaves.continuum.g_fit import fit_g_at_state
 from granwaves.continuum.per_run import predict_run
 from granwaves.continuum.rheology_law import ModelInputError
-from granwaves.contract.build import build_dataset
+from granwaves.contract.catalogue import build_dataset
 from granwaves.contract.continuum import G_FIT_LONG_NAMES
 from granwaves.contract.replicas import select_conditions
 from granwaves.datasets.cf import swept_values

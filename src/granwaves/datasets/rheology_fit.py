@@ -25,7 +25,7 @@ from granwaves.analysis.rheology import (
 )
 from granwaves.analysis.series import AnalysisError
 from granwaves.continuum.rheology_law import Rheology
-from granwaves.contract.build import build_dataset
+from granwaves.contract.catalogue import build_dataset
 from granwaves.datasets.conditions import in_condition_group
 from granwaves.errors import DatasetError
 

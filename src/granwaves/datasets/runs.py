@@ -22,7 +22,7 @@ from granwaves.analysis.defaults import OMEGA_STAR_ESTIMATORS
 from granwaves.analysis.lees_edwards import is_lees_edwards
 from granwaves.analysis.lockin import linearity_check
 from granwaves.config import RECORD_KEYS
-from granwaves.contract.build import build_dataset
+from granwaves.contract.catalogue import build_dataset
 from granwaves.contract.estimators import SPONTANEOUS_ESTIMATES
 from granwaves.contract.replicas import run_verdict, select_conditions
 from granwaves.contract.run_file import CONFIG_KEYS, RUN_ATTRS

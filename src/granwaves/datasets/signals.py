@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from granwaves.contract.build import build_dataset
+from granwaves.contract.catalogue import build_dataset
 from granwaves.contract.run_file import SIGNAL_LABEL_KEYS as LABEL_KEYS
 from granwaves.contract.run_file import SNAPSHOT
 from granwaves.datasets.cf import in_group
