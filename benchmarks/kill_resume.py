@@ -2,6 +2,7 @@
 once killed with SIGKILL at random moments and resumed, then the six datasets compared.
 
     .venv/bin/python benchmarks/kill_resume.py [--kills 3] [--seed 1] [--jobs 2] [-o FILE]
+    .venv/bin/python benchmarks/kill_resume.py --compare-only --workdir DIR -o FILE
 
 About 40 min on 2 cores (two tiny studies and the work the kills throw away). Each study runs
 in its own scratch copy of this checkout's workflow (Snakefile, workflow/, config/,
@@ -150,6 +151,31 @@ def differences(a: Path, b: Path) -> list[str]:
         return found
 
 
+def compare(reference: Path, killed: Path, root: str) -> dict[str, list[str]]:
+    """{dataset: its differences} between the two studies' datasets."""
+    return {name: differences(reference / root / "datasets" / f"{name}.nc",
+                              killed / root / "datasets" / f"{name}.nc") for name in DATASETS}
+
+
+def report(result: dict) -> bool:
+    """Print the Markdown row of `result` and its differences; whether all datasets agree."""
+    equal = sum(result["datasets_equal"].values())
+    print(f"| {result['config']}, -j{result['jobs']}, seed {result['seed']} | uninterrupted "
+          f"{result['uninterrupted_wall_s'] / 60:.1f} min | {len(result['kills'])} kills (at "
+          + ", ".join(f"{k['kill_at_running_s'] / 60:.1f}" for k in result["kills"])
+          + f" min of running; {result['kills_missed']} after the end), "
+          f"{result['starts'] - 1} resumes, {result['running_s'] / 60:.1f} min running "
+          f"| datasets equal: {equal} of {len(DATASETS)} |")
+    for name, found in result["differences"].items():
+        print(f"  {name}: " + "; ".join(found))
+    return equal == len(DATASETS)
+
+
+def with_comparison(result: dict, diff: dict[str, list[str]]) -> dict:
+    return {**result, "datasets_equal": {k: not v for k, v in diff.items()},
+            "differences": {k: v for k, v in diff.items() if v}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--kills", type=int, default=3)
@@ -159,10 +185,22 @@ def main() -> None:
                         help="scratch folder (default: a new temporary one, removed after a "
                              "success; kept, with the two Snakemake logs, after a failure)")
     parser.add_argument("-o", "--output", type=Path, default=Path("kill_resume.json"))
+    parser.add_argument("--compare-only", action="store_true",
+                        help="compare again the two studies a run kept in --workdir, with "
+                        "the record of their runs from --output (after a change to what is "
+                        "compared), and rewrite --output")
     args = parser.parse_args()
+    root = yaml.safe_load((REPO / CONFIG).read_text())["results_root"]
+    if args.compare_only:
+        if args.workdir is None or not args.output.exists():
+            parser.error("--compare-only: allowed: with the --workdir and --output of a run")
+        result = with_comparison(json.loads(args.output.read_text()),
+                                 compare(args.workdir / "uninterrupted",
+                                         args.workdir / "interrupted", root))
+        args.output.write_text(json.dumps(result, indent=1) + "\n")
+        sys.exit(0 if report(result) else 1)
     scratch = args.workdir or Path(tempfile.mkdtemp(prefix="granwaves-kill-resume-"))
     scratch.mkdir(parents=True, exist_ok=True)
-    root = yaml.safe_load((REPO / CONFIG).read_text())["results_root"]
     succeeded = False
     try:
         with open(scratch / "uninterrupted.log", "w") as log:
@@ -173,24 +211,11 @@ def main() -> None:
         with open(scratch / "interrupted.log", "w") as log:
             killed = scratch_copy(scratch / "interrupted")
             record = run_with_kills(killed, args.jobs, moments, log)
-        diff = {name: differences(reference / root / "datasets" / f"{name}.nc",
-                                  killed / root / "datasets" / f"{name}.nc")
-                for name in DATASETS}
-        result = {"config": CONFIG, "jobs": args.jobs, "seed": args.seed,
-                  "uninterrupted_wall_s": round(wall, 1), **record,
-                  "datasets_equal": {k: not v for k, v in diff.items()},
-                  "differences": {k: v for k, v in diff.items() if v}}
+        result = with_comparison({"config": CONFIG, "jobs": args.jobs, "seed": args.seed,
+                                  "uninterrupted_wall_s": round(wall, 1), **record},
+                                 compare(reference, killed, root))
         args.output.write_text(json.dumps(result, indent=1) + "\n")
-        equal = sum(result["datasets_equal"].values())
-        print(f"| {CONFIG}, -j{args.jobs}, seed {args.seed} | uninterrupted {wall / 60:.1f} min"
-              f" | {len(record['kills'])} kills (at "
-              + ", ".join(f"{k['kill_at_running_s'] / 60:.1f}" for k in record["kills"])
-              + f" min of running; {record['kills_missed']} after the end), "
-              f"{record['starts'] - 1} resumes, {record['running_s'] / 60:.1f} min running "
-              f"| datasets equal: {equal} of {len(DATASETS)} |")
-        for name, found in result["differences"].items():
-            print(f"  {name}: " + "; ".join(found))
-        succeeded = equal == len(DATASETS)
+        succeeded = report(result)
     finally:
         if args.workdir is None and succeeded:
             shutil.rmtree(scratch, ignore_errors=True)
