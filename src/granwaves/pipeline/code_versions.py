@@ -80,6 +80,25 @@ CODE_KINDS = {"analysis": (ANALYSIS_ATTR, analysis_code),
               "reduction": (REDUCTION_ATTR, reduction_code)}
 
 
+#: Older code hashes whose files the current code makes identically: {kind: {current hash:
+#: older hashes}}. An entry holds for its current hash only (any later change to the stage's
+#: code leaves it behind), and is added only once the older and the current code have made
+#: the same files from the same inputs.
+EQUIVALENT_CODES = {"analysis": {
+    # The analysis files' stamp stopped counting the datasets' specs (build_dataset moved to
+    # contract.catalogue): on four of the study's runs, simulated again, the analysis code
+    # before (16f6...) and after (c79f...) wrote the same files, variable by variable and
+    # attribute by attribute but the provenance (docs/workflow.md, "Results know their
+    # code").
+    "c79f30b365e9ece3": frozenset({"16f6bcee2d83296f"})}}
+
+
+def accepted_codes(kind: str) -> set[str]:
+    """The current `kind` code's hash and those of the older codes it is equivalent to."""
+    code = CODE_KINDS[kind][1]()
+    return {code, *EQUIVALENT_CODES.get(kind, {}).get(code, ())}
+
+
 def code_stamp(root: str, kind: str) -> str:
     """The stamp of the current `kind` code under a results root: <root>/code/<kind>-<hash>.
     The rules that make `kind` files take it as an input and a rule writes it, so a new
@@ -89,10 +108,11 @@ def code_stamp(root: str, kind: str) -> str:
 
 def stale_files(files: Iterable[str | Path], kind: str) -> list[str]:
     """The existing files among `files` whose recorded `kind` code hash (none, or an
-    unreadable file, included) is not the current one."""
-    attr, current = CODE_KINDS[kind]
-    code = current()
-    return [str(f) for f in files if Path(f).exists() and recorded_attr(f, attr) != code]
+    unreadable file, included) is not the current one nor one it is equivalent to
+    (EQUIVALENT_CODES)."""
+    attr = CODE_KINDS[kind][0]
+    accepted = accepted_codes(kind)
+    return [str(f) for f in files if Path(f).exists() and recorded_attr(f, attr) not in accepted]
 
 
 def remake(stamp: str | Path, stale: Iterable[str | Path]) -> None:
