@@ -12,6 +12,7 @@ import pytest
 
 from granwaves import versions
 from granwaves.errors import StalePhysicsError
+from granwaves.pipeline import code_versions
 from granwaves.pipeline.code_versions import (
     check_runs,
     code_stamp,
@@ -149,6 +150,33 @@ def test_each_file_is_judged_by_the_version_it_records(tmp_path):
     assert mixed_datasets([ds_fresh, tmp_path / "none.nc"]) == {}
     assert mixed_datasets([ds_fresh, ds_stale]) == {versions.reduction_code(): [str(ds_fresh)],
                                                     versions.analysis_code(): [str(ds_stale)]}
+
+
+def test_an_older_code_declared_equivalent_is_current_for_that_code_only(tmp_path,
+                                                                         monkeypatch):
+    """EQUIVALENT_CODES: files of an older code the current one is declared to make alike
+    are current, and stop being so once the code changes again."""
+    older = _nc(tmp_path / "an1.nc", analysis_code="0123456789abcdef")
+    other = _nc(tmp_path / "an2.nc", analysis_code="fedcba9876543210")
+    now = versions.analysis_code()
+    monkeypatch.setattr(code_versions, "EQUIVALENT_CODES",
+                        {"analysis": {now: frozenset({"0123456789abcdef"})}})
+    assert stale_files([older, other], "analysis") == [str(other)]
+    assert stale_files([older], "reduction") == [str(older)]   # another kind: no entry
+    monkeypatch.setattr(code_versions, "EQUIVALENT_CODES",
+                        {"analysis": {"0000000000000000": frozenset({"0123456789abcdef"})}})
+    assert stale_files([older], "analysis") == [str(older)]   # an entry for another code
+
+
+def test_the_declared_equivalences_name_the_current_code_or_are_spent():
+    """Every entry is for a real stage; a spent one (its code changed since) is harmless
+    but dead: the test names it, to be removed."""
+    current = {kind: fn() for kind, (_, fn) in code_versions.CODE_KINDS.items()}
+    for kind, entries in code_versions.EQUIVALENT_CODES.items():
+        assert kind in current
+        spent = [code for code in entries if code != current[kind]]
+        assert not spent, (f"EQUIVALENT_CODES[{kind!r}]: entries for codes no longer "
+                           f"current {spent}; remove them")
 
 
 def test_a_stamp_older_than_every_stale_file_is_removed_else_kept(tmp_path):
