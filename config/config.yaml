@@ -211,6 +211,25 @@ studies:
           transient_strain: [40.0]
           record_strain: [60.0]
           seed: *replicas
+      # The bulk's variants at phi 0.78 (e = 0.1, 0.9; kappa_n x 5): g from the damping of
+      # the bulk's modes per variant (a group apart: Fig. 5 and the bulk exponent take the
+      # phi scan of the group `bulk` only)
+      - name: bulk_variants
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+          restitution: [0.1, 0.9]
+          transient_strain: [40.0]
+          seed: *replicas
+      - name: bulk_variants
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+          kn: [5.0e+5]
+          transient_strain: [40.0]
+          seed: *replicas
       - name: bulk            # L_z = 160 d: k_1 d = 0.039, the H = 80 wall cell's mode 1
         axes:                 # (twice the grains, half the frequency: twice the record)
           cell: [lees_edwards]
@@ -293,6 +312,24 @@ studies:
         zip:
           omega_ratio: *tones
           record_strain: [270.0, 210.0, 170.0]
+      - name: bulk_variants   # the bulk's forced response per variant at phi 0.78
+        axes:                 # (from the seed-1 runs of the spontaneous bulk_variants)
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+          restitution: [0.1, 0.9]
+        zip:
+          omega_ratio: *tones
+          record_strain: [200.0, 160.0, 130.0]
+      - name: bulk_variants
+        axes:
+          cell: [lees_edwards]
+          gap_height: [80.0]
+          phi: [0.78]
+          kn: [5.0e+5]
+        zip:
+          omega_ratio: *tones
+          record_strain: [210.0, 160.0, 130.0]
       - name: g_fit           # g "for different volume fractions" (kn of the phi_scan)
         axes:
           phi: [0.76]
@@ -322,6 +359,7 @@ analysis:
 
 rheology:
   group: phi_scan             # spontaneous runs of the fits (and of Fig. 2)
+  bulk_group: bulk            # the Lees-Edwards phi scan (Fig. 5 and the bulk exponent)
 
 error_budget:                 # the targets above, checked in results/tables/comparison.md
   omega0: 0.05                # relative standard error of the pooled omega_0 per condition
