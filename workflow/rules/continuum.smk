@@ -33,7 +33,8 @@ rule continuum:
 # g per forced condition (docs/continuum.md, "g in the wall cell"): the wall cell on the
 # base-state model, each run's base state carrying its reference condition's measured base
 # state (dispersion.nc), with the systematics of the base-state choices; Lees-Edwards forced
-# conditions on the periodic model.
+# conditions on the periodic model, and g from the damping of the bulk's spontaneous modes
+# (bulk.nc).
 rule g:
     input:
         code=CODE_STAMPS["reduction"],
@@ -41,6 +42,7 @@ rule g:
         rheology=f"{ROOT}/datasets/rheology.nc",
         dispersion=f"{ROOT}/datasets/dispersion.nc",
         bulk_forced=[f"{ROOT}/datasets/bulk_forced.nc"] if HAS_BULK_FORCED else [],
+        bulk=[f"{ROOT}/datasets/bulk.nc"] if HAS_BULK else [],
     output:
         f"{ROOT}/datasets/g.nc",
     log:
@@ -54,4 +56,5 @@ rule g:
         "granwaves workflow-reduce g --forced {input.forced} --rheology {input.rheology}"
         " --dispersion {input.dispersion}"
         + (" --bulk-forced {input.bulk_forced}" if HAS_BULK_FORCED else "")
+        + (" --bulk {input.bulk}" if HAS_BULK else "")
         + " -o {output} 2> {log}"

@@ -61,6 +61,8 @@ rule compare:
         forced=f"{ROOT}/datasets/forced.nc",
         continuum=f"{ROOT}/datasets/continuum.nc",
         dispersion=f"{ROOT}/datasets/dispersion.nc",
+        bulk=[f"{ROOT}/datasets/bulk.nc"] if HAS_BULK else [],
+        g=[f"{ROOT}/datasets/g.nc"] if HAS_G else [],
     output:
         report(f"{ROOT}/tables/comparison.md", caption="../report/comparison.rst",
                category="Tables"),
@@ -81,5 +83,7 @@ rule compare:
         "granwaves workflow-compare --spontaneous {input.spontaneous}"
         " --rheology {input.rheology} --forced {input.forced} --continuum {input.continuum}"
         " --dispersion {input.dispersion}"
-        " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
+        + (" --bulk {input.bulk}" if HAS_BULK else "")
+        + (" --g {input.g}" if HAS_G else "")
+        + " --rheology-group {params.rheology_group} --variants-group {params.variants_group}"
         " --reference-run {params.reference} {params.budget} -o {output} 2> {log}"

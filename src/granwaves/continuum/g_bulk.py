@@ -29,6 +29,7 @@ import numpy as np
 from scipy import optimize
 from scipy.interpolate import PchipInterpolator
 
+from granwaves.analysis.matched import welch_dof
 from granwaves.analysis.weighted_fit import goodness_of_fit
 from granwaves.continuum.g_fit import (
     CONFIDENCE,
@@ -154,20 +155,26 @@ class QualityGFit(GFit):
 
 
 def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
-                       reading: str = "oscillator", sigma_dof: float = math.inf,
+                       reading: str = "oscillator", sigma_dof=math.inf,
                        g_grid=QUALITY_G_GRID) -> QualityGFit:
     """g from the measured Q_n (with standard errors) of the cell modes at k_n [1/d] (shape
     [n_modes]; NaN entries are left out), against model_quality on g_grid (module
-    docstring). sigma_dof: dof of the Q errors (e.g. the pooled replicas - 1)."""
+    docstring). sigma_dof: dof of the Q errors (e.g. the pooled replicas - 1; inf: exact),
+    one number or one per mode: combined by Welch-Satterthwaite with each mode's share of
+    g's curvature (a mode that barely constrains g does not set the quantile)."""
     ks = np.atleast_1d(np.asarray(k, dtype=float))
     q = np.atleast_1d(np.asarray(quality, dtype=float))
     q_err = np.atleast_1d(np.asarray(quality_stderr, dtype=float))
     if not (ks.shape == q.shape == q_err.shape):
         raise ModelInputError([f"k, quality, quality_stderr: shapes {ks.shape}, {q.shape}, "
                                f"{q_err.shape}; allowed: one shape [n_modes]"])
+    dofs = np.atleast_1d(np.asarray(sigma_dof, dtype=float))
+    require("sigma_dof", sigma_dof, f"a number > 0 (inf: exact) or one per mode, {ks.shape}",
+            dofs.shape in ((1,), ks.shape) and bool(np.all(dofs > 0)))
     keep = np.isfinite(q) & np.isfinite(q_err) & (q_err > 0)
     require("quality", quality, ">= 1 finite Q with an error > 0", int(keep.sum()) >= 1)
     ks, q, q_err = ks[keep], q[keep], q_err[keep]
+    dofs = np.broadcast_to(dofs, keep.shape)[keep]
     grid = np.asarray(g_grid, dtype=float)
     table = model_quality(local, ks, grid, reading)
     finite = np.all(np.isfinite(table), axis=1)
@@ -189,10 +196,13 @@ def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
                                     options={"xatol": 1e-8})
     g_best = float(best.x) if best.fun < values[i] else float(grid[i])
     chi2_min = chi2(g_best)
-    goodness = goodness_of_fit(chi2_min, int(q.size - 1), sigma_dof)
     slope = (curve(min(g_best + 1e-4, g_hi)) - curve(max(g_best - 1e-4, 0.0))) / (
         min(g_best + 1e-4, g_hi) - max(g_best - 1e-4, 0.0))
-    curvature_sd = 1.0 / math.sqrt(max(float(np.sum((slope / q_err) ** 2)), 1e-12))
+    information = (slope / q_err) ** 2  # each mode's share of 1 / var(g)
+    curvature_sd = 1.0 / math.sqrt(max(float(np.sum(information)), 1e-12))
+    combined_dof = welch_dof(information, dofs)
+    goodness = goodness_of_fit(chi2_min, int(q.size - 1),
+                               combined_dof if combined_dof > 0 else float(np.min(dofs)))
     one_sigma, wide = (profile_interval(chi2, g_best, chi2_min, goodness, curvature_sd, c,
                                         g_hi) for c in (ONE_SIGMA, CONFIDENCE))
     flags = [goodness.message]

@@ -56,6 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from granwaves.analysis.modes import half_power_band
 from granwaves.continuum.forced import DIRECTIONS, phase_zero_crossing
 from granwaves.continuum.per_run import SPECTRUM_SPAN, fit_spectrum, spectrum_frequencies
 from granwaves.continuum.rheology_law import LocalRheology, Rheology, require, require_positive
@@ -71,7 +72,7 @@ PHASE_ZERO_SEARCH = (0.3, 3.0)
 MODE_PREDICTED = ("omega_sound", "omega_real", "omega_imag", "omega0_free", "quality_free",
                   "polarisation_x_real", "polarisation_x_imag", "polarisation_phi_real",
                   "polarisation_phi_imag", "omega_phase_zero", "omega0_oscillator",
-                  "quality_oscillator")
+                  "quality_oscillator", "polarisation_band_x_real", "polarisation_band_x_imag")
 
 
 def cell_wavenumbers(length_z: float, n_modes: int = 4) -> np.ndarray:
@@ -279,8 +280,11 @@ def periodic_mode_model(rheology: Rheology, phi: float, k: float,
 
     The free mode (periodic_modes: its pole, omega0, Q and polarisation) and the forced line
     read as a spontaneous spectrum is read (as modes.forced_oscillator for the wall cell): the
-    phase zero of chi_z for a force along z, and omega0, Q of the damped-oscillator fit of
-    |chi_z|^2 on per_run.spectrum_frequencies(phase zero). omega_sound = c k (long_wave_limit).
+    phase zero of chi_z for a force along z, omega0, Q of the damped-oscillator fit of
+    |chi_z|^2 on per_run.spectrum_frequencies(phase zero), and the polarisation u_x / u_z as
+    analysis.modes.polarisation reads it, the cross-spectral ratio sum conj(chi_z) chi_x /
+    sum |chi_z|^2 over that fit's half-power band (polarisation_band_x: a force along z
+    alone). omega_sound = c k (long_wave_limit).
     Frequencies in rad per time unit of shear_rate. A part the model cannot give (an
     overdamped free mode, no phase zero within PHASE_ZERO_SEARCH c k, a failed fit) is NaN,
     its reason in status ("ok" if none).
@@ -307,15 +311,20 @@ def periodic_mode_model_at(local: LocalRheology, k: float,
     try:
         zero = phase_zero_crossing(phase, omega_sound, PHASE_ZERO_SEARCH,
                                    "phase_z: no zero crossing within")
-        chi_z = periodic_chi_at(local, k, spectrum_frequencies(zero), "z", shear_rate)[1]
+        omega = spectrum_frequencies(zero)
+        chi_x, chi_z = periodic_chi_at(local, k, omega, "z", shear_rate)[:2]
         with np.errstate(over="ignore", invalid="ignore"):  # a line without a peak
             fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
         # an overdamped line has no peak: the fit then runs off the window it was given
         require("omega0_oscillator", fit.omega0, f"inside the fitted window (0, "
                 f"{SPECTRUM_SPAN:g} x phase zero = {SPECTRUM_SPAN * zero:.4g}]",
                 0 < fit.omega0 <= SPECTRUM_SPAN * zero)
+        band = half_power_band(omega, fit.omega0, fit.quality)
+        ratio = (np.sum(np.conj(chi_z[band]) * chi_x[band])
+                 / np.sum(np.abs(chi_z[band]) ** 2))
         out.update(omega_phase_zero=zero, omega0_oscillator=fit.omega0,
-                   quality_oscillator=fit.quality)
+                   quality_oscillator=fit.quality, polarisation_band_x_real=ratio.real,
+                   polarisation_band_x_imag=ratio.imag)
     except GranwavesError as err:
         out.update({key: out.get(key, math.nan) for key in MODE_PREDICTED})
         problems.append(f"forced line: {err}")

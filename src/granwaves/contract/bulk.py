@@ -25,13 +25,25 @@ _MODEL_READINGS = {
     "model_quality": ("model Q of that oscillator fit", ""),
     "model_omega_sound": ("c k_n / gamma_dot: the long-wave limit",
                           "; c^2 = gamma_dot^2 (f' + 2 f / phi)"),
+    "model_polarisation_amplitude": ("model |u_x / u_z| of the free mode at k_n",
+                                     "; its eigenvector (u = Re[A exp(i omega t)], omega > 0)"),
+    "model_polarisation_phase": ("model arg(u_x / u_z) of the free mode [rad]",
+                                 "; > 0: u_x leads, as polarisation_phase"),
+    "model_polarisation_band_amplitude": (
+        "model |S_zx / S_zz| of the forced response, force along z",
+        "; the analysis's estimator on chi: sum conj(chi_z) chi_x / sum |chi_z|^2 over the "
+        "half-power band of the oscillator fit of |chi_z|^2"),
+    "model_polarisation_band_phase": ("model arg(S_zx / S_zz) of that response [rad]", ""),
 }
+#: The model readings in rad (the others are dimensionless).
+_RADIANS = ("model_polarisation_phase", "model_polarisation_band_phase")
 
 
 def _model(dim: str, what: str) -> tuple[Entry, ...]:
     """The periodic model's per-mode prediction along `dim` (run or condition) and g."""
     prefix = "" if dim == "run" else "condition_"
-    return tuple(_e(prefix + name, (dim, "mode", "g"), "1", long_name, what + meaning)
+    return tuple(_e(prefix + name, (dim, "mode", "g"), "rad" if name in _RADIANS else "1",
+                    long_name, what + meaning)
                  for name, (long_name, meaning) in _MODEL_READINGS.items())
 
 
@@ -73,7 +85,8 @@ BULK = FileSpec(
     "Lees-Edwards run (dim `run`) and pooled per condition (its replicas, dim `condition`), "
     "each mode's omega_0 and Q (the damped-oscillator fit of both quadratures, sin and "
     "cos(k_n z), k_n = 2 pi n / L_z; frequencies over the shear rate) for u_hat_x, u_hat_z "
-    "and the density, with the steady phi, P and mu, beside the periodic continuum model at "
+    "and the density, and the polarisation u_x / u_z, with the steady phi, P and mu, beside "
+    "the periodic continuum model at "
     "each run's own phi and shear rate (exact for homogeneous shear), and the power law of "
     "omega_0(k_1) fitted on the individual runs.",
     (Section("Coordinates", (
@@ -106,6 +119,13 @@ BULK = FileSpec(
          *_measured("density_quality", ("mode",), "1", "Q of the density's fit"),
          _e("density_status", ("run", "mode"), "1", "ok, or why the density mode is not "
             "measured", "the analysis file's density_status"),
+         *_measured("polarisation_amplitude", ("mode",), "1", "|S_zx / S_zz|: |u_x / u_z| "
+                    "of the part of u_x coherent with u_z, in the half-power band of the "
+                    "u_hat_z peak (both quadratures)"),
+         *_measured("polarisation_phase", ("mode",), "rad", "arg(S_zx / S_zz): phase of "
+                    "u_x relative to u_z (> 0: u_x leads)"),
+         _e("polarisation_status", ("run", "mode"), "1", "ok, or why there is no "
+            "polarisation", "the analysis file's mode_polarisation_status"),
          *_model("run", "at the run's phi_bulk and shear rate"),
          _e("model_status", ("run", "g"), "1", "ok, or why the model has no prediction",
             "e.g. phi_bulk beyond the fitted phi_c, an overdamped mode"),
@@ -121,6 +141,8 @@ BULK = FileSpec(
          *_pooled("quality", _MC, "1", "quality factor Q"),
          *_pooled("density_omega0", ("mode",), "1", "the density's omega_0 / gamma_dot"),
          *_pooled("density_quality", ("mode",), "1", "the density's Q"),
+         *_pooled("polarisation_amplitude", ("mode",), "1", "|u_x / u_z|"),
+         *_pooled("polarisation_phase", ("mode",), "rad", "arg(u_x / u_z)"),
          *_pooled("pressure_scaled", (), "1", "P / (rho d^2 gamma_dot^2)"),
          *_pooled("mu", (), "1", "mu"),
          *_model("condition", "mean over the pooled replicas of the per-run model"),

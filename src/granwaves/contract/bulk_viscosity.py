@@ -21,12 +21,13 @@ def _interval(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
                  for level in ("one_sigma", "95") for end in ("low", "high"))
 
 
-def _fit(prefix: str, dim: str, what: str, how: str) -> tuple[Entry, ...]:
+def _fit(prefix: str, dim: str, what: str, how: str,
+         errors: str = "the lock-in's errors") -> tuple[Entry, ...]:
     return (_e(prefix, dim, "1", what, how),
             *_interval(prefix, dim, what, "profile likelihood, inflated by chi^2/dof where "
                        "> 1; low 0 where g = 0 is inside, inf where it has no upper end"),
             _e(f"{prefix}_chi2_per_dof", dim, "1", f"chi^2 per degree of freedom of {what}",
-               "against the lock-in's errors, before any inflation"),
+               f"against {errors}, before any inflation"),
             _e(f"{prefix}_message", dim, "1", f"flags of {what}", "goodness of fit, bounds "
                "reached, or why no fit"))
 
@@ -37,7 +38,9 @@ G = FileSpec(
     "each run's base state (amplitude scale fixed), with its systematic parts (wall "
     "position, slip model, phi, layer template) added to the statistical interval, beside "
     "the uniform model's fit with and without its frequency and reactive scales; in the "
-    "Lees-Edwards cell on the periodic model (empty without Lees-Edwards forced runs).",
+    "Lees-Edwards cell on the periodic model, from the forced response (empty without "
+    "Lees-Edwards forced runs) and from the damping of the spontaneous modes (per condition "
+    "of bulk.nc; empty without it).",
     (Section("Coordinates", (
         _e("condition", "condition", "1", "forced condition (wall cell)",
            "its swept values without the tones and the seed"),
@@ -47,6 +50,11 @@ G = FileSpec(
            "continuum.g_wall.Choice.key: one change from the nominal choice"),
         _e("bulk_condition", "bulk_condition", "1", "forced condition (Lees-Edwards cell)",
            "its swept values without the tones and the seed"),
+        _e("bulk_reference_condition", "bulk_condition", "1", "its spontaneous reference "
+           "condition", "bulk.nc's condition of the same state (bulk_spontaneous_condition)"),
+        _e("bulk_spontaneous_condition", "bulk_spontaneous_condition", "1",
+           "spontaneous Lees-Edwards condition", "bulk.nc's condition: its swept values "
+           "without the seed and the record keys"),
     )),
      Section("Wall cell", (
          _e("phi", "condition", "1", "target phi of the condition", "param_phi"),
@@ -114,6 +122,42 @@ G = FileSpec(
             "1 where none is needed"),
          _e("g_bulk_reactive_scale", "bulk_condition", "1", "reactive scale B of that fit",
             "1 where none is needed"),
+     )),
+     Section("Lees-Edwards cell: the damping of the spontaneous modes", (
+         _e("bulk_spontaneous_phi_bulk", "bulk_spontaneous_condition", "1",
+            "phi of the condition", "bulk.nc condition_phi_bulk (imposed)"),
+         _e("bulk_spontaneous_length_z", "bulk_spontaneous_condition", U.LENGTH,
+            "L_z, the period along z", "k_n = 2 pi n / L_z"),
+         _e("bulk_spontaneous_pressure", "bulk_spontaneous_condition", "1",
+            "measured P / (rho d^2 gamma_dot^2): the model's f", "bulk.nc "
+            "pooled_pressure_scaled (f' = P f_law'/f_law: continuum.g_bulk.bulk_state)"),
+         _e("bulk_spontaneous_mu", "bulk_spontaneous_condition", "1",
+            "measured mu: the model's mu", "bulk.nc pooled_mu (mu' the law's)"),
+         _e("bulk_spontaneous_n_pooled", "bulk_spontaneous_condition", "1",
+            "replicas pooled into the Q fitted", "bulk.nc condition_n_pooled"),
+         *_fit("g_damping", "bulk_spontaneous_condition", "g from the damping of the modes, "
+               "the oscillator reading (the result)", "continuum.g_bulk.fit_g_from_quality: "
+               "bulk.nc's pooled Q of u_hat_z per mode (replica scatter included) against "
+               "the damped-oscillator fit of the model's |chi_z|^2, the DEM's estimator",
+               "the pooled Q's errors"),
+         _e("g_damping_dof", "bulk_spontaneous_condition", "1", "degrees of freedom of that "
+            "fit", "modes fitted - 1 (0: one mode, no chi^2 test)"),
+         _e("g_damping_interval_dof", "bulk_spontaneous_condition", "1", "Student-t dof of "
+            "its intervals", "g_damping_dof where chi^2/dof > 1, else the pooled Q errors' "
+            "(pooled_quality_dof) combined by Welch-Satterthwaite over the modes' weights "
+            "in g; inf: normal"),
+         _e("g_damping_modes", "bulk_spontaneous_condition", "1", "the modes n fitted",
+            "comma-separated; a mode is left out where the DEM does not measure it or the "
+            "model has no Q at g = 0 (message)"),
+         *_fit("g_damping_free", "bulk_spontaneous_condition", "g from the damping of the "
+               "modes, the free-mode reading", "the same Q against the model's pole, "
+               "|omega_p| / (2 Im omega_p)", "the pooled Q's errors"),
+         _e("g_damping_free_dof", "bulk_spontaneous_condition", "1", "degrees of freedom of "
+            "that fit", "modes fitted - 1"),
+         _e("g_damping_free_interval_dof", "bulk_spontaneous_condition", "1", "Student-t "
+            "dof of its intervals", "as g_damping_interval_dof"),
+         _e("g_damping_free_modes", "bulk_spontaneous_condition", "1", "the modes n fitted",
+            "comma-separated"),
      ))),
     (Section("Attributes", (
         *DATASET_ATTRS,

@@ -3,7 +3,9 @@ continuum model (docs/continuum.md, "The bulk without walls"; contract: contract
 
 Per spontaneous Lees-Edwards run (dim `run`), from its analysis file (analysis/lees_edwards.py):
 each mode's omega_0 and Q of the damped-oscillator fit of both quadratures, for u_hat_x,
-u_hat_z and the density, over the run's shear rate; its steady P, mu and phi; its verdict
+u_hat_z and the density, over the run's shear rate; its polarisation u_x / u_z (|r| and arg r
+of the cross-spectral ratio over the half-power band of the u_hat_z peak,
+analysis.modes.polarisation); its steady P, mu and phi; its verdict
 (granwaves.contract.replicas). Per condition (its replicas: granwaves.points.group_replicas)
 the same pooled over the replicas the replica policy selects, in which the quantity is
 measured (datasets.conditions.pool: analysis.pooling).
@@ -11,7 +13,9 @@ measured (datasets.conditions.pool: analysis.pooling).
 The model at each run's own state: the uniform model's inputs as for the wall cell
 (datasets.model, continuum.per_run: the fitted rheology of rheology.nc at the run's measured
 phi_bulk, frequencies over its shear rate), here in the periodic cell, where it is exact:
-continuum.periodic.periodic_mode_model at k_n = 2 pi n / L_z for each g. The Lees-Edwards phi
+continuum.periodic.periodic_mode_model at k_n = 2 pi n / L_z for each g, the polarisation
+both as the free mode's u_x / u_z and as the analysis reads it on the model's forced response
+to a force along z (MODEL_POLARISATION). The Lees-Edwards phi
 is imposed (the global phi, no error to propagate). Per condition, the mean over its pooled
 replicas, and the free mode's omega_0(k) and Q(k) on a k grid (the figure's curves).
 
@@ -53,6 +57,16 @@ from granwaves.errors import DatasetError, GranwavesError
 MODEL = {"omega0_free": "model_omega0_free", "quality_free": "model_quality_free",
          "omega0_oscillator": "model_omega0", "quality_oscillator": "model_quality",
          "omega_sound": "model_omega_sound"}
+#: The analysis files' polarisation of each mode (analysis.modes.polarisation), [run, mode].
+POLARISATION = ("polarisation_amplitude", "polarisation_amplitude_stderr",
+                "polarisation_phase", "polarisation_phase_stderr")
+#: The model's polarisation u_x / u_z, {MODE_PREDICTED prefix: variable prefix}: the free
+#: mode's eigenvector, and the cross-spectral ratio of the forced response over the half-power
+#: band of its |chi_z|^2 line (the analysis's estimator); each as _amplitude and _phase.
+MODEL_POLARISATION = {"polarisation_x": "model_polarisation",
+                      "polarisation_band_x": "model_polarisation_band"}
+MODEL_NAMES = (*MODEL.values(), *(f"{v}_{part}" for v in MODEL_POLARISATION.values()
+                                  for part in ("amplitude", "phase")))
 #: The k grid of the model curves [1/d]: the cells' range, n pi / H and 2 pi n / L_z.
 CURVE_WAVENUMBERS = np.geomspace(0.02, 0.4, 60)
 MODEL_NAME = ("continuum.periodic.periodic_mode_model (free mode and the oscillator fit of "
@@ -86,6 +100,10 @@ def _measured(analyses: Sequence[xr.Dataset], modes: Sequence[int]) -> dict:
         out[f"density_{name}"] = stack(f"density_{name}", scale=False)
     out["status"] = stack("mode_status", scale=False).astype(str)
     out["density_status"] = stack("density_status", scale=False).astype(str)
+    for name in POLARISATION:
+        out[name] = np.stack([s[f"mode_{name}"].values for s in sel])
+    out["polarisation_status"] = np.stack(
+        [s["mode_polarisation_status"].values for s in sel]).astype(str)
     return out
 
 
@@ -93,7 +111,7 @@ def _model(law0, g_values: Sequence[float], measured: Mapping, modes: Sequence[i
     """The periodic model at each run's phi_bulk for each g: {variable: [run, mode, g]} and
     the status [run, g]."""
     n_run = measured["phi_bulk"].size
-    out = {v: np.full((n_run, len(modes), len(g_values)), math.nan) for v in MODEL.values()}
+    out = {v: np.full((n_run, len(modes), len(g_values)), math.nan) for v in MODEL_NAMES}
     status = np.empty((n_run, len(g_values)), dtype=object)
     for r in range(n_run):
         for j, g in enumerate(g_values):
@@ -107,6 +125,10 @@ def _model(law0, g_values: Sequence[float], measured: Mapping, modes: Sequence[i
                     break
                 for key, name in MODEL.items():
                     out[name][r, i, j] = values[key]
+                for key, name in MODEL_POLARISATION.items():
+                    ratio = complex(values[f"{key}_real"], values[f"{key}_imag"])
+                    out[f"{name}_amplitude"][r, i, j] = abs(ratio)
+                    out[f"{name}_phase"][r, i, j] = math.atan2(ratio.imag, ratio.real)
                 if why != "ok":
                     problems.append(f"mode {modes[i]}: {why}")
             status[r, j] = "; ".join(problems) or "ok"
@@ -146,6 +168,7 @@ def _pooled(measured: Mapping, pooled_runs: Sequence[Sequence[int]], dof: np.nda
     """Per condition, every measured quantity pooled over the replicas that measure it."""
     shapes = {"omega0": (n_modes, len(COMPONENTS)), "quality": (n_modes, len(COMPONENTS)),
               "density_omega0": (n_modes,), "density_quality": (n_modes,),
+              "polarisation_amplitude": (n_modes,), "polarisation_phase": (n_modes,),
               "pressure_scaled": (), "mu": ()}
     n_cond = len(pooled_runs)
     out = {f"pooled_{q}{s}": np.full((n_cond, *shape), math.nan) for q, shape in shapes.items()
@@ -157,11 +180,30 @@ def _pooled(measured: Mapping, pooled_runs: Sequence[Sequence[int]], dof: np.nda
         m = list(members)
         for q, shape in shapes.items():
             for index in np.ndindex(*shape):
-                n = _pool_into(out, q, (c, *index), measured[q][(m, *index)],
-                               stderr[q][(m, *index)], dof[m])
+                values = measured[q][(m, *index)]
+                if q == "polarisation_phase":
+                    values = _about_circular_mean(values)
+                n = _pool_into(out, q, (c, *index), values, stderr[q][(m, *index)], dof[m])
                 if q == "omega0":
                     out["pooled_n_replicas"][(c, *index)] = n
+    out["pooled_polarisation_phase"] = _wrapped(out["pooled_polarisation_phase"])
     return out
+
+
+def _wrapped(phase):
+    """phase [rad] in [-pi, pi)."""
+    return (np.asarray(phase) + math.pi) % (2 * math.pi) - math.pi
+
+
+def _about_circular_mean(phase, axis: int = 0):
+    """Phases [rad] (NaN: none) moved by whole turns to within pi of their circular mean
+    along axis: averaged or pooled as numbers, a spread across -pi/pi is not a spread of
+    2 pi."""
+    with warnings.catch_warnings():  # no finite phase: NaN stays NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        centre = np.angle(np.nanmean(np.exp(1j * np.asarray(phase)), axis=axis,
+                                     keepdims=True))
+    return centre + _wrapped(np.asarray(phase) - centre)
 
 
 def _exponent(measured: Mapping, stationary: np.ndarray, rheology: xr.Dataset,
@@ -218,9 +260,14 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
     exponent, exponent_message = _exponent(measured, np.asarray(stationary, bool), rheology,
                                            [e["path"] for e in entries])
 
-    def condition_mean(values):
+    def condition_mean(values, phase: bool = False):
+        """The mean over each condition's pooled replicas (of phases: about their circular
+        mean, in [-pi, pi))."""
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
             warnings.simplefilter("ignore", RuntimeWarning)
+            if phase:
+                return np.stack([_wrapped(np.nanmean(_about_circular_mean(values[m]), axis=0))
+                                 for m in pooled_runs])
             return np.stack([np.nanmean(values[m], axis=0) for m in pooled_runs])
 
     condition_phi = condition_mean(measured["phi_bulk"])
@@ -236,7 +283,8 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
             "condition_stationary": np.array([int(r.stationary) for r in selected.values()]),
             "condition_runs": np.asarray([", ".join(entries[i]["path"] for i in m)
                                           for m in pooled_runs]),
-            **{f"condition_{v}": condition_mean(model[v]) for v in MODEL.values()},
+            **{f"condition_{v}": condition_mean(model[v], v.endswith("_phase"))
+               for v in MODEL_NAMES},
             **_curves(law0, g_values, condition_phi),
             "curve_wavenumber": CURVE_WAVENUMBERS, **exponent}
     data.update(condition_axes(modes, [f"{g:g}" for g in g_values], g_values, None, groups,

@@ -17,6 +17,12 @@ and "g in the bulk").
   param_gap_height), g on the periodic model (continuum.g_bulk) at the runs' measured
   pressure (f = P, f' = P f_law'/f_law; mu the law's: forced.nc holds no shear stress), with
   and without rescaling; empty where there are none.
+- The damping of the spontaneous Lees-Edwards modes, per condition of bulk.nc (every L_z,
+  phi and variant it holds): g from the replicas' pooled Q of u_hat_z's modes (its error
+  carries their scatter) against the periodic model's Q(k_n; g) (continuum.g_bulk
+  .fit_g_from_quality), read as the DEM reads its spectra ("oscillator", the result) and as
+  the pole ("free"), at the condition's measured state (its pooled P and mu: bulk_state);
+  empty without bulk.nc.
 """
 
 from __future__ import annotations
@@ -27,7 +33,13 @@ import numpy as np
 import xarray as xr
 
 from granwaves.continuum import g_wall
-from granwaves.continuum.g_bulk import bulk_state, fit_g_bulk_response
+from granwaves.continuum.g_bulk import (
+    READINGS,
+    bulk_state,
+    fit_g_bulk_response,
+    fit_g_from_quality,
+    model_quality,
+)
 from granwaves.continuum.g_fit import fit_g_at_state
 from granwaves.continuum.rheology_law import ModelInputError
 from granwaves.contract.build import build_dataset
@@ -40,6 +52,11 @@ from granwaves.errors import GranwavesError
 LEES_EDWARDS = "lees_edwards"
 FIT_FIELDS = ("", "_one_sigma_low", "_one_sigma_high", "_95_low", "_95_high",
               "_chi2_per_dof")
+#: The g.nc prefix of each reading of the modes' Q (continuum.g_bulk.READINGS).
+DAMPING = {"oscillator": "g_damping", "free": "g_damping_free"}
+DAMPING_SCALARS = ("bulk_spontaneous_phi_bulk", "bulk_spontaneous_length_z",
+                   "bulk_spontaneous_pressure", "bulk_spontaneous_mu",
+                   "bulk_spontaneous_n_pooled")
 
 
 def _tones(forced: xr.Dataset, idx) -> dict:
@@ -175,6 +192,47 @@ def _bulk_condition(law, forced, mask, out, i):
     out["g_bulk_reactive_scale"][i] = fit.rescaled.reactive_scale
 
 
+def _damping_condition(law, bulk: xr.Dataset, c: int, out: dict, i: int) -> None:
+    """Row i of the spontaneous Lees-Edwards section from condition c of bulk.nc: g from the
+    pooled Q of u_hat_z's modes, each reading on the modes it can read (a mode without a
+    model Q at g = 0, overdamped at every g, is left out and named)."""
+    cond = bulk.isel(condition=c)
+    modes = [int(n) for n in bulk["mode"].values]
+    length = float(cond["condition_gap_height"])
+    k = 2 * math.pi * np.asarray(modes, float) / length
+    quality = {name: cond[f"pooled_quality{suffix}"].sel(component="z").values
+               for name, suffix in (("value", ""), ("stderr", "_stderr"), ("dof", "_dof"))}
+    measured = (np.isfinite(quality["value"]) & np.isfinite(quality["stderr"])
+                & (quality["stderr"] > 0))
+    state = bulk_state(law, float(cond["condition_phi_bulk"]),
+                       float(cond["pooled_pressure_scaled"]), float(cond["pooled_mu"]))
+    out["bulk_spontaneous_phi_bulk"][i] = state.phi
+    out["bulk_spontaneous_length_z"][i] = length
+    out["bulk_spontaneous_pressure"][i], out["bulk_spontaneous_mu"][i] = state.f, state.mu
+    out["bulk_spontaneous_n_pooled"][i] = int(cond["condition_n_pooled"])
+    # the pooled Q's errors have their own dof (Student-t; none recorded: exact)
+    dofs = np.where(np.isfinite(quality["dof"]) & (quality["dof"] > 0), quality["dof"],
+                    math.inf)
+    for reading in READINGS:
+        prefix = DAMPING[reading]
+        readable = np.isfinite(model_quality(state, k, [0.0], reading)[0])
+        use = measured & readable
+        left_out = [f"mode {n}: no model Q at g = 0 ({reading} reading)"
+                    for n, m, r in zip(modes, measured, readable, strict=True) if m and not r]
+        out[f"{prefix}_modes"][i] = ", ".join(str(n) for n, u in zip(modes, use, strict=True)
+                                              if u)
+        try:
+            fit = fit_g_from_quality(state, k[use], quality["value"][use],
+                                     quality["stderr"][use], reading, sigma_dof=dofs[use])
+        except (GranwavesError, ValueError, RuntimeError) as err:
+            out[f"{prefix}_message"][i] = "; ".join([f"no fit: {err}", *left_out])
+            continue
+        _fit_values(out, prefix, i, fit)
+        out[f"{prefix}_dof"][i] = fit.goodness.dof
+        out[f"{prefix}_interval_dof"][i] = fit.goodness.interval_dof
+        out[f"{prefix}_message"][i] = "; ".join(m for m in (fit.message, *left_out) if m)
+
+
 WALL_SCALARS = ("phi", "phi_bulk", "phi_error", "gap_height", "n_runs", "n_tones",
                 "g_wall_systematic_low", "g_wall_systematic_high", "g_wall_total_95_low",
                 "g_wall_total_95_high", "g_wall_free_amplitude", "g_wall_free_amplitude_95_low",
@@ -193,26 +251,52 @@ def _cells_and_conditions(forced: xr.Dataset, default_cell: str):
     return points, conditions, cells == LEES_EDWARDS
 
 
+def _damping(law, bulk: xr.Dataset | None) -> dict:
+    """The spontaneous Lees-Edwards section: one row per condition of bulk.nc (none
+    without it)."""
+    names = [] if bulk is None else [str(c) for c in bulk["condition"].values]
+    m = len(names)
+    out = {**_empty(DAMPING.values(), m), **{k: np.full(m, np.nan) for k in DAMPING_SCALARS},
+           **{f"{p}{f}": np.full(m, np.nan) for p in DAMPING.values()
+              for f in ("_dof", "_interval_dof")},
+           **{f"{p}_modes": np.full(m, "", dtype=object) for p in DAMPING.values()}}
+    for i in range(m):
+        try:
+            _damping_condition(law, bulk, i, out, i)
+        except (GranwavesError, ValueError, RuntimeError) as err:
+            for prefix in DAMPING.values():
+                out[f"{prefix}_message"][i] = f"no fit: {err}"
+    out["bulk_spontaneous_condition"] = np.asarray(names, dtype=str)
+    for key in [f"{p}_modes" for p in DAMPING.values()]:
+        out[key] = np.asarray(out[key], dtype=str)
+    return out
+
+
 def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset,
-             bulk_forced: xr.Dataset | None = None) -> xr.Dataset:
+             bulk_forced: xr.Dataset | None = None,
+             bulk: xr.Dataset | None = None) -> xr.Dataset:
     """results/datasets/g.nc (module docstring) from forced.nc, rheology.nc and dispersion.nc
-    (the study's, or the published one carried over), and the Lees-Edwards cell's forced
-    points from bulk_forced.nc (forced.nc's spec; the wall cell's datasets hold none)."""
+    (the study's, or the published one carried over), the Lees-Edwards cell's forced
+    points from bulk_forced.nc (forced.nc's spec; the wall cell's datasets hold none) and its
+    spontaneous modes from bulk.nc."""
     law = rheology_of(rheology)
-    points, conditions, bulk = _cells_and_conditions(forced, "walls")
-    wall_names = list(dict.fromkeys(conditions[~bulk].tolist()))
+    points, conditions, lees_edwards = _cells_and_conditions(forced, "walls")
+    in_walls = ~lees_edwards
+    wall_names = list(dict.fromkeys(conditions[in_walls].tolist()))
     bulk_source = forced if bulk_forced is None else bulk_forced
-    _, bulk_conditions, in_bulk = (
-        (points, conditions, bulk) if bulk_forced is None
+    bulk_points, bulk_conditions, in_bulk = (
+        (points, conditions, lees_edwards) if bulk_forced is None
         else _cells_and_conditions(bulk_forced, LEES_EDWARDS))
     bulk_names = list(dict.fromkeys(bulk_conditions[in_bulk].tolist()))
+    bulk_references = [reference_condition(bulk_points[int(np.flatnonzero(
+        in_bulk & (bulk_conditions == name))[0])]) for name in bulk_names]
     n, m = len(wall_names), len(bulk_names)
     wall = {**_empty(("g_wall", "g_uniform_rescaled", "g_uniform"), n),
             **{k: np.full(n, np.nan) for k in WALL_SCALARS},
             "g_wall_choice": np.full((n, len(WALL_CHOICES)), np.nan)}
     references = []
     for i, name in enumerate(wall_names):
-        mask = ~bulk & (conditions == name)
+        mask = in_walls & (conditions == name)
         first = int(np.flatnonzero(mask)[0])
         references.append(reference_condition(points[first]))
         wall["phi"][i] = float(forced["param_phi"].values[first])
@@ -235,10 +319,12 @@ def reduce_g(forced: xr.Dataset, rheology: xr.Dataset, dispersion: xr.Dataset,
             _bulk_condition(law, bulk_source, in_bulk & (bulk_conditions == name), lees, i)
         except (GranwavesError, ValueError, RuntimeError) as err:
             lees["g_bulk_message"][i] = f"no fit: {err}"
-    data = {**wall, **lees, "condition": np.asarray(wall_names, dtype=str),
+    data = {**wall, **lees, **_damping(law, bulk),
+            "condition": np.asarray(wall_names, dtype=str),
             "reference_condition": np.asarray(references, dtype=str),
-            "choice": np.asarray(WALL_CHOICES), "bulk_condition": np.asarray(bulk_names,
-                                                                             dtype=str)}
+            "choice": np.asarray(WALL_CHOICES),
+            "bulk_condition": np.asarray(bulk_names, dtype=str),
+            "bulk_reference_condition": np.asarray(bulk_references, dtype=str)}
     for key in [k for k in data if k.endswith("_message")]:
         data[key] = np.asarray(data[key], dtype=str)
     labels = [str(v) for v in dispersion["g"].values]

@@ -12,6 +12,7 @@ the quantile of their degrees of freedom (Student-t where the scatter was estima
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
 
@@ -316,6 +317,128 @@ def g_rows(continuum: xr.Dataset, spontaneous: xr.Dataset) -> list[tuple]:
     return rows
 
 
+def _g_text(g: xr.Dataset, prefix: str, i: int, dim: str) -> str:
+    """One g of g.nc (row i of dim) with its intervals and chi^2/dof, or why there is none."""
+    row = g.isel({dim: i})
+    value = float(row[prefix])
+    if not np.isfinite(value):
+        return str(row[f"{prefix}_message"].values) or "not fitted"
+    return (("0 (at the bound g >= 0)" if value < G_AT_BOUND else f"{value:.3g}")
+            + f"; 68 % [{float(row[f'{prefix}_one_sigma_low']):.3g}, "
+            f"{float(row[f'{prefix}_one_sigma_high']):.3g}], 95 % "
+            f"[{float(row[f'{prefix}_95_low']):.3g}, {float(row[f'{prefix}_95_high']):.3g}]; "
+            f"chi2/dof {float(row[f'{prefix}_chi2_per_dof']):.3g}")
+
+
+def _g_sigma_towards(g: xr.Dataset, prefix: str, i: int, dim: str, other: float) -> float:
+    """The one-sigma half-width of a g of g.nc on the side facing `other` (inf where open)."""
+    row = g.isel({dim: i})
+    value = float(row[prefix])
+    end = float(row[f"{prefix}_one_sigma_high" if other > value else f"{prefix}_one_sigma_low"])
+    return abs(end - value)
+
+
+def bulk_g_rows(g: xr.Dataset, labels: dict[str, str]) -> list[tuple]:
+    """Per spontaneous Lees-Edwards condition (g.nc): g from the damping of its modes (the
+    oscillator reading, the free-mode reading beside it) and, where the condition is also
+    forced, g from its forced response (no rescaling), with the distance between the two in
+    their one-sigma half-widths facing each other (normal quantile)."""
+    dim = "bulk_spontaneous_condition"
+    forced = {str(r): j for j, r in enumerate(g["bulk_reference_condition"].values)}
+    rows = []
+    for i, name in enumerate(str(c) for c in g[dim].values):
+        row = g.isel({dim: i})
+        damping = f"{_g_text(g, 'g_damping', i, dim)}; modes {row['g_damping_modes'].item()}"
+        free = _g_text(g, "g_damping_free", i, dim)
+        if name not in forced:
+            rows.append((labels.get(name, name), damping, free, "not forced", ""))
+            continue
+        j = forced[name]
+        g_d, g_f = float(row["g_damping"]), float(g["g_bulk"].values[j])
+        combined = math.hypot(_g_sigma_towards(g, "g_damping", i, dim, g_f),
+                              _g_sigma_towards(g, "g_bulk", j, "bulk_condition", g_d))
+        rows.append((labels.get(name, name), damping, free,
+                     _g_text(g, "g_bulk", j, "bulk_condition"),
+                     deviation(g_d - g_f, combined, 0.0)))
+    return rows
+
+
+def _wrapped(angle: float) -> float:
+    """angle [rad] in (-pi, pi]."""
+    return float(math.pi - (math.pi - angle) % (2 * math.pi))
+
+
+def _polarisation_test(bulk: xr.Dataset, c: int, i: int, j: int, model: str) -> tuple[str, str]:
+    """(the model's u_x / u_z, the pooled DEM's against it) at condition c, mode i, g index j;
+    model: the bulk.nc prefix of the model's reading."""
+    amp, amp_err, amp_dof, phase, phase_err, phase_dof = (
+        float(bulk[f"pooled_polarisation_{q}{s}"].values[c, i])
+        for q in ("amplitude", "phase") for s in ("", "_stderr", "_dof"))
+    model_amp = float(bulk[f"condition_{model}_amplitude"].values[c, i, j])
+    model_phase = float(bulk[f"condition_{model}_phase"].values[c, i, j])
+    return (f"\\|u_x/u_z\\| {model_amp:.3g}, arg {model_phase:.3g} rad",
+            f"\\|u_x/u_z\\| ratio {amp / model_amp:.3g}: "
+            + deviation(amp - model_amp, amp_err, 0.0, amp_dof) + "; arg difference "
+            f"{_wrapped(phase - model_phase):+.3g} rad: "
+            + deviation(_wrapped(phase - model_phase), phase_err, 0.0, phase_dof))
+
+
+def bulk_polarisation_rows(bulk: xr.Dataset, phi: float) -> list[tuple]:
+    """Per mode of the Lees-Edwards conditions at the swept phi: the pooled DEM polarisation
+    u_x / u_z (|r|, arg r) against the periodic model at g = PAPER_G (bulk.nc's condition
+    means over the pooled replicas' states), read as the analysis reads the DEM (the
+    cross-spectral ratio over the half-power band, on the response to a force along z) and
+    as the free mode's eigenvector; each difference in standard errors of the pooled DEM
+    value (the model's spread over the replicas' states is negligible)."""
+    labels = dataset_condition_labels(bulk)
+    g_values = [float(v) for v in bulk["g_value"].values]
+    j = g_values.index(PAPER_G) if PAPER_G in g_values else 0
+    rows = []
+    for c, name in enumerate(str(v) for v in bulk["condition"].values):
+        point = json.loads(str(bulk["condition_swept_values"].values[c]))
+        if point.get("phi") != phi:
+            continue
+        for i, n in enumerate(int(m) for m in bulk["mode"].values):
+            amp, amp_err, phase, phase_err = (
+                float(bulk[f"pooled_polarisation_{q}{s}"].values[c, i])
+                for q in ("amplitude", "phase") for s in ("", "_stderr"))
+            if not np.isfinite(amp):
+                continue
+            k = 2 * math.pi * n / float(bulk["condition_gap_height"].values[c])
+            rows.append((f"{labels[name]}, mode {n} (k d = {k:.3g}), g = {g_values[j]:g}",
+                         f"\\|u_x/u_z\\| {_pm(amp, amp_err)}, arg {_pm(phase, phase_err)} rad",
+                         *_polarisation_test(bulk, c, i, j, "model_polarisation_band"),
+                         *_polarisation_test(bulk, c, i, j, "model_polarisation")))
+    return rows
+
+
+def _condition_phi(spontaneous: xr.Dataset, condition: str) -> float:
+    """The swept phi of a spontaneous condition (NaN where it is not one)."""
+    names = [str(c) for c in spontaneous["condition"].values]
+    if condition not in names:
+        return math.nan
+    point = json.loads(str(spontaneous["condition_swept_values"].values[names.index(condition)]))
+    return float(point.get("phi", math.nan))
+
+
+def bulk_sections(bulk: xr.Dataset, g: xr.Dataset, phi: float) -> list[tuple]:
+    """comparison.md's sections of the bulk without walls: (title, header, rows) each."""
+    return [
+        ("Bulk viscosity g in the bulk (Lees-Edwards cell, the periodic model at each "
+         "condition's measured P and mu; profile likelihood, intervals widened by chi2/dof "
+         "where > 1)",
+         ("condition", "g from the damping of the modes (pooled Q of u_hat_z, the DEM's "
+          "oscillator reading)", "the same, the model's free-mode reading",
+          "g from the forced response at k_1 (no rescaling)", "damping vs forced"),
+         bulk_g_rows(g, dataset_condition_labels(bulk))),
+        (f"Polarisation of the bulk's modes at phi = {phi:g} (u_x / u_z in the half-power "
+         "band of the u_hat_z peak, replicas pooled) against the periodic model",
+         ("condition, mode", "DEM", "model, the analysis's reading (force along z)",
+          "DEM vs that", "model, the free mode", "DEM vs the free mode"),
+         bulk_polarisation_rows(bulk, phi)),
+    ]
+
+
 def budget_rows(spontaneous: xr.Dataset, forced: xr.Dataset,
                 omega0_budget: float = DEFAULT_OMEGA0_BUDGET,
                 amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET) -> list[tuple]:
@@ -387,11 +510,13 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
                         reference_run: str,
                         omega0_budget: float = DEFAULT_OMEGA0_BUDGET,
                         amplitude_budget: float = DEFAULT_AMPLITUDE_BUDGET,
-                        dispersion: xr.Dataset | None = None) -> str:
+                        dispersion: xr.Dataset | None = None, bulk: xr.Dataset | None = None,
+                        g: xr.Dataset | None = None) -> str:
     """The comparison tables as Markdown, one section per claim of the paper.
     reference_run: the run path of the Fig. 1 reference (its condition is the variants'
-    reference); the budgets: relative errors; dispersion: dispersion.nc (the modes' Q in
-    the kappa_n convergence; None: without them)."""
+    reference; the bulk's polarisation is compared at its phi); the budgets: relative
+    errors; dispersion: dispersion.nc (the modes' Q in the kappa_n convergence; None:
+    without them); bulk, g: bulk.nc and g.nc (the bulk's sections; None: without them)."""
     runs = spontaneous["run"].values.tolist()
     reference_condition = (str(spontaneous["run_condition"].values[runs.index(reference_run)])
                            if reference_run in runs else reference_run)
@@ -420,6 +545,8 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
          linearity_rows(forced)),
         ("Bulk viscosity g (profile likelihood of the forced response's dissipative part)",
          ("phi", "granwaves", "paper; spontaneous Q"), g_rows(continuum, spontaneous)),
+        *(bulk_sections(bulk, g, _condition_phi(spontaneous, reference_condition))
+          if bulk is not None and g is not None else ()),
         ("Stationarity", ("check", "granwaves", ""), non_stationary_rows(spontaneous)),
         ("Error budget", ("condition or series", "granwaves", "target (config error_budget)"),
          budget_rows(spontaneous, forced, omega0_budget, amplitude_budget)),
@@ -441,13 +568,14 @@ def comparison_markdown(spontaneous: xr.Dataset, rheology: xr.Dataset, forced: x
 
 def write_comparison(datasets: Sequence[xr.Dataset], output: str, rheology_group: str,
                      variants_group: str, reference_run: str,
-                     dispersion: xr.Dataset | None = None, **budgets: float) -> None:
+                     dispersion: xr.Dataset | None = None, bulk: xr.Dataset | None = None,
+                     g: xr.Dataset | None = None, **budgets: float) -> None:
     """datasets: spontaneous, rheology, forced, continuum; output: a .md file, atomically;
-    dispersion and budgets: omega0_budget, amplitude_budget (comparison_markdown)."""
+    dispersion, bulk, g and budgets: omega0_budget, amplitude_budget (comparison_markdown)."""
     from granwaves.io import atomic_path
 
     text = comparison_markdown(*datasets, rheology_group, variants_group, reference_run,
-                               dispersion=dispersion, **budgets)
+                               dispersion=dispersion, bulk=bulk, g=g, **budgets)
     with atomic_path(output) as tmp:
         tmp.write_text(text)
 

@@ -55,6 +55,8 @@ def register(sub) -> None:
     p.add_argument("--spontaneous", help="spontaneous.nc")
     p.add_argument("--forced", help="forced.nc")
     p.add_argument("--bulk-forced", help="bulk_forced.nc: the Lees-Edwards forced runs (g)")
+    p.add_argument("--bulk", help="bulk.nc: the Lees-Edwards spontaneous modes (g: g from "
+                   "their damping)")
     p.add_argument("--rheology", help="rheology.nc")
     p.add_argument("--dispersion", help="dispersion.nc, whose base states the runs' carry (g)")
     p.add_argument("--reference", help="reference run file (signals)")
@@ -109,6 +111,9 @@ def register(sub) -> None:
         p.add_argument(f"--{name}", required=True, help=f"{name}.nc")
     p.add_argument("--dispersion", help="dispersion.nc (the modes' Q in the kappa_n "
                    "convergence; without it, those rows are left out)")
+    p.add_argument("--bulk", help="bulk.nc (the Lees-Edwards cell's section; without it, "
+                   "and without --g, that section is left out)")
+    p.add_argument("--g", help="g.nc (the bulk's g from the damping and the forced response)")
     p.add_argument("--rheology-group", required=True, help="sweep group of the phi scan")
     p.add_argument("--variants-group", required=True, help="sweep group of Fig. 1c")
     p.add_argument("--reference-run", required=True,
@@ -236,7 +241,8 @@ def _reduce(args) -> int:
         _needs(args, "forced", "rheology", "dispersion")
         ds = bulk_viscosity.reduce_g(_open(args.forced), _open(args.rheology),
                                      _open(args.dispersion),
-                                     _open(args.bulk_forced) if args.bulk_forced else None)
+                                     _open(args.bulk_forced) if args.bulk_forced else None,
+                                     _open(args.bulk) if args.bulk else None)
     elif args.kind == "signals":
         _needs(args, "reference_path", "spontaneous", "group")
         if (args.reference is None) == (args.carried is None):
@@ -357,6 +363,8 @@ def _compare(args) -> int:
     dispersion = _open(args.dispersion) if args.dispersion else None
     write_comparison(datasets, args.output, args.rheology_group, args.variants_group,
                      args.reference_run, dispersion=dispersion,
+                     bulk=_open(args.bulk) if args.bulk else None,
+                     g=_open(args.g) if args.g else None,
                      omega0_budget=args.omega0_budget,
                      amplitude_budget=args.amplitude_budget)
     return 0
