@@ -142,3 +142,23 @@ def test_quality_fit_refuses_bad_input():
         g_bulk.fit_g_from_quality(local, K[:2], [1.0], [0.1])
     with pytest.raises(ModelInputError, match="reading"):
         g_bulk.fit_g_from_quality(local, K[:1], [1.0], [0.1], "pole")
+
+
+def test_per_mode_error_dof_combine_by_the_modes_weight_in_g():
+    """One dof per mode: equal ones are the scalar's (never more: the modes' errors come from
+    the same replicas); a mode that barely constrains g (an error 100 x the others') with
+    few dof does not set the intervals' quantile."""
+    local = _state(2.0)
+    k = K[:3]
+    q = g_bulk.model_quality(local, k, [2.0], "oscillator")[0]
+    err = 0.05 * q
+    scalar = g_bulk.fit_g_from_quality(local, k, q, err, sigma_dof=7.0)
+    per_mode = g_bulk.fit_g_from_quality(local, k, q, err, sigma_dof=[7.0, 7.0, 7.0])
+    assert per_mode.goodness.interval_dof == pytest.approx(7.0)
+    assert per_mode.interval_95 == pytest.approx(scalar.interval_95)
+    loose = np.array([1.0, 1.0, 100.0]) * err
+    mixed = g_bulk.fit_g_from_quality(local, k, q, loose, sigma_dof=[20.0, 20.0, 1.0])
+    assert 19.0 < mixed.goodness.interval_dof < 20.0
+    assert g_bulk.combined_dof([1.0, 1.0], [4.0, np.inf]) == pytest.approx(16.0)
+    with pytest.raises(ModelInputError, match="sigma_dof"):
+        g_bulk.fit_g_from_quality(local, k, q, err, sigma_dof=[7.0, 7.0])

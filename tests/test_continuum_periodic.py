@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
+from granwaves.analysis.modes import polarisation
 from granwaves.continuum import periodic
 from granwaves.continuum.base_state import free_modes, uniform_base_state
 from granwaves.continuum.dispersion import sagittal_omega
@@ -210,3 +211,40 @@ def test_mode_model_of_the_cell():
 def test_bad_input_names_the_key(call, key):
     with pytest.raises(ModelInputError, match=key):
         call()
+
+
+def _band_and_free(values):
+    return (complex(values["polarisation_band_x_real"], values["polarisation_band_x_imag"]),
+            complex(values["polarisation_x_real"], values["polarisation_x_imag"]))
+
+
+def test_band_polarisation_is_the_analysis_estimator_on_model_made_series():
+    """u_z, u_x made by the model's chi from a white force along z (phi 0.78, k_1 of L_z =
+    80, Q 1.6), read by analysis.modes.polarisation over the model line's half-power band:
+    the model's band reading within 4 block errors plus 0.5 %, its free-mode eigenvector
+    far outside them (the band average is not the pole's ratio at this Q)."""
+    k = periodic.cell_wavenumbers(80.0, 1)[0]
+    values, status = periodic.periodic_mode_model(RHEOLOGY, 0.78, k)
+    band, free = _band_and_free(values)
+    n, dt = 2**17, 0.05
+    omega = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    chi = np.zeros((3, omega.size), complex)
+    chi[:, 1:] = periodic.periodic_chi(RHEOLOGY, 0.78, k, omega[1:], "z")
+    force = np.fft.rfft(np.random.default_rng(4).standard_normal(n))
+    u_z, u_x = (np.fft.irfft(chi[i] * force, n) for i in (1, 0))
+    read = polarisation(dt * np.arange(n), u_z, u_x, 2048, values["omega0_oscillator"],
+                        values["quality_oscillator"], 8)
+    assert status == "ok"
+    assert abs(read["amplitude"] - abs(band)) < 4 * read["amplitude_stderr"] + 0.005 * abs(band)
+    assert abs(read["phase"] - np.angle(band)) < 4 * read["phase_stderr"] + 0.005
+    assert abs(read["phase"] - np.angle(free)) > 100 * read["phase_stderr"]
+
+
+def test_band_polarisation_tends_to_the_free_mode_where_the_line_is_sharp():
+    """The band reading is the pole's ratio plus the other roots' share of the band: it
+    falls as k (Q ~ 1/k: 12, 24, 47) falls."""
+    offsets = [abs(np.divide(*_band_and_free(periodic.periodic_mode_model(
+        RHEOLOGY, 0.78, k)[0])) - 1) for k in (0.01, 0.005, 0.0025)]
+    assert offsets[0] > offsets[1] > offsets[2] and offsets[2] < 0.015
+    # below the analysis's Q = 1/2 there is no polarisation to compare with
+    assert math.isnan(periodic.band_polarisation_at(RHEOLOGY.at(0.78), 0.1, 5.0, 0.4).real)

@@ -96,15 +96,6 @@ def measured_fit(spectrum: xr.Dataset) -> tuple[dict, str]:
     return values, why or "ok"
 
 
-def half_power_band(omega, omega0: float, quality: float) -> np.ndarray:
-    """The bins of the frequency axis omega [n_freq] in the half-power band of a line
-    (omega0, Q), omega0 (1 -/+ 1/(2Q)), or its nearest bin where none lies inside: a mask
-    [n_freq]. The polarisation's band (here, and the model's in continuum.periodic)."""
-    offset = np.abs(np.asarray(omega, dtype=float) - omega0)
-    band = offset <= omega0 / (2 * quality)
-    return band if band.any() else offset == offset.min()
-
-
 def _band_periodograms(uz, ux, dt, nperseg, omega0, quality):
     """Per Welch segment, (S_zz, S_xx, S_zx) [n_segments] of u_z, u_x [n_time] summed over
     omega0 (1 -/+ 1/(2Q)) (at least its nearest bin); their means over the segments are the
@@ -112,7 +103,9 @@ def _band_periodograms(uz, ux, dt, nperseg, omega0, quality):
     each segment's spectra are the quadratures' mean (conj(Z_q) X_q averaged over q)."""
     omega, z = welch_segments(uz, dt, nperseg)
     _, x = welch_segments(ux, dt, nperseg)
-    band = half_power_band(omega, omega0, quality)
+    band = np.abs(omega - omega0) <= omega0 / (2 * quality)
+    if not band.any():
+        band = np.abs(omega - omega0) == np.abs(omega - omega0).min()
     z, x = z[..., band], x[..., band]
     # conj(Z) X: u_x = r u_z gives r S_zz (scipy's csd(u_z, u_x))
     spectra = np.stack([np.sum(np.abs(z) ** 2, axis=-1), np.sum(np.abs(x) ** 2, axis=-1),

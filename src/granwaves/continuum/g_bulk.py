@@ -29,7 +29,6 @@ import numpy as np
 from scipy import optimize
 from scipy.interpolate import PchipInterpolator
 
-from granwaves.analysis.matched import welch_dof
 from granwaves.analysis.weighted_fit import goodness_of_fit
 from granwaves.continuum.g_fit import (
     CONFIDENCE,
@@ -143,6 +142,21 @@ def model_quality(local: LocalRheology, k, g_values, reading: str = "oscillator"
     return out
 
 
+def combined_dof(information, dofs) -> float:
+    """The dof of g's error from the modes' errors with dofs [n] (inf: exact), each mode
+    weighted by its information on g [n] ((dQ/dg / sigma_Q)^2): Satterthwaite's for 1 / sum
+    of the information, with the modes' relative errors of their errors taken as fully
+    correlated (they are estimated from the same replicas), (sum w)^2 / (sum w /
+    sqrt(nu))^2. Equal dofs give that dof, never more; a mode that barely constrains g
+    does not set it. The smallest dof where no mode carries information."""
+    w = np.asarray(information, dtype=float)
+    nu = np.asarray(dofs, dtype=float)
+    if not np.sum(w) > 0:
+        return float(np.min(nu))
+    spread = float(np.sum(w / np.sqrt(nu)))
+    return math.inf if spread == 0 else float(np.sum(w) ** 2 / spread**2)
+
+
 @dataclass(frozen=True)
 class QualityGFit(GFit):
     """g from the modes' damping (g_fit.GFit; n_points: modes fitted, dof = n_points - 1;
@@ -160,8 +174,7 @@ def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
     """g from the measured Q_n (with standard errors) of the cell modes at k_n [1/d] (shape
     [n_modes]; NaN entries are left out), against model_quality on g_grid (module
     docstring). sigma_dof: dof of the Q errors (e.g. the pooled replicas - 1; inf: exact),
-    one number or one per mode: combined by Welch-Satterthwaite with each mode's share of
-    g's curvature (a mode that barely constrains g does not set the quantile)."""
+    one number or one per mode (combined_dof)."""
     ks = np.atleast_1d(np.asarray(k, dtype=float))
     q = np.atleast_1d(np.asarray(quality, dtype=float))
     q_err = np.atleast_1d(np.asarray(quality_stderr, dtype=float))
@@ -200,9 +213,7 @@ def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
         min(g_best + 1e-4, g_hi) - max(g_best - 1e-4, 0.0))
     information = (slope / q_err) ** 2  # each mode's share of 1 / var(g)
     curvature_sd = 1.0 / math.sqrt(max(float(np.sum(information)), 1e-12))
-    combined_dof = welch_dof(information, dofs)
-    goodness = goodness_of_fit(chi2_min, int(q.size - 1),
-                               combined_dof if combined_dof > 0 else float(np.min(dofs)))
+    goodness = goodness_of_fit(chi2_min, int(q.size - 1), combined_dof(information, dofs))
     one_sigma, wide = (profile_interval(chi2, g_best, chi2_min, goodness, curvature_sd, c,
                                         g_hi) for c in (ONE_SIGMA, CONFIDENCE))
     flags = [goodness.message]

@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from granwaves.analysis.modes import half_power_band
+from granwaves.analysis.modes import MIN_QUALITY
 from granwaves.continuum.forced import DIRECTIONS, phase_zero_crossing
 from granwaves.continuum.per_run import SPECTRUM_SPAN, fit_spectrum, spectrum_frequencies
 from granwaves.continuum.rheology_law import LocalRheology, Rheology, require, require_positive
@@ -67,6 +67,9 @@ from granwaves.response import response_from_complex_amplitude
 NAN = complex(math.nan, math.nan)
 FIELDS = ("u_x", "u_z", "phi")
 PROFILES = ("sin", "cos")
+# Frequencies of the half-power band the model's polarisation is read over (a band
+# integral: the DEM's Welch bins are finer than the model spectrum's).
+BAND_POINTS = 201
 # Where the phase zero of chi_z is looked for, in units of the long-wave c k.
 PHASE_ZERO_SEARCH = (0.3, 3.0)
 MODE_PREDICTED = ("omega_sound", "omega_real", "omega_imag", "omega0_free", "quality_free",
@@ -274,6 +277,21 @@ def periodic_response(rheology: Rheology, phi: float, k: float, omega, direction
                   if key != "g"}})
 
 
+def band_polarisation_at(local: LocalRheology, k: float, omega0: float, quality: float,
+                         shear_rate: float = 1.0) -> complex:
+    """u_x / u_z as analysis.modes.polarisation reads a mode, on the response to a white force
+    along z on sin(k z): S_zx / S_zz = int conj(chi_z) chi_x / int |chi_z|^2 over the
+    half-power band omega0 (1 -/+ 1/(2 Q)) of the line (omega0 [rad per time unit of
+    shear_rate], Q: its oscillator fit), on BAND_POINTS uniform frequencies; NaN below
+    Q = MIN_QUALITY (the analysis measures no polarisation there)."""
+    if not quality >= MIN_QUALITY:
+        return NAN
+    half = omega0 / (2.0 * quality)
+    omega = np.linspace(omega0 - half, omega0 + half, BAND_POINTS)
+    chi_x, chi_z = periodic_chi_at(local, k, omega[omega > 0], "z", shear_rate)[:2]
+    return complex(np.sum(np.conj(chi_z) * chi_x) / np.sum(np.abs(chi_z) ** 2))
+
+
 def periodic_mode_model(rheology: Rheology, phi: float, k: float,
                         shear_rate: float = 1.0) -> tuple[dict, str]:
     """({MODE_PREDICTED: value}, status) of the cell mode at k [1/d] (e.g. cell_wavenumbers).
@@ -282,9 +300,8 @@ def periodic_mode_model(rheology: Rheology, phi: float, k: float,
     read as a spontaneous spectrum is read (as modes.forced_oscillator for the wall cell): the
     phase zero of chi_z for a force along z, omega0, Q of the damped-oscillator fit of
     |chi_z|^2 on per_run.spectrum_frequencies(phase zero), and the polarisation u_x / u_z as
-    analysis.modes.polarisation reads it, the cross-spectral ratio sum conj(chi_z) chi_x /
-    sum |chi_z|^2 over that fit's half-power band (polarisation_band_x: a force along z
-    alone). omega_sound = c k (long_wave_limit).
+    the analysis reads it over that fit's half-power band (band_polarisation_at:
+    polarisation_band_x, a force along z alone). omega_sound = c k (long_wave_limit).
     Frequencies in rad per time unit of shear_rate. A part the model cannot give (an
     overdamped free mode, no phase zero within PHASE_ZERO_SEARCH c k, a failed fit) is NaN,
     its reason in status ("ok" if none).
@@ -311,20 +328,17 @@ def periodic_mode_model_at(local: LocalRheology, k: float,
     try:
         zero = phase_zero_crossing(phase, omega_sound, PHASE_ZERO_SEARCH,
                                    "phase_z: no zero crossing within")
-        omega = spectrum_frequencies(zero)
-        chi_x, chi_z = periodic_chi_at(local, k, omega, "z", shear_rate)[:2]
+        chi_z = periodic_chi_at(local, k, spectrum_frequencies(zero), "z", shear_rate)[1]
         with np.errstate(over="ignore", invalid="ignore"):  # a line without a peak
             fit = fit_spectrum(zero, np.abs(chi_z) ** 2)
         # an overdamped line has no peak: the fit then runs off the window it was given
         require("omega0_oscillator", fit.omega0, f"inside the fitted window (0, "
                 f"{SPECTRUM_SPAN:g} x phase zero = {SPECTRUM_SPAN * zero:.4g}]",
                 0 < fit.omega0 <= SPECTRUM_SPAN * zero)
-        band = half_power_band(omega, fit.omega0, fit.quality)
-        ratio = (np.sum(np.conj(chi_z[band]) * chi_x[band])
-                 / np.sum(np.abs(chi_z[band]) ** 2))
         out.update(omega_phase_zero=zero, omega0_oscillator=fit.omega0,
-                   quality_oscillator=fit.quality, polarisation_band_x_real=ratio.real,
-                   polarisation_band_x_imag=ratio.imag)
+                   quality_oscillator=fit.quality)
+        ratio = band_polarisation_at(local, k, fit.omega0, fit.quality, shear_rate)
+        out.update(polarisation_band_x_real=ratio.real, polarisation_band_x_imag=ratio.imag)
     except GranwavesError as err:
         out.update({key: out.get(key, math.nan) for key in MODE_PREDICTED})
         problems.append(f"forced line: {err}")
