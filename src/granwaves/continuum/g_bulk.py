@@ -142,6 +142,21 @@ def model_quality(local: LocalRheology, k, g_values, reading: str = "oscillator"
     return out
 
 
+def combined_dof(information, dofs) -> float:
+    """The dof of g's error from the modes' errors with dofs [n] (inf: exact), each mode
+    weighted by its information on g [n] ((dQ/dg / sigma_Q)^2): Satterthwaite's for 1 / sum
+    of the information, with the modes' relative errors of their errors taken as fully
+    correlated (they are estimated from the same replicas), (sum w)^2 / (sum w /
+    sqrt(nu))^2. Equal dofs give that dof, never more; a mode that barely constrains g
+    does not set it. The smallest dof where no mode carries information."""
+    w = np.asarray(information, dtype=float)
+    nu = np.asarray(dofs, dtype=float)
+    if not np.sum(w) > 0:
+        return float(np.min(nu))
+    spread = float(np.sum(w / np.sqrt(nu)))
+    return math.inf if spread == 0 else float(np.sum(w) ** 2 / spread**2)
+
+
 @dataclass(frozen=True)
 class QualityGFit(GFit):
     """g from the modes' damping (g_fit.GFit; n_points: modes fitted, dof = n_points - 1;
@@ -154,20 +169,25 @@ class QualityGFit(GFit):
 
 
 def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
-                       reading: str = "oscillator", sigma_dof: float = math.inf,
+                       reading: str = "oscillator", sigma_dof=math.inf,
                        g_grid=QUALITY_G_GRID) -> QualityGFit:
     """g from the measured Q_n (with standard errors) of the cell modes at k_n [1/d] (shape
     [n_modes]; NaN entries are left out), against model_quality on g_grid (module
-    docstring). sigma_dof: dof of the Q errors (e.g. the pooled replicas - 1)."""
+    docstring). sigma_dof: dof of the Q errors (e.g. the pooled replicas - 1; inf: exact),
+    one number or one per mode (combined_dof)."""
     ks = np.atleast_1d(np.asarray(k, dtype=float))
     q = np.atleast_1d(np.asarray(quality, dtype=float))
     q_err = np.atleast_1d(np.asarray(quality_stderr, dtype=float))
     if not (ks.shape == q.shape == q_err.shape):
         raise ModelInputError([f"k, quality, quality_stderr: shapes {ks.shape}, {q.shape}, "
                                f"{q_err.shape}; allowed: one shape [n_modes]"])
+    dofs = np.atleast_1d(np.asarray(sigma_dof, dtype=float))
+    require("sigma_dof", sigma_dof, f"a number > 0 (inf: exact) or one per mode, {ks.shape}",
+            dofs.shape in ((1,), ks.shape) and bool(np.all(dofs > 0)))
     keep = np.isfinite(q) & np.isfinite(q_err) & (q_err > 0)
     require("quality", quality, ">= 1 finite Q with an error > 0", int(keep.sum()) >= 1)
     ks, q, q_err = ks[keep], q[keep], q_err[keep]
+    dofs = np.broadcast_to(dofs, keep.shape)[keep]
     grid = np.asarray(g_grid, dtype=float)
     table = model_quality(local, ks, grid, reading)
     finite = np.all(np.isfinite(table), axis=1)
@@ -189,10 +209,11 @@ def fit_g_from_quality(local: LocalRheology, k, quality, quality_stderr,
                                     options={"xatol": 1e-8})
     g_best = float(best.x) if best.fun < values[i] else float(grid[i])
     chi2_min = chi2(g_best)
-    goodness = goodness_of_fit(chi2_min, int(q.size - 1), sigma_dof)
     slope = (curve(min(g_best + 1e-4, g_hi)) - curve(max(g_best - 1e-4, 0.0))) / (
         min(g_best + 1e-4, g_hi) - max(g_best - 1e-4, 0.0))
-    curvature_sd = 1.0 / math.sqrt(max(float(np.sum((slope / q_err) ** 2)), 1e-12))
+    information = (slope / q_err) ** 2  # each mode's share of 1 / var(g)
+    curvature_sd = 1.0 / math.sqrt(max(float(np.sum(information)), 1e-12))
+    goodness = goodness_of_fit(chi2_min, int(q.size - 1), combined_dof(information, dofs))
     one_sigma, wide = (profile_interval(chi2, g_best, chi2_min, goodness, curvature_sd, c,
                                         g_hi) for c in (ONE_SIGMA, CONFIDENCE))
     flags = [goodness.message]
