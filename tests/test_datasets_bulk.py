@@ -47,6 +47,20 @@ def test_pooled_modes_recover_the_known_omega0_and_quality(study):
                         (c, n, prefix, name, value, err, truth)
 
 
+def test_pooled_polarisation_is_the_known_ratio(study):
+    """u_hat_x = 0.3 u_hat_z plus incoherent noise in the synthetic runs: |u_x / u_z| = 0.3,
+    in phase, in every condition and mode, within 4 pooled errors (plus 1 %: the noise's
+    share of the band's cross-spectrum); the pooled values are the replicas'."""
+    bulk = study[0]["bulk"]
+    for c in range(bulk.sizes["condition"]):
+        for i in range(bulk.sizes["mode"]):
+            for name, truth in (("amplitude", 0.3), ("phase", 0.0)):
+                value = float(bulk[f"pooled_polarisation_{name}"].values[c, i])
+                err = float(bulk[f"pooled_polarisation_{name}_stderr"].values[c, i])
+                assert abs(value - truth) < WITHIN_STDERR * err + 0.003, (c, i, name, value)
+    assert set(bulk["polarisation_status"].values.ravel()) == {"ok"}
+
+
 def test_a_condition_pools_its_stationary_replicas_with_equal_weights(study):
     bulk = study[0]["bulk"]
     c = int(np.argmax(bulk["condition_n_replicas"].values))
@@ -69,6 +83,12 @@ def test_the_model_is_the_periodic_model_at_each_runs_phi(study):
         values, status = periodic_mode_model(law.replace(g=2.0), phi, k)
         assert float(bulk["model_omega0_free"].values[r, 0, j]) == values["omega0_free"]
         assert float(bulk["model_omega0"].values[r, 0, j]) == values["omega0_oscillator"]
+        for name, key in (("model_polarisation", "polarisation_x"),
+                          ("model_polarisation_band", "polarisation_band_x")):
+            ratio = complex(values[f"{key}_real"], values[f"{key}_imag"])
+            assert float(bulk[f"{name}_amplitude"].values[r, 0, j]) == abs(ratio)
+            assert float(bulk[f"{name}_phase"].values[r, 0, j]) == pytest.approx(
+                np.angle(ratio), abs=1e-12)
         assert k == pytest.approx(2 * np.pi / 80.0)
         assert str(bulk["model_status"].values[r, j]).startswith("ok") == (status == "ok")
 

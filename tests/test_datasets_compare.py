@@ -13,6 +13,8 @@ from granwaves.datasets.cf import swept_json
 from granwaves.datasets.compare import (
     PAPER,
     budget_rows,
+    bulk_g_rows,
+    bulk_polarisation_rows,
     comparison_markdown,
     deviation,
     linearity_rows,
@@ -127,3 +129,57 @@ def test_linearity_rows_give_each_test_and_the_count():
     assert all(r[2] in ("linear", "not linear") for r in rows[:-1])
     empty = fo.isel(linearity_test=slice(0, 0))
     assert linearity_rows(empty)[0][1] == "none"
+
+
+def _g_fit(prefix: str, dim: str, values: dict) -> dict:
+    """g.nc's fields of one fit along dim from {field suffix: values}."""
+    return {f"{prefix}{k}": (dim, v) for k, v in values.items()}
+
+
+def test_bulk_g_rows_put_the_damping_beside_the_forced_fit():
+    """g from the damping per spontaneous Lees-Edwards condition, the forced fit of the
+    condition that names it as its reference beside it, their distance in the one-sigma
+    half-widths facing each other: (2.3 - 1.9) / hypot(2.3 - 2.1, 2.05 - 1.9) = 1.6."""
+    spont, forced = "bulk_spontaneous_condition", "bulk_condition"
+    fit = {"": [2.3, 1.3], "_one_sigma_low": [2.1, 1.2], "_one_sigma_high": [2.5, 1.4],
+           "_95_low": [1.7, 1.1], "_95_high": [3.3, 1.6], "_chi2_per_dof": [1.9, 0.5],
+           "_message": ["", ""]}
+    g = xr.Dataset(
+        {**_g_fit("g_damping", spont, fit), **_g_fit("g_damping_free", spont, fit),
+         "g_damping_modes": (spont, ["1, 2, 3", "1, 2"]),
+         "bulk_spontaneous_n_pooled": (spont, [3, 1]),
+         **_g_fit("g_bulk", forced, {"": [1.9], "_one_sigma_low": [1.75],
+                                     "_one_sigma_high": [2.05], "_95_low": [1.6],
+                                     "_95_high": [2.3], "_chi2_per_dof": [8.9],
+                                     "_message": [""]}),
+         "bulk_reference_condition": (forced, ["a"])},
+        coords={spont: ["a", "b"], forced: ["a-forced"]})
+    rows = bulk_g_rows(g, {"a": "A", "b": "B"})
+    assert rows[0][0] == "A (R = 3)" and rows[1][0] == "B (R = 1)"
+    assert rows[0][1].startswith("2.3; 68 % [2.1, 2.5], 95 % [1.7, 3.3]; chi2/dof 1.9")
+    assert rows[0][1].endswith("modes 1, 2, 3")
+    assert rows[0][3].startswith("1.9; 68 % [1.75, 2.05]")
+    assert rows[0][4].startswith("+1.6 standard errors from 0")
+    assert rows[1][3] == "not forced"
+
+
+def test_bulk_polarisation_rows_test_the_dem_against_both_model_readings():
+    """The conditions at the swept phi only; the phase difference wrapped (3.1 against -3.1
+    is -0.0832 rad, not 6.2)."""
+    cmg = ("condition", "mode", "g")
+    model = {"model_polarisation": (0.4, -3.1), "model_polarisation_band": (0.5, 2.9)}
+    bulk = xr.Dataset(
+        {"condition_swept_values": ("condition", [json.dumps({"phi": 0.78}),
+                                                  json.dumps({"phi": 0.76})]),
+         "condition_gap_height": ("condition", [80.0, 80.0]),
+         **{f"pooled_polarisation_{q}{s}": (("condition", "mode"), np.full((2, 1), v))
+            for q, values in (("amplitude", (0.46, 0.05, 14.0)), ("phase", (3.1, 0.1, 14.0)))
+            for s, v in zip(("", "_stderr", "_dof"), values, strict=True)},
+         **{f"condition_{name}_{q}": (cmg, np.full((2, 1, 1), v)) for name, values
+            in model.items() for q, v in zip(("amplitude", "phase"), values, strict=True)}},
+        coords={"condition": ["c78", "c76"], "mode": [1], "g_value": ("g", [2.0])})
+    rows = bulk_polarisation_rows(bulk, 0.78)
+    assert len(rows) == 1 and rows[0][0].startswith("phi = 0.78, mode 1 (k d = 0.0785)")
+    assert rows[0][2] == "\\|u_x/u_z\\| 0.5, arg 2.9 rad"
+    assert "ratio 1.15: +1.2 standard errors" in rows[0][5]
+    assert "arg difference -0.0832 rad: -0.8 standard errors" in rows[0][5]

@@ -350,15 +350,15 @@ def bulk_g_rows(g: xr.Dataset, labels: dict[str, str]) -> list[tuple]:
         row = g.isel({dim: i})
         damping = f"{_g_text(g, 'g_damping', i, dim)}; modes {row['g_damping_modes'].item()}"
         free = _g_text(g, "g_damping_free", i, dim)
+        label = f"{labels.get(name, name)} (R = {int(row['bulk_spontaneous_n_pooled'])})"
         if name not in forced:
-            rows.append((labels.get(name, name), damping, free, "not forced", ""))
+            rows.append((label, damping, free, "not forced", ""))
             continue
         j = forced[name]
         g_d, g_f = float(row["g_damping"]), float(g["g_bulk"].values[j])
         combined = math.hypot(_g_sigma_towards(g, "g_damping", i, dim, g_f),
                               _g_sigma_towards(g, "g_bulk", j, "bulk_condition", g_d))
-        rows.append((labels.get(name, name), damping, free,
-                     _g_text(g, "g_bulk", j, "bulk_condition"),
+        rows.append((label, damping, free, _g_text(g, "g_bulk", j, "bulk_condition"),
                      deviation(g_d - g_f, combined, 0.0)))
     return rows
 
@@ -427,8 +427,8 @@ def bulk_sections(bulk: xr.Dataset, g: xr.Dataset, phi: float) -> list[tuple]:
         ("Bulk viscosity g in the bulk (Lees-Edwards cell, the periodic model at each "
          "condition's measured P and mu; profile likelihood, intervals widened by chi2/dof "
          "where > 1)",
-         ("condition", "g from the damping of the modes (pooled Q of u_hat_z, the DEM's "
-          "oscillator reading)", "the same, the model's free-mode reading",
+         ("condition (R: replicas pooled)", "g from the damping of the modes (pooled Q of "
+          "u_hat_z, the DEM's oscillator reading)", "the same, the model's free-mode reading",
           "g from the forced response at k_1 (no rescaling)", "damping vs forced"),
          bulk_g_rows(g, dataset_condition_labels(bulk))),
         (f"Polarisation of the bulk's modes at phi = {phi:g} (u_x / u_z in the half-power "
