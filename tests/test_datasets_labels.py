@@ -40,3 +40,12 @@ def test_labels_that_would_coincide_name_their_numerics_too():
     labels = condition_labels([{"phi": 0.78, "n_grains": 400}, {"phi": 0.78, "n_grains": 800},
                                {"phi": 0.76}])
     assert labels == ["phi = 0.78, N = 400", "phi = 0.78, N = 800", "phi = 0.76"]
+
+
+def test_a_lees_edwards_condition_names_its_cell_and_its_period():
+    from granwaves.datasets.labels import condition_label
+
+    point = {"cell": "lees_edwards", "gap_height": 80.0, "phi": 0.78, "restitution": 0.9}
+    assert condition_label(point) == "Lees-Edwards, L_z = 80 d, phi = 0.78, e = 0.9"
+    assert condition_label({"cell": "lees_edwards"}) == "Lees-Edwards"
+    assert condition_label({"gap_height": 80.0, "phi": 0.78}) == "H = 80 d, phi = 0.78"

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from granwaves.datasets.conditions import in_condition_group
 from granwaves.datasets.model import rheology_of
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -36,7 +37,11 @@ def test_the_bulk_has_the_wall_cell_s_rheology_at_the_same_phi():
         pytest.skip("no published bulk.nc")
     bulk = xr.load_dataset(bulk_file)
     law = rheology_of(xr.load_dataset(RESULTS / "datasets" / "rheology.nc"))
-    for i in range(bulk.sizes["condition"]):
+    # the bulk's phi scan: the wall cell's grains (its variants' rheology is theirs: e = 0.9
+    # flows at a P 6 % lower, README)
+    scan = in_condition_group(bulk, bulk.attrs["scan_group"])
+    assert scan.sum() >= 6
+    for i in np.flatnonzero(scan):
         phi = float(bulk["condition_phi_bulk"][i])
         mu, p = float(bulk["pooled_mu"][i]), float(bulk["pooled_pressure_scaled"][i])
         assert np.isfinite(mu) and abs(mu / law.mu(phi) - 1.0) < MU_REL_TOL, phi

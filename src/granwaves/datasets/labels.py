@@ -32,6 +32,10 @@ PHYSICS_NAMES = {
     "n_grains": ("N", "N", ""),
     REPLICA_KEY: ("replica", "replica", ""),
 }
+#: The Lees-Edwards cell's gap_height is its period along z, L_z; the cell itself is named
+#: first ("Lees-Edwards, L_z = 80 d, phi = 0.78"), the wall cell (the default) not at all.
+LEES_EDWARDS = "lees_edwards"
+LEES_EDWARDS_NAMES = {**PHYSICS_NAMES, "gap_height": ("L_z", "L_z", " d")}
 #: Keys that set a run's numerics, not its physics (with H given, n_grains sets the cell
 #: length at the study's aspect ratio): left out of a label while it stays unique.
 NUMERICS_KEYS = (*RECORD_KEYS, "n_grains", "max_overlap", "dt_fraction")
@@ -62,9 +66,11 @@ def _value_text(value: Any, tex: bool) -> str:
     return number(value, digits=6, tex=tex) if abs(value) >= 1e3 else f"{value:g}"
 
 
-def key_label(key: str, value: Any, tex: bool = False) -> str:
-    """'H = 80 d', 'phi = 0.74' (TeX: '$\\phi$ = 0.74') for one swept value."""
-    plain, symbol, unit = PHYSICS_NAMES.get(key, (key.replace("_", " "),) * 2 + ("",))
+def key_label(key: str, value: Any, tex: bool = False, lees_edwards: bool = False) -> str:
+    """'H = 80 d', 'phi = 0.74' (TeX: '$\\phi$ = 0.74') for one swept value ('L_z = 80 d' in
+    a Lees-Edwards condition)."""
+    names = LEES_EDWARDS_NAMES if lees_edwards else PHYSICS_NAMES
+    plain, symbol, unit = names.get(key, (key.replace("_", " "),) * 2 + ("",))
     text = _value_text(value, tex)
     if key == REPLICA_KEY:
         return f"replica {text}"
@@ -84,8 +90,13 @@ def condition_label(point: Mapping[str, Any], tex: bool = False,
                     numerics: bool = False) -> str:
     """The physics of a point: its swept values, named, comma-separated, without the
     numerics keys (unless `numerics`); 'the base condition' for none."""
-    keys = [k for k in _ordered(point) if numerics or k not in NUMERICS_KEYS]
-    return ", ".join(key_label(k, point[k], tex) for k in keys) or "the base condition"
+    bulk = point.get("cell") == LEES_EDWARDS
+    keys = [k for k in _ordered(point) if (numerics or k not in NUMERICS_KEYS)
+            and not (bulk and k == "cell")]
+    label = ", ".join(key_label(k, point[k], tex, bulk) for k in keys)
+    if bulk:
+        return f"Lees-Edwards, {label}" if label else "Lees-Edwards"
+    return label or "the base condition"
 
 
 def condition_labels(points: Sequence[Mapping[str, Any]], tex: bool = False) -> list[str]:
