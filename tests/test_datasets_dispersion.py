@@ -209,6 +209,12 @@ def test_runs_without_run_files_carry_the_published_base_state_over(built):
     status = ds["base_state_status"].values
     assert all("(published: no run file here)" in str(s) for s in status[:3].ravel())
     assert "published" not in " ".join(str(s) for s in status[3:].ravel())
+    # carried again from a dataset that carried them: still noted once
+    again = reduce_dispersion(files, manifest, _rheology(), [2.0], fitted_g="0.5", runs=runs,
+                              carried=ds)
+    assert [str(s) for s in again["base_state_status"].values[:3].ravel()] == \
+        [str(s) for s in status[:3].ravel()]
+    assert all(str(s).count("(published: no run file here)") == 1 for s in status[:3].ravel())
     moved = _rheology().assign(phi_c=_rheology()["phi_c"] + 0.01)
     ds = reduce_dispersion(files, manifest, moved, [2.0], fitted_g="0.5", runs=[NO_RUN_FILE] * 6,
                            carried=published)

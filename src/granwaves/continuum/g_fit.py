@@ -177,8 +177,9 @@ def profile_interval(profile, g_best: float, chi2_min: float, goodness: Goodness
     return float(low), float(high)
 
 
-def _wrap(angle):
-    return (angle + np.pi) % (2 * np.pi) - np.pi
+def wrapped_phase(angle):
+    """angle [rad] (a number or an array) in [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
 def _check_data(omega, amplitude, amplitude_stderr, phase, phase_stderr):
@@ -230,7 +231,7 @@ def fit_g(response: InverseResponse, omega, amplitude, amplitude_stderr, phase, 
         inverse = response(w / math.exp(log_s), g)
         chi = 1.0 / (inverse.real + 1j * reactive * inverse.imag)
         return np.concatenate([(np.log(np.abs(chi)) - log_amp) / rel_err,
-                               _wrap(np.angle(chi) - d["phase"]) / d["phase_stderr"]])
+                               wrapped_phase(np.angle(chi) - d["phase"]) / d["phase_stderr"]])
 
     nuisance_lo = [math.log(s_lo), REACTIVE_SCALE_BOUNDS[0]]
     nuisance_hi = [math.log(s_hi), REACTIVE_SCALE_BOUNDS[1]]
@@ -305,7 +306,7 @@ def _fit_g_unscaled(response: InverseResponse, omega, amplitude, amplitude_stder
     def residuals(p):
         chi = 1.0 / response(w, p[0])
         return np.concatenate([(np.log(np.abs(chi)) - log_amp) / rel_err,
-                               _wrap(np.angle(chi) - d["phase"]) / d["phase_stderr"]])
+                               wrapped_phase(np.angle(chi) - d["phase"]) / d["phase_stderr"]])
 
     def chi2(g):
         return float(np.sum(residuals([g]) ** 2))

@@ -38,6 +38,7 @@ import xarray as xr
 from granwaves.analysis.rheology import FitResult, fit_omega_exponent, with_goodness_of_fit
 from granwaves.analysis.series import AnalysisError
 from granwaves.analysis.summary import COMPONENTS
+from granwaves.continuum.g_fit import wrapped_phase
 from granwaves.continuum.periodic import periodic_mode_model, periodic_modes
 from granwaves.contract.bulk import EXPONENT_FIT
 from granwaves.contract.catalogue import build_dataset
@@ -186,13 +187,8 @@ def _pooled(measured: Mapping, pooled_runs: Sequence[Sequence[int]], dof: np.nda
                 n = _pool_into(out, q, (c, *index), values, stderr[q][(m, *index)], dof[m])
                 if q == "omega0":
                     out["pooled_n_replicas"][(c, *index)] = n
-    out["pooled_polarisation_phase"] = _wrapped(out["pooled_polarisation_phase"])
+    out["pooled_polarisation_phase"] = wrapped_phase(out["pooled_polarisation_phase"])
     return out
-
-
-def _wrapped(phase):
-    """phase [rad] in [-pi, pi)."""
-    return (np.asarray(phase) + math.pi) % (2 * math.pi) - math.pi
 
 
 def _about_circular_mean(phase, axis: int = 0):
@@ -203,7 +199,7 @@ def _about_circular_mean(phase, axis: int = 0):
         warnings.simplefilter("ignore", RuntimeWarning)
         centre = np.angle(np.nanmean(np.exp(1j * np.asarray(phase)), axis=axis,
                                      keepdims=True))
-    return centre + _wrapped(np.asarray(phase) - centre)
+    return centre + wrapped_phase(np.asarray(phase) - centre)
 
 
 def _exponent(measured: Mapping, stationary: np.ndarray, in_scan: np.ndarray,
@@ -262,8 +258,8 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
     dof = np.array([float(a.attrs["mode_n_blocks"]) - 1 for a in analyses])
     model, model_status = _model(law0, g_values, measured, modes)
     in_scan = np.array([scan_group in e["groups"] for e in entries])
-    if not scan_group or not in_scan.any():
-        in_scan[:] = True
+    if not in_scan.any():  # no such group: every run, recorded as no scan group
+        scan_group, in_scan[:] = "", True
     exponent, exponent_message = _exponent(measured, np.asarray(stationary, bool), in_scan,
                                            rheology, [e["path"] for e in entries])
 
@@ -273,7 +269,7 @@ def reduce_bulk(files: Sequence[str | Path], manifest: Sequence[Mapping],
         with warnings.catch_warnings():  # a mode no replica has: NaN, said by model_status
             warnings.simplefilter("ignore", RuntimeWarning)
             if phase:
-                return np.stack([_wrapped(np.nanmean(_about_circular_mean(values[m]), axis=0))
+                return np.stack([wrapped_phase(np.nanmean(_about_circular_mean(values[m]), axis=0))
                                  for m in pooled_runs])
             return np.stack([np.nanmean(values[m], axis=0) for m in pooled_runs])
 

@@ -24,6 +24,7 @@ from granwaves.analysis.lockin import phase_zero_resonance
 from granwaves.analysis.pooling import pool_replicas
 from granwaves.config import RECORD_KEYS
 from granwaves.continuum.forced import zero_phase_frequency
+from granwaves.continuum.g_fit import wrapped_phase
 from granwaves.datasets.cf import swept_values
 from granwaves.datasets.compare_matched import matched_sections
 from granwaves.datasets.conditions import in_condition_group
@@ -363,11 +364,6 @@ def bulk_g_rows(g: xr.Dataset, labels: dict[str, str]) -> list[tuple]:
     return rows
 
 
-def _wrapped(angle: float) -> float:
-    """angle [rad] in (-pi, pi]."""
-    return float(math.pi - (math.pi - angle) % (2 * math.pi))
-
-
 def _polarisation_test(bulk: xr.Dataset, c: int, i: int, j: int, model: str) -> tuple[str, str]:
     """(the model's u_x / u_z, the pooled DEM's against it) at condition c, mode i, g index j;
     model: the bulk.nc prefix of the model's reading."""
@@ -379,8 +375,8 @@ def _polarisation_test(bulk: xr.Dataset, c: int, i: int, j: int, model: str) -> 
     return (f"\\|u_x/u_z\\| {model_amp:.3g}, arg {model_phase:.3g} rad",
             f"\\|u_x/u_z\\| ratio {amp / model_amp:.3g}: "
             + deviation(amp - model_amp, amp_err, 0.0, amp_dof) + "; arg difference "
-            f"{_wrapped(phase - model_phase):+.3g} rad: "
-            + deviation(_wrapped(phase - model_phase), phase_err, 0.0, phase_dof))
+            f"{float(wrapped_phase(phase - model_phase)):+.3g} rad: "
+            + deviation(float(wrapped_phase(phase - model_phase)), phase_err, 0.0, phase_dof))
 
 
 def bulk_polarisation_rows(bulk: xr.Dataset, phi: float) -> list[tuple]:

@@ -126,6 +126,11 @@ def condition_values(ds: xr.Dataset) -> list[dict]:
     return [json.loads(str(s)) for s in ds["condition_swept_values"].values]
 
 
+def in_group(groups, group: str) -> np.ndarray:
+    """Boolean mask of the comma-separated sweep-group lists `groups` that hold `group`."""
+    return np.array([group in str(g).split(",") for g in groups], dtype=bool)
+
+
 def in_condition_group(ds: xr.Dataset, group: str) -> np.ndarray:
     """Boolean mask [condition] of the conditions with a run in sweep group `group`."""
-    return np.array([group in str(g).split(",") for g in ds["condition_group"].values])
+    return in_group(ds["condition_group"].values, group)

@@ -99,6 +99,9 @@ class FittedG:
                 f"{self.phi[-1]:.4f}] (no extrapolation)")
 
 
+#: What a carried base state's status says (once, however often it was carried).
+CARRIED_NOTE = " (published: no run file here)"
+
 def fitted_g_value(source: str | None) -> FittedG | None:
     """The fitted g from a number or FILE.nc:VARIABLE: a scalar variable, or one along a dim
     that holds a `phi_bulk` coordinate (the g fitted per phi, e.g. continuum.nc:g_fitted;
@@ -243,8 +246,16 @@ def carried_base_state(carried: xr.Dataset | None, path: str, law0, g_values, mo
         i = same[0]
         omega0[:, j] = row["base_state_omega0"].values[:, i]
         quality[:, j] = row["base_state_quality"].values[:, i]
-        status.append(f"{row['base_state_status'].values[i]} (published: no run file here)")
+        status.append(_carried_status(str(row["base_state_status"].values[i])))
     return omega0, quality, status
+
+
+def _carried_status(status: str) -> str:
+    """A carried base state's status, noted once as carried (a dataset carried from one that
+    was itself carried already says so)."""
+    while status.endswith(CARRIED_NOTE):
+        status = status[:-len(CARRIED_NOTE)]
+    return status + CARRIED_NOTE
 
 
 def _not_carried(carried, path, law0, modes) -> str:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import ticker
 
-from granwaves.datasets.conditions import in_condition_group
+from granwaves.datasets.conditions import in_condition_group, in_group
 from granwaves.datasets.labels import number
 from granwaves.figures.common import metadata_of, plain_log_axis, save, subplots
 from granwaves.figures.fig4 import phi_colours, scan_conditions
@@ -40,11 +40,9 @@ def _wall_modes(axes, dispersion, colour) -> None:
 def _scan(bulk) -> tuple[np.ndarray, np.ndarray]:
     """Masks [condition] and [run] of the bulk's phi scan (scan_group; all where empty)."""
     group = bulk.attrs.get("scan_group", "")
-    conditions = in_condition_group(bulk, group) if group else np.ones(bulk.sizes["condition"],
-                                                                        bool)
-    runs = np.array([group in str(g).split(",") for g in bulk["group"].values]) if group \
-        else np.ones(bulk.sizes["run"], bool)
-    return conditions, runs
+    if not group:
+        return np.ones(bulk.sizes["condition"], bool), np.ones(bulk.sizes["run"], bool)
+    return in_condition_group(bulk, group), in_group(bulk["group"].values, group)
 
 
 def _bulk_modes(axes, bulk, colour) -> None:
