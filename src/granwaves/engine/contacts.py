@@ -33,7 +33,7 @@ WF_BOTTOM_X, WF_BOTTOM_Z, WF_TOP_X, WF_TOP_Z = range(4)
 OK, OVERFLOW, OVERLAP_BLOWUP, NOT_FINITE, KE_JUMP, ESCAPED = range(6)
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def minimum_image(dx, length):
     """x separation [d] wrapped into [-L/2, L/2] (periodic x, L = length); inlined in the
     hot loops so it costs what the open-coded comparisons did."""
@@ -45,7 +45,7 @@ def minimum_image(dx, length):
     return dx
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
     """The contact law of one touching pair: (F_n, F_t, xi after the step).
 
@@ -65,7 +65,7 @@ def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
     return fn, capped, xi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bottom_end,
                    length, dt, kn, kt, mu, max_overlap, wall_force, fault_grains,
                    fault_value):
@@ -142,7 +142,7 @@ def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bot
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_stats(kin, pair_i, nbr, n_pairs, hist, gam, length, kn, kt, mu, slab_lo, slab_hi,
                   stats):
     """Add to `stats` [N_STATS] the contacts of the first n_pairs listed pairs at the

@@ -108,7 +108,7 @@ N_SERIES = 13
 KE_JUMP_FACTOR = 10.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     """Advance n_steps steps in place (the records: records.py).
 
@@ -381,7 +381,7 @@ def run_chunk(n_steps, grains, pairs, tones, record, params, counters):
     return status, advanced, Fault(bad_grain, bad_other, step, bad_value)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrap_periodic(kin, n_free, length, gap, offset, image_jump):
     """Free grains outside [0, L_z) re-enter through the opposite face: one above the top
     is the image below of a grain at z - L_z, x - offset, v_x - gamma_dot L_z (and the
@@ -405,7 +405,7 @@ def _wrap_periodic(kin, n_free, length, gap, offset, image_jump):
         kin[i, KVPX] += side * image_jump
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _select_ghosts(kin, n_free, reach, ghost_of):
     """ghost_of[:n] <- the free grains with z < reach (2 r_max + skin: those whose image
     above a grain of the cell can meet before the next rebuild); returns n."""
@@ -417,14 +417,14 @@ def _select_ghosts(kin, n_free, reach, ghost_of):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _flow_at_build(pos_build, gap, half_v, n_free, u_build):
     """u_build [N] <- u(z) = (V/2)(2 z / H - 1) at each grain's height at the last build."""
     for i in range(n_free):
         u_build[i] = half_v * (2.0 * pos_build[i, 1] / gap - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _kick_drift(kin, acc, inv_mass, inv_inertia, pos_build, u_build, sin_kz, cos_kz, n_free,
                 dt, length, k_force, since_build, sampling, forced):
     """Step 4 of the loop on kin (the second half kick, or both off sampling steps; the
@@ -476,7 +476,7 @@ def _kick_drift(kin, acc, inv_mass, inv_inertia, pos_build, u_build, sin_kz, cos
     return max_d2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fastest_grain(vel, n_free):
     best = 0
     vmax = -1.0
@@ -490,7 +490,7 @@ def _fastest_grain(vel, n_free):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _record_sample(k, n_sample, length, gap, pos, vel, mass, n_free, stats, wall_force, gs,
                    series, u_hat, periodic, u_hat_cos, density_hat):
     """Write sample k: wall stresses averaged over the interval's n_sample steps, bulk

@@ -28,7 +28,7 @@ from numba import njit
 from granwaves.engine.contacts import ESCAPED, OK, OVERFLOW, minimum_image
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True, error_model="numpy")
 def _origin(k, n_free, ghost_of, n_ghost):
     """The grain row k stands for: a ghost row's free grain, else k itself."""
     if k < n_free or k >= n_free + n_ghost:
@@ -36,7 +36,7 @@ def _origin(k, n_free, ghost_of, n_ghost):
     return ghost_of[k - n_free]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _old_entry(old_start, old_ids, row, partner, n_free, old_ghost_of, n_old_ghost):
     """Index in the old list of row `row`'s pair with the grain `partner` stands for (ghost
     rows compared by the grain they copy), or -1."""
@@ -46,7 +46,7 @@ def _old_entry(old_start, old_ids, row, partner, n_free, old_ghost_of, n_old_gho
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, pair_i, nbr,
                      nbr_start, hist, gam, pos_build, ghost_of, n_ghost, old_ghost_of,
                      n_old_ghost):

@@ -27,7 +27,7 @@ AFX, AFZ, ATQ = range(3)
 N_ACC = 4
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pack(pos, vel, spin, rad, force, torque, n_free, n_wall_bottom, half_v, kin, acc):
     """Fill kin and acc from the records' arrays (wall rows: the walls' velocities)."""
     n_total = pos.shape[0]
@@ -54,7 +54,7 @@ def pack(pos, vel, spin, rad, force, torque, n_free, n_wall_bottom, half_v, kin,
             acc[k, ATQ] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unpack_positions(kin, pos):
     """pos [N + N_wall, 2] <- kin (every row: the neighbour build and the samples read the
     walls too)."""
@@ -63,7 +63,7 @@ def unpack_positions(kin, pos):
         pos[k, 1] = kin[k, KZ]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unpack_motion(kin, vel, spin, vel_pred, n_free):
     """vel, spin, vel_pred [N] <- kin."""
     for i in range(n_free):
@@ -74,7 +74,7 @@ def unpack_motion(kin, vel, spin, vel_pred, n_free):
         vel_pred[i, 1] = kin[i, KVPZ]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unpack_forces(acc, force, torque, n_free):
     """force [N, 2], torque [N] <- acc."""
     for i in range(n_free):
@@ -83,7 +83,7 @@ def unpack_forces(acc, force, torque, n_free):
         torque[i] = acc[i, ATQ]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def image_offset(shift_bottom, shift_top, length):
     """The Lees-Edwards image's x offset in [0, L): the two walls' relative shift, which
     grows at gamma_dot L_z."""
@@ -91,7 +91,7 @@ def image_offset(shift_bottom, shift_top, length):
     return offset + length if offset < 0.0 else offset
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def refresh_ghosts(kin, ghost_of, n_ghost, n_free, length, gap, offset, image_jump):
     """Ghost rows n_free + g of kin <- the image above of grain ghost_of[g]: x + offset
     (modulo L), z + L_z, v_x + gamma_dot L_z (image_jump), the same radius, v_z and spin."""

@@ -7,7 +7,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def disk_area_below(h, r):
     """Area of a disk of radius r below the line at height h above its centre [d^2].
 
@@ -20,7 +20,7 @@ def disk_area_below(h, r):
     return r * r * (math.pi - math.acos(h / r)) + h * math.sqrt(r * r - h * h)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def disk_slab_area(zc, r, lo, hi):
     """Area of the disk (centre height zc, radius r) inside the slab lo <= z <= hi [d^2]."""
     if zc + r <= lo or zc - r >= hi:

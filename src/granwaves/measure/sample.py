@@ -21,7 +21,7 @@ GS_PHI_BULK, GS_N_BULK, GS_KE, GS_KIN_XX, GS_KIN_ZZ, GS_KIN_XZ = range(6)
 N_GS = 6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mode_projections(pos, vel, mass, n_free, gap, out_x, out_z):
     """u_hat_n = 2 sum_j m_j v_j sin(n pi z_j / H) / sum_j m_j for n = 1..len(out_x)
     (a field A sin(n pi z / H) over a uniform density gives A). No profile is
@@ -52,7 +52,7 @@ def mode_projections(pos, vel, mass, n_free, gap, out_x, out_z):
         out_z[n] *= 2.0 / m_tot
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def periodic_mode_projections(pos, vel, mass, n_free, period, sin_v, cos_v, density):
     """The Lees-Edwards cell's projections on its own modes k_n = 2 pi n / L_z (L_z =
     period), n = 1..n_modes, sin and cos together:
@@ -94,7 +94,7 @@ def periodic_mode_projections(pos, vel, mass, n_free, period, sin_v, cos_v, dens
             density[c, n] *= 2.0 / m_tot
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sample_grains(pos, vel, spin, rad, mass, inertia, n_free, length, gap, slab_lo,
                   slab_hi, slab_height, prof, gs, accumulate):
     """Fill gs [N_GS] with this sample's bulk area fraction (exact disk-slab areas in
