@@ -11,7 +11,8 @@ engine/ticks.py). It runs on a packed copy of a real state (engine/packed.py), s
 the memory the engine reads, in bursts shorter than the engine's steps between rebuilds,
 each from that state: run longer on one list, the grains would leave it, and a loop that
 misses contacts is cheap for the wrong reason. The minimum image is the engine's two
-comparisons (well predicted): the branch-free rounding costs more (BENCHMARKS.md).
+comparisons (well predicted): the branch-free rounding costs more (BENCHMARKS.md). Compiled
+as the engine's kernels are, with numba's numpy error model (no division-by-zero branches).
 Imported by benchmarks/engine.py, which prints it beside the engine's profile.
 """
 
@@ -40,7 +41,7 @@ from granwaves.engine.packed import (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def floor_steps(n_steps, kin, acc, pair_i, nbr, n_pairs, hist, gam, inv_mass, inv_inertia,
                 n_free, length, dt, kn, kt, mu):
     for _ in range(n_steps):

@@ -137,7 +137,13 @@ def build_neighbours(pos, rad, mass, n_free, length, gap, skin, damping_scale, p
             if cz < 0 or cz >= ncz:
                 continue
             for dcx in range(dcx_lo, dcx_hi):
-                cx = (cx_of[i] + dcx) % ncx
+                # periodic column by one comparison: an integer modulo is a division,
+                # ~40 cycles, nine times per grain
+                cx = cx_of[i] + dcx
+                if cx < 0:
+                    cx += ncx
+                elif cx >= ncx:
+                    cx -= ncx
                 c = cz * ncx + cx
                 for m in range(cell_start[c], cell_start[c + 1]):
                     j = member[m]
