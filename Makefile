@@ -6,6 +6,7 @@
 #   make study       install, then run (or resume) the study of config/config.yaml into
 #                    results/: the published reference itself
 #   make test        install, then lint, validate CITATION.cff and run the default test suite
+#                    (two test files at a time)
 # and `make plan`: what `make study` would run (Snakemake's job counts) and what the runs
 # left to run cost.
 # JOBS=N runs N simulations at a time (one core each); CONFIG=file picks the study.
@@ -65,7 +66,7 @@ cite-check: $(CFFCONVERT)
 	$(CFFCONVERT) --validate -i CITATION.cff
 
 test: install lint cite-check
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q -n 2 --dist loadfile
 
 test-slow: install
 	$(BIN)/pytest -q -m slow -n 2

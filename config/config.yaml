@@ -43,13 +43,15 @@
 # grains, walls and cell length L, no growth, a 15-strain transient; its bulk phi can still
 # differ by ~0.002 (forced.nc records phi_bulk and P per point).
 # kappa_n = kn/P within 10^3..10^4 at fixed gamma_dot: kn chosen per phi for kappa_n ~ 2e3.
-# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the rates of
-# the packed step loop on the 2-core AMD EPYC Zen 5: ~22 ns per particle-step for two jobs
-# side by side at dt_fraction 0.08, skin 0.3 d): 2.22 CPU-hours, 1.12 h with -j2 (the wall
-# cell's paper study 1.28, the bulk cells 0.33, the added replicas and kappa_n x 25 0.35,
-# the bulk's variants 0.26); the 1.96 CPU-hours before the variants took 89 min, the first
-# ~25 of them sharing the cores with other sessions' work; on a Zen 2 EPYC every run costs
-# ~2.2x (BENCHMARKS.md, "Workflow" and "Engine on another CPU").
+# Cost (`granwaves workflow-estimate config/config.yaml`, per run and in all, at the
+# planner's rates: the 2-core AMD EPYC Zen 5's, ~19 ns per particle-step for two jobs side
+# by side at dt_fraction 0.08, skin 0.3 d, the published study's measured rate scaled by
+# the engine's A/Bs since): 1.89 CPU-hours, 0.95 h with -j2 (the wall cell's paper study
+# 1.09, the bulk cells 0.28, the added replicas and kappa_n x 25 0.30, the bulk's variants
+# 0.22); with the engine before its numpy error model (0.85x per particle-step, run files
+# bit-identical) 2.22 CPU-hours, of which the 1.96 before the variants took 89 min, the
+# first ~25 of them sharing the cores with other sessions' work; on a Zen 2 EPYC every run
+# costs ~2.2x (BENCHMARKS.md, "Workflow" and "Engine on another CPU").
 # ------------------------------------------------------------------------------------------
 
 run_defaults:                 # every run (RunConfig fields, code units rho = d = 1)

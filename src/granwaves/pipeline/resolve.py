@@ -42,14 +42,15 @@ DEFAULT_PATH_KEYS = ("phi",)
 
 # Cost of a study run per free-grain step [ns]: the time of one of two runs side by side on
 # a 2-core machine (`snakemake -j2`), from the studies' own runs (BENCHMARKS.md, "Workflow")
-# scaled by the engine's A/B under -j2 (BENCHMARKS.md, "Engine: the packed step loop"). It
-# grows with the time step, as a fraction of the lightest pair's t_c: the grains move
-# farther per step, so the neighbour list is rebuilt more often. 0.08: the published
-# study's median of 27.0 ns on the AMD EPYC that ran it (25.8-40.5 over kn 3e4-6e5 on the
-# Intel Xeon before it, 35.0 median) x 0.81, the packed loop's after/before; 0.02: the
-# Xeon's 22.7 ns x 27.0 / 35.0 x 0.81 (not measured on its own). Linear in between, flat
-# outside.
-NS_BY_DT_FRACTION = ((0.02, 14.2), (0.08, 21.9))
+# scaled by the engine's A/Bs under -j2 since (BENCHMARKS.md, "Engine: the packed step loop"
+# and "Engine: numpy's error model"). It grows with the time step, as a fraction of the
+# lightest pair's t_c: the grains move farther per step, so the neighbour list is rebuilt
+# more often. 0.08: the published study's median of 27.0 ns on the AMD EPYC (Zen 5) that
+# ran it (25.8-40.5 over kn 3e4-6e5 on the Intel Xeon before it, 35.0 median) x 0.81, the
+# packed loop's after/before, x 0.85, the numpy error model's (measured on a Zen 2); 0.02:
+# the Xeon's 22.7 ns x 27.0 / 35.0 x 0.81 x 0.85 (not measured on its own). Linear in
+# between, flat outside.
+NS_BY_DT_FRACTION = ((0.02, 12.1), (0.08, 18.6))
 # ... and with the number of grains (the engine's N scaling, BENCHMARKS.md: 500 grains 0.95x
 # the 2000-grain rate; the published study's 8000-grain runs, median 39.8 ns, 1.14x), in
 # log N, flat outside.
