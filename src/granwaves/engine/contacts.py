@@ -65,6 +65,9 @@ def spring_dashpot(delta, vn, vt, xi, gamma_n, kn, kt, mu, dt):
     return fn, capped, xi
 
 
+# numpy's error model, as every kernel of the engine: a division by zero gives inf or nan
+# (a touching pair has r > 0; the blow-up tests catch the rest) instead of a test and a
+# branch per division, which cost the step loop ~15 % (BENCHMARKS.md)
 @njit(cache=True, error_model="numpy")
 def contact_forces(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bottom_end,
                    length, dt, kn, kt, mu, max_overlap, wall_force, fault_grains,
