@@ -63,6 +63,18 @@ def _prepared(n_grains: int, kn: float, prep_strain: float, extra: dict):
     return cfg, sched, state
 
 
+def study_state(n_grains: int):
+    """(cfg, state): a sheared wall cell at the study's numerics (study_numerics; 2 + 2 strain
+    of preparation for N <= 2000, 1 + 1 above), advanced one sampling interval."""
+    from granwaves.engine.advance import advance
+
+    extra = study_numerics()
+    cfg, sched, state = _prepared(n_grains, extra["kn"], 2.0 if n_grains <= 2000 else 1.0,
+                                  extra)
+    advance(state, sched.n_sample, cfg.shear_rate, cfg.contact_duration)
+    return cfg, state
+
+
 def time_case(n_grains: int, kn: float, particle_steps: float, extra: dict) -> dict:
     """ns per particle-step of the record phase (CPU and wall), after a warm-up chunk; the
     loop's own profile of that phase (Record.ticks, per part and particle-step) and the

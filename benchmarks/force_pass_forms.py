@@ -45,10 +45,9 @@ import math
 import time
 
 import numpy as np
-from engine import _prepared, study_numerics
+from engine import study_state
 from numba import njit
 
-from granwaves.engine.advance import advance
 from granwaves.engine.contacts import (
     OK,
     OVERLAP_BLOWUP,
@@ -329,10 +328,7 @@ SAME_ORDER = ("branch-free", "select, contacts, scatter",
 
 
 def case(n_grains: int, reps: int) -> dict:
-    extra = study_numerics()
-    cfg, sched, state = _prepared(n_grains, extra["kn"], 2.0 if n_grains <= 2000 else 1.0,
-                                  extra)
-    advance(state, sched.n_sample, cfg.shear_rate, cfg.contact_duration)
+    _, state = study_state(n_grains)
     g, p, pr = state.grains, state.params, state.pairs
     n = p.n_free
     kin, acc0 = packed_copy(g, p, pr, state.counters)

@@ -24,10 +24,9 @@ import argparse
 import time
 
 import numpy as np
-from engine import _prepared, study_numerics
+from engine import study_state
 from numba import njit
 
-from granwaves.engine.advance import advance
 from granwaves.engine.contacts import contact_forces, minimum_image
 from granwaves.engine.packed import KR, KX, KZ, packed_copy
 
@@ -81,10 +80,7 @@ def _best_ns(call, reps: int, n_grains: int) -> float:
 
 
 def case(n_grains: int, reps: int) -> dict:
-    extra = study_numerics()
-    cfg, sched, state = _prepared(n_grains, extra["kn"], 2.0 if n_grains <= 2000 else 1.0,
-                                  extra)
-    advance(state, sched.n_sample, cfg.shear_rate, cfg.contact_duration)
+    _, state = study_state(n_grains)
     g, p, pr = state.grains, state.params, state.pairs
     n = p.n_free
     kin, acc = packed_copy(g, p, pr, state.counters)
