@@ -12,6 +12,7 @@ from granwaves.config import RunConfig
 from granwaves.engine.advance import advance
 from granwaves.engine.contacts import (
     N_STATS,
+    OVERLAP_BLOWUP,
     ST_MAX_OVERLAP,
     ST_N_CONTACTS,
     ST_SUM_OVERLAP,
@@ -95,14 +96,19 @@ def _pressed_on_wall(mu: float, kt_ratio: float = 0.5, delta: float = 0.01):
     cfg = RunConfig.from_dict({"kn": 1e5, "friction": mu, "kt_ratio": kt_ratio,
                                "shear_rate": 0.01, "gap_height": 40.0})
     st = hand_made(cfg, [0.0], [1.0 - delta], [1.0])
+    _list_pairs(st)
+    return cfg, st
+
+
+def _list_pairs(st):
+    """Build the state's pair list (skin 0.4 d) in place."""
     g, p, pr = st.grains, st.params, st.pairs
     status, _ = build_neighbours(
-        pos=g.pos, rad=g.rad, mass=g.mass, n_free=1, length=p.length, gap=p.gap, skin=0.4,
-        damping_scale=p.damping_scale, pair_i=pr.pair_i, nbr=pr.nbr, nbr_start=pr.nbr_start,
-        hist=pr.hist, gam=pr.gam, pos_build=g.pos_build, ghost_of=pr.ghost_of, n_ghost=0,
-        old_ghost_of=pr.ghost_of, n_old_ghost=0)
+        pos=g.pos, rad=g.rad, mass=g.mass, n_free=p.n_free, length=p.length, gap=p.gap,
+        skin=0.4, damping_scale=p.damping_scale, pair_i=pr.pair_i, nbr=pr.nbr,
+        nbr_start=pr.nbr_start, hist=pr.hist, gam=pr.gam, pos_build=g.pos_build,
+        ghost_of=pr.ghost_of, n_ghost=0, old_ghost_of=pr.ghost_of, n_old_ghost=0)
     assert status == 0
-    return cfg, st
 
 
 def _forces(st, n_pairs, wall_force, wall_speed, vel_pred, max_overlap=0.5):
@@ -127,6 +133,18 @@ def _force_step(cfg, st, wall_speed):
     wall_force = np.zeros(4)
     _forces(st, st.pairs.nbr_start[1], wall_force, wall_speed, st.grains.vel)
     return st.grains.force[0].copy(), st.grains.torque[0], wall_force
+
+
+def test_coincident_grains_stop_as_an_overlap_blow_up_not_a_division_error():
+    """Two grains at one point (r = 0): the kernels' numpy error model makes the normal
+    0/0 = nan instead of raising, and the overlap test stops the step with its diagnostic."""
+    cfg = RunConfig.from_dict({"kn": 1e5, "gap_height": 40.0})
+    st = hand_made(cfg, [5.0, 5.0], [20.0, 20.0], [1.0, 1.0])
+    _list_pairs(st)
+    n_pairs = st.pairs.nbr_start[st.params.n_free]
+    assert n_pairs >= 1
+    status = _forces(st, n_pairs, np.zeros(4), 0.0, st.grains.vel)
+    assert status == OVERLAP_BLOWUP
 
 
 def test_sliding_on_moving_wall_feels_coulomb_force():
