@@ -269,11 +269,12 @@ contact_forces_fastmath = njit(fastmath=True, error_model="numpy")(contact_force
 @njit(cache=True)
 def _passes(form, reps, kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wall_bottom_end,
             length, dt, kn, kt, mu, max_overlap, wall_force, listed, pf, soa, out, fault_grains,
-            fault_value):
+            fault_value, n_touching):
     """reps passes of one form (FORMS), acc zeroed before each as in the step loop; the
-    stages of the vectorised form (5-8) each on the selection of the state as it is."""
+    stages of the vectorised form (5-8) each on the state's selection (listed[:n_touching],
+    made by the caller)."""
     hits = 0
-    n = _select(kin, pair_i, nbr, n_pairs, length, listed)
+    n = n_touching
     for _ in range(reps):
         acc[:n_free] = 0.0
         if form == 0:
@@ -308,7 +309,7 @@ def _passes(form, reps, kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free, n_wal
 @njit
 def _fastmath_passes(reps, kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free,
                      n_wall_bottom_end, length, dt, kn, kt, mu, max_overlap, wall_force,
-                     listed, pf, soa, out, fault_grains, fault_value):
+                     listed, pf, soa, out, fault_grains, fault_value, n_touching):
     for _ in range(reps):
         acc[:n_free] = 0.0
         contact_forces_fastmath(kin, acc, pair_i, nbr, n_pairs, hist, gam, n_free,
@@ -334,13 +335,12 @@ def case(n_grains: int, reps: int) -> dict:
     kin, acc0 = packed_copy(g, p, pr, state.counters)
     n_listed = int(pr.nbr_start[n])
     pair_i, nbr = pr.pair_i[:n_listed], pr.nbr[:n_listed]
-    n_touching = distance_test(kin, pair_i, nbr, n_listed, p.length)
+    touching = np.empty(n_listed, np.int64)
+    n_touching = _select(kin, pair_i, nbr, n_listed, p.length, touching)
+    touching = touching[:n_touching]
     order = np.arange(n_listed)
-    flags = np.zeros(n_listed, bool)
-    for q in range(n_listed):
-        flags[q] = distance_test(kin, pair_i[q:q + 1], nbr[q:q + 1], 1, p.length) == 1
-    lists = {"touching first (bound)": np.concatenate([order[flags], order[~flags]]),
-             "touching only (bound)": order[flags]}
+    lists = {"touching first (bound)": np.concatenate([touching, np.setdiff1d(order, touching)]),
+             "touching only (bound)": touching}
 
     def runner(name):
         sub = lists.get(name, order)
@@ -349,10 +349,13 @@ def case(n_grains: int, reps: int) -> dict:
 
         def call(k):
             acc, hist, wall_force = acc0.copy(), hist0.copy(), np.zeros(4)
+            listed = np.zeros(n_listed, np.int64)
+            listed[:n_touching] = touching  # the stages' selection
             rest = (kin, acc, *args, hist, gam, n, n + p.n_wall_bottom, p.length, p.dt, p.kn,
-                    p.kt, p.friction, p.max_overlap, wall_force, np.empty(n_listed, np.int64),
+                    p.kt, p.friction, p.max_overlap, wall_force, listed,
                     np.zeros((n_listed, 3)), np.zeros((12, n_listed)),
-                    np.zeros((5, n_listed)), np.full(2, -1, np.int64), np.zeros(1))
+                    np.zeros((5, n_listed)), np.full(2, -1, np.int64), np.zeros(1),
+                    n_touching)
             if FORMS[name] is None:
                 _fastmath_passes(k, *rest)
             else:
